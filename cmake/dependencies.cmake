@@ -1,0 +1,6 @@
+# Every dependency is a Debian 12 package (scripts/install-deps installs them all).
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)

@@ -1,0 +1,19 @@
+# tangible::core: io, mesh, spatial, collision, haptics, devices, scene, prep. No OpenGL.
+add_library(tangible_core STATIC)
+add_library(tangible::core ALIAS tangible_core)
+target_include_directories(tangible_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tangible_core
+  PUBLIC Eigen3::Eigen Threads::Threads tangible_options
+  PRIVATE TBB::tbb tangible_warnings)
+
+# Each module lists its own sources, in dependency order.
+include(core/sources.cmake)
+include(io/sources.cmake)
+include(mesh/sources.cmake)
+include(spatial/sources.cmake)
+include(prep/sources.cmake)
+
+# tangible::tangible: what other programs link.
+add_library(tangible_all INTERFACE)
+target_link_libraries(tangible_all INTERFACE tangible_core)
+add_library(tangible::tangible ALIAS tangible_all)

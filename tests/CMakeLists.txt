@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests that read ../shared/data skip with a visible message where it is absent.
+set(TANGIBLE_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real reconstructions")
+
+add_library(tangible_test_support STATIC support/test_support.cpp)
+target_link_libraries(tangible_test_support PUBLIC tangible::core GTest::gtest tangible_warnings)
+target_compile_definitions(tangible_test_support PUBLIC TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA}")
+
+# One test binary per module.
+function(tangible_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tangible_test_support GTest::gtest_main tangible_warnings TBB::tbb)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+tangible_add_test(test_core core/test_file_io.cpp)
+
+# io tests (PLY, OBJ)
+
+# mesh tests (weld, clean, topology, normals)
+
+# spatial tests (triangle-box overlap, uniform grid, segment walk)
+
+# collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
+
+# prep tests (pipeline, cache)
