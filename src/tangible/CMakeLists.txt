@@ -11,6 +11,8 @@ include(core/sources.cmake)
 include(io/sources.cmake)
 include(mesh/sources.cmake)
 include(spatial/sources.cmake)
+include(collision/sources.cmake)
+include(haptics/sources.cmake)
 include(prep/sources.cmake)
 
 # tangible::tangible: what other programs link.

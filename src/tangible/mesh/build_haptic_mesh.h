@@ -1,0 +1,30 @@
+// Builds the HapticMesh from a cleaned triangle mesh: unique edges, incidence (CSR), face,
+// vertex (eq. 1) and edge normals, edge classes (paper Sec. 3.2, second step).
+#pragma once
+
+#include <cstdint>
+
+#include "tangible/mesh/haptic_mesh.h"
+#include "tangible/mesh/triangle_mesh.h"
+
+namespace tangible {
+
+struct TopologyReport {
+  std::uint32_t edges = 0;
+  std::uint32_t boundary_edges = 0;
+  std::uint32_t nonmanifold_edges = 0;
+  std::uint32_t inconsistent_orientation_edges = 0;
+  std::uint32_t components = 0;
+  std::uint32_t faces_flipped = 0;  // by orient_consistently, when asked
+};
+
+// `mesh` must be clean (clean_mesh): no face repeats a vertex, no zero-area face, every
+// vertex used. The result owns its arrays.
+HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report = nullptr);
+
+// Flips faces so that orientation is consistent within each edge-connected component
+// (breadth-first from the smallest face id of the component, across manifold edges only).
+// Returns the number of faces flipped.
+std::uint32_t orient_consistently(TriangleMesh& mesh);
+
+}  // namespace tangible
