@@ -20,6 +20,7 @@ tangible_add_test(test_core core/test_file_io.cpp)
 # io tests (PLY, OBJ)
 
 # mesh tests (weld, clean, topology, normals)
+tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_topology.cpp)
 
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
 

@@ -23,8 +23,8 @@ struct TopologyReport {
 HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report = nullptr);
 
 // Flips faces so that orientation is consistent within each edge-connected component
-// (breadth-first from the smallest face id of the component, across manifold edges only).
-// Returns the number of faces flipped.
+// (breadth-first across manifold edges; the orientation most faces of a component already
+// have is kept). Returns the number of faces flipped.
 std::uint32_t orient_consistently(TriangleMesh& mesh);
 
 }  // namespace tangible

@@ -1,0 +1,261 @@
+#include "tangible/mesh/clean.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include <tbb/parallel_for.h>
+
+#include "tangible/mesh/exact_predicates.h"
+
+namespace tangible {
+
+namespace {
+
+// Bit pattern of a coordinate with -0 folded to +0, so that -0 and +0 weld (meshoptimizer's rule).
+std::uint32_t canonical_bits(float f) {
+  if (f == 0.0f) f = 0.0f;
+  return std::bit_cast<std::uint32_t>(f);
+}
+
+std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdULL;
+  x ^= x >> 33;
+  x *= 0xc4ceb9fe1a85ec53ULL;
+  x ^= x >> 33;
+  return x;
+}
+
+std::size_t table_capacity_for(std::size_t count) {
+  return std::bit_ceil(std::max<std::size_t>(16, count + count / 2 + 1));
+}
+
+// Exact duplicates: an open-addressing table of vertex ids keyed by their position bits,
+// filled in index order so the first (smallest) index of each position is the effective one.
+std::vector<std::uint32_t> find_exact_duplicates(const TriangleMesh& mesh) {
+  const std::uint32_t n = mesh.vertex_count();
+  std::vector<std::uint32_t> effective(n);
+  const std::size_t capacity = table_capacity_for(n);
+  const std::size_t mask = capacity - 1;
+  std::vector<std::uint32_t> table(capacity, kInvalidId);
+  const float* p = mesh.positions.data();
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const std::uint32_t bx = canonical_bits(p[3 * v]), by = canonical_bits(p[3 * v + 1]),
+                        bz = canonical_bits(p[3 * v + 2]);
+    std::size_t slot = mix64((std::uint64_t{bx} << 32 | by) ^ mix64(bz)) & mask;
+    while (true) {
+      const std::uint32_t other = table[slot];
+      if (other == kInvalidId) {
+        table[slot] = v;
+        effective[v] = v;
+        break;
+      }
+      if (canonical_bits(p[3 * other]) == bx && canonical_bits(p[3 * other + 1]) == by &&
+          canonical_bits(p[3 * other + 2]) == bz) {
+        effective[v] = other;
+        break;
+      }
+      slot = (slot + 1) & mask;
+    }
+  }
+  return effective;
+}
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t v) {
+  while (parent[v] != v) {
+    parent[v] = parent[parent[v]];
+    v = parent[v];
+  }
+  return v;
+}
+
+// Near duplicates: vertices within eps (Euclidean) are grouped transitively (union-find over
+// a hash grid of cell size eps); the smallest index of each group is effective.
+std::vector<std::uint32_t> find_near_duplicates(const TriangleMesh& mesh, double eps) {
+  const std::uint32_t n = mesh.vertex_count();
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto cell_of = [&](std::uint32_t v) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(mesh.positions[3 * v] / eps)),
+                                       static_cast<std::int64_t>(std::floor(mesh.positions[3 * v + 1] / eps)),
+                                       static_cast<std::int64_t>(std::floor(mesh.positions[3 * v + 2] / eps))};
+  };
+  auto key_of = [](const std::array<std::int64_t, 3>& c) {
+    return mix64(static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ULL ^
+                 mix64(static_cast<std::uint64_t>(c[1]) + 0x632BE59BD9B4E019ULL) ^
+                 mix64(static_cast<std::uint64_t>(c[2]) * 31 + 7));
+  };
+  // Vertices sorted by cell key; a cell's vertices are a contiguous run.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+  for (std::uint32_t v = 0; v < n; ++v) keyed[v] = {key_of(cell_of(v)), v};
+  std::sort(keyed.begin(), keyed.end());
+  const double eps2 = eps * eps;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const auto c = cell_of(v);
+    const Vec3d pv = mesh.position(v).cast<double>();
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint64_t key = key_of({c[0] + dx, c[1] + dy, c[2] + dz});
+          auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(key, 0u));
+          for (; it != keyed.end() && it->first == key; ++it) {
+            const std::uint32_t w = it->second;
+            if (w <= v) continue;
+            if ((mesh.position(w).cast<double>() - pv).squaredNorm() <= eps2) {
+              const std::uint32_t a = find_root(parent, v), b = find_root(parent, w);
+              if (a != b) parent[std::max(a, b)] = std::min(a, b);
+            }
+          }
+        }
+  }
+  std::vector<std::uint32_t> effective(n);
+  for (std::uint32_t v = 0; v < n; ++v) effective[v] = find_root(parent, v);
+  return effective;
+}
+
+// Open-addressing set of faces keyed by their sorted vertex triple; insertion in face order.
+class FaceSet {
+ public:
+  explicit FaceSet(std::size_t count) : table_(table_capacity_for(count), kInvalidId), mask_(table_.size() - 1) {}
+
+  // True if a face with the same vertex set was inserted before.
+  bool insert(const std::uint32_t* faces, std::uint32_t f) {
+    const auto key = sorted(faces + 3 * f);
+    std::size_t slot = mix64(std::uint64_t{key[0]} << 32 ^ std::uint64_t{key[1]} << 11 ^ mix64(key[2])) & mask_;
+    while (true) {
+      const std::uint32_t other = table_[slot];
+      if (other == kInvalidId) {
+        table_[slot] = f;
+        return false;
+      }
+      if (sorted(faces + 3 * other) == key) return true;
+      slot = (slot + 1) & mask_;
+    }
+  }
+
+ private:
+  static std::array<std::uint32_t, 3> sorted(const std::uint32_t* t) {
+    std::array<std::uint32_t, 3> k{t[0], t[1], t[2]};
+    if (k[0] > k[1]) std::swap(k[0], k[1]);
+    if (k[1] > k[2]) std::swap(k[1], k[2]);
+    if (k[0] > k[1]) std::swap(k[0], k[1]);
+    return k;
+  }
+  std::vector<std::uint32_t> table_;
+  std::size_t mask_;
+};
+
+enum class FaceFate : std::uint8_t { kKeep, kDuplicateVertices, kZeroArea };
+
+}  // namespace
+
+std::vector<std::uint32_t> find_duplicate_vertices(const TriangleMesh& mesh, double eps_absolute) {
+  return eps_absolute > 0 ? find_near_duplicates(mesh, eps_absolute) : find_exact_duplicates(mesh);
+}
+
+CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
+  CleanResult result;
+  CleanReport& report = result.report;
+  const std::uint32_t vertex_count = raw.vertex_count();
+  const std::uint32_t face_count = raw.face_count();
+  report.vertices_in = vertex_count;
+  report.faces_in = face_count;
+
+  double eps_absolute = 0;
+  if (options.weld_eps > 0 && vertex_count > 0) {
+    Vec3d lo = raw.position(0).cast<double>(), hi = lo;
+    for (std::uint32_t v = 1; v < vertex_count; ++v) {
+      lo = lo.cwiseMin(raw.position(v).cast<double>());
+      hi = hi.cwiseMax(raw.position(v).cast<double>());
+    }
+    eps_absolute = options.weld_eps * (hi - lo).norm();
+  }
+  const std::vector<std::uint32_t> effective = find_duplicate_vertices(raw, eps_absolute);
+  {
+    std::vector<std::uint8_t> has_duplicate(vertex_count, 0);
+    for (std::uint32_t v = 0; v < vertex_count; ++v) {
+      if (effective[v] != v) {
+        ++report.duplicate_vertices;
+        if (!has_duplicate[effective[v]]) {
+          has_duplicate[effective[v]] = 1;
+          ++report.duplicate_groups;
+        }
+      }
+    }
+  }
+
+  // Remap every face to effective vertices and classify it (parallel: faces are independent).
+  std::vector<std::uint32_t> remapped(raw.faces.size());
+  std::vector<FaceFate> fate(face_count);
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, face_count, 4096), [&](const auto& range) {
+    for (std::uint32_t f = range.begin(); f != range.end(); ++f) {
+      const std::uint32_t a = effective[raw.faces[3 * f]], b = effective[raw.faces[3 * f + 1]],
+                          c = effective[raw.faces[3 * f + 2]];
+      remapped[3 * f] = a;
+      remapped[3 * f + 1] = b;
+      remapped[3 * f + 2] = c;
+      if (a == b || b == c || a == c) {
+        fate[f] = FaceFate::kDuplicateVertices;
+      } else if (points_collinear_exact(&raw.positions[3 * a], &raw.positions[3 * b], &raw.positions[3 * c])) {
+        fate[f] = FaceFate::kZeroArea;
+      } else {
+        fate[f] = FaceFate::kKeep;
+      }
+    }
+  });
+
+  // Duplicate faces, in face order so that the first one is kept.
+  FaceSet seen(face_count);
+  std::vector<std::uint32_t>& kept_faces = result.old_face_from_new;
+  kept_faces.reserve(face_count);
+  for (std::uint32_t f = 0; f < face_count; ++f) {
+    switch (fate[f]) {
+      case FaceFate::kDuplicateVertices: ++report.faces_removed_duplicate_vertices; break;
+      case FaceFate::kZeroArea: ++report.faces_removed_zero_area; break;
+      case FaceFate::kKeep:
+        if (seen.insert(remapped.data(), f)) {
+          ++report.faces_removed_duplicate;
+        } else {
+          kept_faces.push_back(f);
+        }
+        break;
+    }
+  }
+
+  // Keep only referenced effective vertices, in their original order.
+  std::vector<std::uint32_t>& new_from_old = result.new_vertex_from_old;
+  new_from_old.assign(vertex_count, kInvalidId);
+  for (std::uint32_t f : kept_faces)
+    for (int i = 0; i < 3; ++i) new_from_old[remapped[3 * f + i]] = 0;
+  std::vector<std::uint32_t>& old_from_new = result.old_vertex_from_new;
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    if (new_from_old[v] == 0) {
+      new_from_old[v] = static_cast<std::uint32_t>(old_from_new.size());
+      old_from_new.push_back(v);
+    }
+  }
+  // Duplicates follow their effective vertex.
+  for (std::uint32_t v = 0; v < vertex_count; ++v)
+    if (effective[v] != v) new_from_old[v] = new_from_old[effective[v]];
+
+  TriangleMesh& out = result.mesh;
+  out.positions.resize(3 * old_from_new.size());
+  for (std::size_t i = 0; i < old_from_new.size(); ++i)
+    std::memcpy(&out.positions[3 * i], &raw.positions[3 * std::size_t{old_from_new[i]}], 3 * sizeof(float));
+  out.faces.resize(3 * kept_faces.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept_faces.size(), 4096), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i)
+      for (int c = 0; c < 3; ++c) out.faces[3 * i + c] = new_from_old[remapped[3 * std::size_t{kept_faces[i]} + c]];
+  });
+
+  report.vertices = out.vertex_count();
+  report.faces = out.face_count();
+  report.vertices_removed_unreferenced = vertex_count - report.duplicate_vertices - report.vertices;
+  return result;
+}
+
+}  // namespace tangible
