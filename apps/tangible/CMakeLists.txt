@@ -1,2 +1,8 @@
-add_executable(tangible main.cpp)
-target_link_libraries(tangible PRIVATE tangible::core CLI11::CLI11 fmt::fmt tangible_warnings)
+# The `tangible` command line: one file per verb.
+add_executable(tangible
+  main.cpp
+  cli_common.cpp
+  verb_info.cpp
+  verb_prep.cpp
+  verb_make_mesh.cpp)
+target_link_libraries(tangible PRIVATE tangible::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)

@@ -77,6 +77,14 @@ class HapticMesh {
   Vec3f bbox_max() const { return {a_.bbox_max[0], a_.bbox_max[1], a_.bbox_max[2]}; }
   float median_edge_length() const { return a_.median_edge_length; }
 
+  // Bytes of all arrays (the resident size of the mesh).
+  std::size_t bytes() const {
+    return a_.positions.size_bytes() + a_.vertex_normals.size_bytes() + a_.faces.size_bytes() +
+           a_.face_normals.size_bytes() + a_.face_edges.size_bytes() + a_.edges.size_bytes() +
+           a_.edge_normals.size_bytes() + a_.edge_flags.size_bytes() + a_.vertex_face_offsets.size_bytes() +
+           a_.vertex_faces.size_bytes() + a_.edge_face_offsets.size_bytes() + a_.edge_faces.size_bytes();
+  }
+
   // The most faces around one vertex / on one edge: bound the tracker's neighbour scan.
   std::uint32_t max_vertex_valence() const { return a_.max_vertex_valence; }
   std::uint32_t max_edge_valence() const { return a_.max_edge_valence; }

@@ -1,0 +1,97 @@
+#include "cli_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+namespace tangible::cli {
+
+int fail(const Error& error) {
+  std::cerr << "tangible: " << error.message() << "\n";
+  return kExitBadInput;
+}
+
+void print_json(const nlohmann::json& object) { std::cout << object.dump(2) << std::endl; }
+
+nlohmann::json prep_report_json(const PrepReport& r, const HapticModel& model) {
+  nlohmann::json seconds = nlohmann::json::object();
+  double total = 0;
+  for (const auto& [step, s] : r.seconds) {
+    seconds[step] = s;
+    total += s;
+  }
+  seconds["total"] = total;
+  const auto& g = r.grid;
+  return {
+      {"vertices_in", r.clean.vertices_in},
+      {"faces_in", r.clean.faces_in},
+      {"duplicate_groups", r.clean.duplicate_groups},
+      {"duplicate_vertices", r.clean.duplicate_vertices},
+      {"faces_removed_duplicate_vertices", r.clean.faces_removed_duplicate_vertices},
+      {"faces_removed_zero_area", r.clean.faces_removed_zero_area},
+      {"faces_removed_duplicate", r.clean.faces_removed_duplicate},
+      {"vertices_removed_unreferenced", r.clean.vertices_removed_unreferenced},
+      {"vertices", model.mesh.vertex_count()},
+      {"faces", model.mesh.face_count()},
+      {"edges", model.mesh.edge_count()},
+      {"boundary_edges", r.topology.boundary_edges},
+      {"nonmanifold_edges", r.topology.nonmanifold_edges},
+      {"inconsistent_orientation_edges", r.topology.inconsistent_orientation_edges},
+      {"faces_flipped", r.topology.faces_flipped},
+      {"components", r.topology.components},
+      {"median_edge_length", model.mesh.median_edge_length()},
+      {"grid",
+       {{"dims", g.dims},
+        {"cell_size", g.cell_size},
+        {"max_faces_per_cell", g.max_faces_per_cell},
+        {"max_faces_per_cell_bound", g.bound},
+        {"bound_reached", g.bound_reached},
+        {"mean_faces_per_nonempty_cell", g.mean_faces_per_nonempty_cell},
+        {"nonempty_cells", g.nonempty_cells},
+        {"bytes", g.bytes}}},
+      {"bytes_total", r.bytes_total},
+      {"seconds", seconds},
+  };
+}
+
+ProgressLine::ProgressLine(bool enabled, int total_steps)
+    : enabled_(enabled && ::isatty(STDERR_FILENO) == 1), total_steps_(total_steps) {
+  if (enabled_) thread_ = std::thread([this] { run(); });
+}
+
+ProgressLine::~ProgressLine() { done(); }
+
+void ProgressLine::step(const std::string& name) {
+  if (!enabled_) return;
+  name_ = name;
+  name_ptr_.store(name_.c_str());
+  step_start_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
+  step_index_.fetch_add(1);
+}
+
+void ProgressLine::done() {
+  if (!enabled_ || stop_.exchange(true)) return;
+  thread_.join();
+  std::fprintf(stderr, "\r\033[K");
+}
+
+void ProgressLine::run() {
+  using namespace std::chrono;
+  while (!stop_.load()) {
+    std::this_thread::sleep_for(milliseconds(100));
+    const int index = step_index_.load();
+    const char* name = name_ptr_.load();
+    if (index == 0 || name == nullptr) continue;
+    const double elapsed =
+        duration<double>(steady_clock::now().time_since_epoch() - steady_clock::duration(step_start_ns_.load())).count();
+    if (elapsed < 1.0) continue;  // only steps longer than a second
+    const int width = 20, filled = width * (index - 1) / std::max(1, total_steps_);
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::fprintf(stderr, "\r\033[K[%s] %d/%d %s %.1f s", bar.c_str(), index, total_steps_, name, elapsed);
+    std::fflush(stderr);
+  }
+}
+
+}  // namespace tangible::cli

@@ -1,0 +1,59 @@
+// Shared pieces of the CLI verbs: exit codes, the one-line error print, JSON output, and the
+// progress line on stderr.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "tangible/core/expected.h"
+#include "tangible/prep/haptic_model.h"
+
+namespace tangible::cli {
+
+// DESIGN.md contract: 0 ok, 2 bad input or usage, 1 internal error.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Prints "tangible: <message>" on stderr and returns kExitBadInput.
+int fail(const Error& error);
+
+// Prints exactly one JSON object on stdout.
+void print_json(const nlohmann::json& object);
+
+// The report of preprocessing, with the keys `tangible prep --json` promises.
+nlohmann::json prep_report_json(const PrepReport& report, const HapticModel& model);
+
+// A one-line progress bar on stderr for steps longer than a second, when stderr is a
+// terminal and not --quiet. Steps are announced with step(); it redraws in its own thread.
+class ProgressLine {
+ public:
+  ProgressLine(bool enabled, int total_steps);
+  ~ProgressLine();
+  void step(const std::string& name);
+  void done();
+
+ private:
+  void run();
+  bool enabled_;
+  int total_steps_;
+  std::atomic<int> step_index_{0};
+  std::atomic<bool> stop_{false};
+  std::string name_;  // written before step_index_ is bumped, read after
+  std::atomic<const char*> name_ptr_{nullptr};
+  std::chrono::steady_clock::time_point step_start_;
+  std::atomic<std::int64_t> step_start_ns_{0};
+  std::thread thread_;
+};
+
+// Where the verbs register themselves.
+void register_info(CLI::App& app, int& exit_code);
+void register_prep(CLI::App& app, int& exit_code);
+void register_make_mesh(CLI::App& app, int& exit_code);
+
+}  // namespace tangible::cli

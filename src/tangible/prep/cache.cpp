@@ -1,0 +1,354 @@
+#include "tangible/prep/cache.h"
+
+#include <bit>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "tangible/core/file_io.h"
+
+// File layout (little-endian; version kCacheVersion):
+//   CacheHeader                        fixed size, starts with kMagic
+//   SectionEntry[section_count]        one per array, in SectionId order
+//   array data                         each section at a 64-byte aligned offset
+// header_checksum covers the header (with that field zero) and the section table; each
+// section has its own checksum. Every index is checked against its range on load, so a
+// cache that passes is as safe for the servo loop as a freshly built model.
+
+namespace tangible {
+
+static_assert(std::endian::native == std::endian::little, "the .tgc cache is little-endian");
+
+namespace {
+
+constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\x1a'};
+constexpr std::uint64_t kAlignment = 64;
+
+enum class SectionId : std::uint32_t {
+  kPositions, kVertexNormals, kFaces, kFaceNormals, kFaceEdges, kEdges, kEdgeNormals, kEdgeFlags,
+  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kGridSlots, kGridCellFaces, kCount
+};
+constexpr std::uint32_t kSectionCount = static_cast<std::uint32_t>(SectionId::kCount);
+
+// Scalars of the model and its report, fixed-width.
+struct CacheScalars {
+  float bbox_min[3], bbox_max[3];
+  float median_edge_length;
+  std::uint32_t max_vertex_valence, max_edge_valence;
+  float grid_origin[3];
+  float grid_cell_size;
+  std::uint32_t grid_dims[3];
+  std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells, grid_bound, grid_bound_reached;
+  double grid_mean_faces_per_nonempty_cell;
+  std::uint32_t clean[10];     // CleanReport, field order
+  std::uint32_t topology[6];   // TopologyReport, field order
+};
+
+struct CacheHeader {
+  char magic[8];
+  std::uint32_t version;
+  std::uint32_t header_bytes;
+  std::uint32_t section_count;
+  std::uint32_t reserved;
+  std::uint64_t file_bytes;
+  std::uint64_t header_checksum;
+  CacheScalars scalars;
+};
+
+struct SectionEntry {
+  std::uint32_t id;
+  std::uint32_t element_bytes;
+  std::uint64_t count;
+  std::uint64_t offset;
+  std::uint64_t checksum;
+};
+
+// A fast 64-bit checksum: four independent multiply-rotate lanes over 8-byte words.
+std::uint64_t checksum(const std::byte* data, std::size_t size) {
+  constexpr std::uint64_t kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
+  std::uint64_t lane[4] = {kPrime1, kPrime2, kPrime1 ^ kPrime2, ~kPrime1};
+  std::size_t i = 0;
+  for (; i + 32 <= size; i += 32)
+    for (int k = 0; k < 4; ++k) {
+      std::uint64_t w;
+      std::memcpy(&w, data + i + 8 * k, 8);
+      lane[k] = std::rotl(lane[k] + w * kPrime2, 31) * kPrime1;
+    }
+  std::uint64_t h = size * kPrime1;
+  for (int k = 0; k < 4; ++k) h = std::rotl(h ^ lane[k], 27) * kPrime1 + kPrime2;
+  for (; i < size; ++i) h = (h ^ static_cast<std::uint64_t>(data[i])) * kPrime2;
+  h ^= h >> 29;
+  return h * kPrime1;
+}
+
+std::uint64_t align_up(std::uint64_t x) { return (x + kAlignment - 1) / kAlignment * kAlignment; }
+
+template <typename T>
+std::span<const std::byte> as_bytes_of(std::span<const T> s) {
+  return std::as_bytes(s);
+}
+
+struct SectionSource {
+  std::span<const std::byte> bytes;
+  std::uint32_t element_bytes;
+};
+
+std::vector<SectionSource> sections_of(const HapticModel& m) {
+  const auto& a = m.mesh.arrays();
+  const auto& g = m.grid.arrays();
+  return {
+      {as_bytes_of(a.positions), 4},          {as_bytes_of(a.vertex_normals), 4},
+      {as_bytes_of(a.faces), 4},              {as_bytes_of(a.face_normals), 4},
+      {as_bytes_of(a.face_edges), 4},         {as_bytes_of(a.edges), 4},
+      {as_bytes_of(a.edge_normals), 4},       {as_bytes_of(a.edge_flags), 1},
+      {as_bytes_of(a.vertex_face_offsets), 4}, {as_bytes_of(a.vertex_faces), 4},
+      {as_bytes_of(a.edge_face_offsets), 4},  {as_bytes_of(a.edge_faces), 4},
+      {as_bytes_of(g.slots), sizeof(GridSlot)}, {as_bytes_of(g.cell_faces), 4},
+  };
+}
+
+CacheScalars scalars_of(const HapticModel& m) {
+  CacheScalars s{};
+  const auto& a = m.mesh.arrays();
+  const auto& g = m.grid.arrays();
+  for (int i = 0; i < 3; ++i) {
+    s.bbox_min[i] = a.bbox_min[i];
+    s.bbox_max[i] = a.bbox_max[i];
+    s.grid_origin[i] = g.origin[i];
+    s.grid_dims[i] = g.dims[i];
+  }
+  s.median_edge_length = a.median_edge_length;
+  s.max_vertex_valence = a.max_vertex_valence;
+  s.max_edge_valence = a.max_edge_valence;
+  s.grid_cell_size = g.cell_size;
+  s.grid_max_faces_per_cell = g.max_faces_per_cell;
+  s.grid_nonempty_cells = g.nonempty_cells;
+  s.grid_bound = m.report.grid.bound;
+  s.grid_bound_reached = m.report.grid.bound_reached ? 1 : 0;
+  s.grid_mean_faces_per_nonempty_cell = m.report.grid.mean_faces_per_nonempty_cell;
+  const CleanReport& c = m.report.clean;
+  const std::uint32_t clean[10] = {c.vertices_in, c.faces_in, c.duplicate_groups, c.duplicate_vertices,
+                                   c.faces_removed_duplicate_vertices, c.faces_removed_zero_area,
+                                   c.faces_removed_duplicate, c.vertices_removed_unreferenced, c.vertices, c.faces};
+  std::memcpy(s.clean, clean, sizeof clean);
+  const TopologyReport& t = m.report.topology;
+  const std::uint32_t topology[6] = {t.edges, t.boundary_edges, t.nonmanifold_edges,
+                                     t.inconsistent_orientation_edges, t.components, t.faces_flipped};
+  std::memcpy(s.topology, topology, sizeof topology);
+  return s;
+}
+
+Error corrupt(const std::string& path, std::uint64_t offset, const std::string& reason) {
+  return Error{path, "byte " + std::to_string(offset),
+               reason + "; the cache is corrupt: delete it and run `tangible prep` again"};
+}
+
+template <typename T>
+bool all_below(std::span<const T> s, std::uint64_t limit) {
+  T worst = 0;
+  for (T v : s) worst = v > worst ? v : worst;  // branch-free max: vectorises
+  return s.empty() || worst < limit;
+}
+
+bool offsets_valid(std::span<const std::uint32_t> offsets, std::uint64_t total) {
+  if (offsets.empty() || offsets[0] != 0 || offsets.back() != total) return false;
+  for (std::size_t i = 1; i < offsets.size(); ++i)
+    if (offsets[i] < offsets[i - 1]) return false;
+  return true;
+}
+
+}  // namespace
+
+Status save_cache(const std::string& path, const HapticModel& model) {
+  const std::vector<SectionSource> sources = sections_of(model);
+  CacheHeader header{};
+  std::memcpy(header.magic, kMagic, sizeof kMagic);
+  header.version = kCacheVersion;
+  header.header_bytes = sizeof(CacheHeader);
+  header.section_count = kSectionCount;
+  header.scalars = scalars_of(model);
+  std::vector<SectionEntry> table(kSectionCount);
+  std::uint64_t offset = align_up(sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry));
+  for (std::uint32_t i = 0; i < kSectionCount; ++i) {
+    table[i] = SectionEntry{i, sources[i].element_bytes, sources[i].bytes.size() / sources[i].element_bytes, offset,
+                            checksum(sources[i].bytes.data(), sources[i].bytes.size())};
+    offset = align_up(offset + sources[i].bytes.size());
+  }
+  header.file_bytes = offset;
+  std::vector<std::byte> head(sizeof(CacheHeader) + table.size() * sizeof(SectionEntry));
+  std::memcpy(head.data(), &header, sizeof header);
+  std::memcpy(head.data() + sizeof header, table.data(), table.size() * sizeof(SectionEntry));
+  header.header_checksum = checksum(head.data(), head.size());
+  std::memcpy(head.data(), &header, sizeof header);
+
+  return write_file_atomic(path, [&](FileWriter& out) {
+    static const std::byte kZeros[kAlignment] = {};
+    out.write(head.data(), head.size());
+    std::uint64_t at = head.size();
+    for (std::uint32_t i = 0; i < kSectionCount; ++i) {
+      out.write(kZeros, table[i].offset - at);
+      out.write(sources[i].bytes);
+      at = table[i].offset + sources[i].bytes.size();
+    }
+    out.write(kZeros, header.file_bytes - at);
+    return Status{};
+  });
+}
+
+bool is_cache_file(const std::string& path) {
+  auto file = MappedFile::open(path);
+  return file && file->bytes().size() >= sizeof kMagic && std::memcmp(file->bytes().data(), kMagic, sizeof kMagic) == 0;
+}
+
+Expected<HapticModel> load_cache(const std::string& path) {
+  Expected<MappedFile> mapped = MappedFile::open(path);
+  if (!mapped) return mapped.error();
+  auto file = std::make_shared<MappedFile>(std::move(*mapped));
+  const std::span<const std::byte> bytes = file->bytes();
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    return Error{path, "byte 0", "not a tangible cache (bad magic)"};
+  if (bytes.size() < sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry))
+    return corrupt(path, bytes.size(), "file ends inside the header");
+  CacheHeader header;
+  std::memcpy(&header, bytes.data(), sizeof header);
+  if (header.version != kCacheVersion)
+    return Error{path, "byte 8",
+                 "cache version " + std::to_string(header.version) + " is not the supported version " +
+                     std::to_string(kCacheVersion) + "; run `tangible prep` again to rebuild it"};
+  if (header.header_bytes != sizeof(CacheHeader) || header.section_count != kSectionCount)
+    return corrupt(path, 12, "unexpected header layout");
+  if (header.file_bytes != bytes.size())
+    return corrupt(path, bytes.size(),
+                   "file is " + std::to_string(bytes.size()) + " bytes but the header says " +
+                       std::to_string(header.file_bytes) + " (truncated?)");
+  {
+    std::vector<std::byte> head(bytes.begin(), bytes.begin() + sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry));
+    std::memset(head.data() + offsetof(CacheHeader, header_checksum), 0, sizeof(std::uint64_t));
+    if (checksum(head.data(), head.size()) != header.header_checksum) return corrupt(path, 0, "header checksum mismatch");
+  }
+  std::vector<SectionEntry> table(kSectionCount);
+  std::memcpy(table.data(), bytes.data() + sizeof(CacheHeader), kSectionCount * sizeof(SectionEntry));
+  std::vector<std::span<const std::byte>> section(kSectionCount);
+  for (std::uint32_t i = 0; i < kSectionCount; ++i) {
+    const SectionEntry& s = table[i];
+    const std::uint64_t entry_at = sizeof(CacheHeader) + i * sizeof(SectionEntry);
+    if (s.id != i || s.element_bytes == 0 || s.offset % kAlignment != 0 || s.offset > bytes.size() ||
+        s.count > (bytes.size() - s.offset) / s.element_bytes)
+      return corrupt(path, entry_at, "section " + std::to_string(i) + " lies outside the file");
+    section[i] = bytes.subspan(s.offset, s.count * s.element_bytes);
+    if (checksum(section[i].data(), section[i].size()) != s.checksum)
+      return corrupt(path, s.offset, "checksum mismatch in section " + std::to_string(i));
+  }
+  auto u32 = [&](SectionId id) {
+    const auto& b = section[static_cast<std::uint32_t>(id)];
+    return std::span<const std::uint32_t>(reinterpret_cast<const std::uint32_t*>(b.data()), b.size() / 4);
+  };
+  auto f32 = [&](SectionId id) {
+    const auto& b = section[static_cast<std::uint32_t>(id)];
+    return std::span<const float>(reinterpret_cast<const float*>(b.data()), b.size() / 4);
+  };
+  const CacheScalars& sc = header.scalars;
+  HapticMesh::Arrays a;
+  a.positions = f32(SectionId::kPositions);
+  a.vertex_normals = f32(SectionId::kVertexNormals);
+  a.faces = u32(SectionId::kFaces);
+  a.face_normals = f32(SectionId::kFaceNormals);
+  a.face_edges = u32(SectionId::kFaceEdges);
+  a.edges = u32(SectionId::kEdges);
+  a.edge_normals = f32(SectionId::kEdgeNormals);
+  {
+    const auto& b = section[static_cast<std::uint32_t>(SectionId::kEdgeFlags)];
+    a.edge_flags = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+  }
+  a.vertex_face_offsets = u32(SectionId::kVertexFaceOffsets);
+  a.vertex_faces = u32(SectionId::kVertexFaces);
+  a.edge_face_offsets = u32(SectionId::kEdgeFaceOffsets);
+  a.edge_faces = u32(SectionId::kEdgeFaces);
+  for (int i = 0; i < 3; ++i) {
+    a.bbox_min[i] = sc.bbox_min[i];
+    a.bbox_max[i] = sc.bbox_max[i];
+  }
+  a.median_edge_length = sc.median_edge_length;
+  a.max_vertex_valence = sc.max_vertex_valence;
+  a.max_edge_valence = sc.max_edge_valence;
+
+  // Shapes and ranges: everything the servo loop will index must be in bounds.
+  const std::uint64_t V = a.positions.size() / 3, F = a.faces.size() / 3, E = a.edges.size() / 2;
+  const bool shapes = a.positions.size() == 3 * V && a.vertex_normals.size() == 3 * V && a.faces.size() == 3 * F &&
+                      a.face_normals.size() == 3 * F && a.face_edges.size() == 3 * F && a.edges.size() == 2 * E &&
+                      a.edge_normals.size() == 3 * E && a.edge_flags.size() == E &&
+                      a.vertex_face_offsets.size() == V + 1 && a.vertex_faces.size() == 3 * F &&
+                      a.edge_face_offsets.size() == E + 1 && a.edge_faces.size() == 3 * F;
+  if (!shapes) return corrupt(path, sizeof(CacheHeader), "array sizes disagree with each other");
+  if (!all_below(a.faces, V) || !all_below(a.edges, V) || !all_below(a.face_edges, E) ||
+      !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !offsets_valid(a.vertex_face_offsets, 3 * F) ||
+      !offsets_valid(a.edge_face_offsets, 3 * F))
+    return corrupt(path, sizeof(CacheHeader), "an index is out of range");
+  for (std::uint64_t v = 0; v < V; ++v)
+    if (a.vertex_face_offsets[v + 1] - a.vertex_face_offsets[v] > a.max_vertex_valence)
+      return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kVertexFaceOffsets)].offset, "vertex valence above its bound");
+  for (std::uint64_t e = 0; e < E; ++e)
+    if (a.edge_face_offsets[e + 1] - a.edge_face_offsets[e] > a.max_edge_valence ||
+        a.edge_face_offsets[e + 1] == a.edge_face_offsets[e])
+      return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kEdgeFaceOffsets)].offset, "edge valence out of range");
+
+  UniformGrid::Arrays g;
+  {
+    const auto& b = section[static_cast<std::uint32_t>(SectionId::kGridSlots)];
+    if (b.size() % sizeof(GridSlot) != 0) return corrupt(path, 0, "grid table has a partial slot");
+    g.slots = std::span<const GridSlot>(reinterpret_cast<const GridSlot*>(b.data()), b.size() / sizeof(GridSlot));
+  }
+  g.cell_faces = u32(SectionId::kGridCellFaces);
+  for (int i = 0; i < 3; ++i) {
+    g.origin[i] = sc.grid_origin[i];
+    g.dims[i] = sc.grid_dims[i];
+  }
+  g.cell_size = sc.grid_cell_size;
+  g.max_faces_per_cell = sc.grid_max_faces_per_cell;
+  g.nonempty_cells = sc.grid_nonempty_cells;
+  const std::uint64_t grid_at = table[static_cast<std::uint32_t>(SectionId::kGridSlots)].offset;
+  if (!std::has_single_bit(g.slots.size()) || !(g.cell_size > 0) || g.dims[0] == 0 || g.dims[1] == 0 || g.dims[2] == 0)
+    return corrupt(path, grid_at, "grid parameters out of range");
+  std::uint64_t cells = 0;
+  if (__builtin_mul_overflow(std::uint64_t{g.dims[0]} * g.dims[1], std::uint64_t{g.dims[2]}, &cells))
+    return corrupt(path, grid_at, "grid dimensions overflow");
+  std::uint64_t empty = 0, used = 0;
+  for (const GridSlot& s : g.slots) {
+    if (s.key == kEmptyCellKey) {
+      ++empty;
+      continue;
+    }
+    ++used;
+    if (s.key >= cells || s.begin > g.cell_faces.size() || s.count > g.cell_faces.size() - s.begin ||
+        s.count > g.max_faces_per_cell)
+      return corrupt(path, grid_at, "grid cell out of range");
+  }
+  if (empty == 0 || used != g.nonempty_cells) return corrupt(path, grid_at, "grid table is inconsistent");
+  if (!all_below(g.cell_faces, F)) return corrupt(path, grid_at, "grid face id out of range");
+
+  HapticModel model;
+  model.mesh = HapticMesh(a, file);
+  model.grid = UniformGrid(g, file);
+  PrepReport& r = model.report;
+  std::uint32_t* clean_fields[10] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
+                                     &r.clean.duplicate_vertices, &r.clean.faces_removed_duplicate_vertices,
+                                     &r.clean.faces_removed_zero_area, &r.clean.faces_removed_duplicate,
+                                     &r.clean.vertices_removed_unreferenced, &r.clean.vertices, &r.clean.faces};
+  for (int i = 0; i < 10; ++i) *clean_fields[i] = sc.clean[i];
+  std::uint32_t* topology_fields[6] = {&r.topology.edges, &r.topology.boundary_edges, &r.topology.nonmanifold_edges,
+                                       &r.topology.inconsistent_orientation_edges, &r.topology.components,
+                                       &r.topology.faces_flipped};
+  for (int i = 0; i < 6; ++i) *topology_fields[i] = sc.topology[i];
+  r.grid.dims = g.dims;
+  r.grid.cell_size = g.cell_size;
+  r.grid.max_faces_per_cell = g.max_faces_per_cell;
+  r.grid.bound = sc.grid_bound;
+  r.grid.bound_reached = sc.grid_bound_reached != 0;
+  r.grid.mean_faces_per_nonempty_cell = sc.grid_mean_faces_per_nonempty_cell;
+  r.grid.nonempty_cells = g.nonempty_cells;
+  r.grid.bytes = model.grid.bytes();
+  r.bytes_total = model.mesh.bytes() + r.grid.bytes;
+  return model;
+}
+
+}  // namespace tangible

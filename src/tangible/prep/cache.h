@@ -1,0 +1,25 @@
+// The .tgc cache: the whole preprocessed HapticModel in one versioned binary file that loads
+// by memory-mapping (no parsing, no copy). Layout and validation rules in cache.cpp.
+#pragma once
+
+#include <string>
+
+#include "tangible/core/expected.h"
+#include "tangible/prep/haptic_model.h"
+
+namespace tangible {
+
+inline constexpr std::uint32_t kCacheVersion = 1;
+
+// Written to a temporary file and renamed, so an interrupted write never leaves a cache that
+// looks valid.
+Status save_cache(const std::string& path, const HapticModel& model);
+
+// Maps the file and checks magic, version, sizes, checksums and every index against its
+// range; a corrupt, truncated or old-version cache is refused with a message saying so.
+Expected<HapticModel> load_cache(const std::string& path);
+
+// True when the file starts with the cache magic.
+bool is_cache_file(const std::string& path);
+
+}  // namespace tangible

@@ -1,0 +1,86 @@
+#include "tangible/prep/haptic_model.h"
+
+#include <chrono>
+
+#include "tangible/io/mesh_file.h"
+#include "tangible/prep/cache.h"
+
+namespace tangible {
+
+namespace {
+
+class StepTimer {
+ public:
+  StepTimer(PrepReport& report, const PrepOptions& options) : report_(report), options_(options) {}
+  void start(const std::string& step) {
+    finish();
+    step_ = step;
+    start_ = std::chrono::steady_clock::now();
+    if (options_.on_step) options_.on_step(step);
+  }
+  void finish() {
+    if (step_.empty()) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    report_.seconds.emplace_back(step_, s);
+    step_.clear();
+  }
+
+ private:
+  PrepReport& report_;
+  const PrepOptions& options_;
+  std::string step_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
+  HapticModel model;
+  PrepReport& report = model.report;
+  StepTimer timer(report, options);
+
+  timer.start("clean");
+  CleanResult cleaned = clean_mesh(raw, options.clean);
+  report.clean = cleaned.report;
+  if (options.orient) {
+    timer.start("orient");
+    report.topology.faces_flipped = orient_consistently(cleaned.mesh);
+  }
+  timer.start("topology");
+  const std::uint32_t flipped = report.topology.faces_flipped;
+  model.mesh = build_haptic_mesh(cleaned.mesh, &report.topology);
+  report.topology.faces_flipped = flipped;
+  cleaned = {};
+
+  timer.start("grid");
+  GridBuildReport grid_report;
+  model.grid = build_uniform_grid(model.mesh.arrays().positions, model.mesh.arrays().faces, options.grid, &grid_report);
+  timer.finish();
+
+  const auto& g = model.grid.arrays();
+  report.grid.dims = g.dims;
+  report.grid.cell_size = g.cell_size;
+  report.grid.max_faces_per_cell = g.max_faces_per_cell;
+  report.grid.bound = options.grid.max_faces_per_cell;
+  report.grid.bound_reached = grid_report.bound_reached;
+  report.grid.mean_faces_per_nonempty_cell = grid_report.mean_faces_per_nonempty_cell;
+  report.grid.nonempty_cells = g.nonempty_cells;
+  report.grid.bytes = model.grid.bytes();
+  report.bytes_total = model.mesh.bytes() + report.grid.bytes;
+  return model;
+}
+
+Expected<HapticModel> load_haptic_model(const std::string& path, const PrepOptions& options) {
+  if (is_cache_file(path)) return load_cache(path);
+  PrepReport read_report;
+  StepTimer timer(read_report, options);
+  timer.start("read");
+  Expected<TriangleMesh> raw = read_mesh(path);
+  timer.finish();
+  if (!raw) return raw.error();
+  HapticModel model = preprocess(*raw, options);
+  model.report.seconds.insert(model.report.seconds.begin(), read_report.seconds.begin(), read_report.seconds.end());
+  return model;
+}
+
+}  // namespace tangible

@@ -1,0 +1,58 @@
+// The whole preprocessed structure of one mesh (Sec. 3.2): the HapticMesh, its uniform grid
+// and the report of what preprocessing found; built from a mesh file or loaded from a .tgc cache.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tangible/core/expected.h"
+#include "tangible/mesh/build_haptic_mesh.h"
+#include "tangible/mesh/clean.h"
+#include "tangible/mesh/haptic_mesh.h"
+#include "tangible/spatial/uniform_grid.h"
+
+namespace tangible {
+
+struct GridStats {
+  std::array<std::uint32_t, 3> dims{};
+  float cell_size = 0;
+  std::uint32_t max_faces_per_cell = 0;
+  std::uint32_t bound = 0;  // the max_faces_per_cell asked for
+  bool bound_reached = true;
+  double mean_faces_per_nonempty_cell = 0;
+  std::uint32_t nonempty_cells = 0;
+  std::uint64_t bytes = 0;
+};
+
+struct PrepReport {
+  CleanReport clean;
+  TopologyReport topology;
+  GridStats grid;
+  std::uint64_t bytes_total = 0;                         // mesh + grid arrays
+  std::vector<std::pair<std::string, double>> seconds;  // per step, in order
+};
+
+struct HapticModel {
+  HapticMesh mesh;
+  UniformGrid grid;
+  PrepReport report;
+};
+
+struct PrepOptions {
+  CleanOptions clean;
+  bool orient = false;  // make orientation consistent per component
+  GridBuildOptions grid;
+  // Called at the start of each step with its name ("read", "clean", ...); may be empty.
+  std::function<void(const std::string& step)> on_step;
+};
+
+// Clean, orient (if asked), build connectivity and normals, build the grid.
+HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options);
+
+// A .tgc cache (by its magic) is loaded; any other file is read as a mesh and preprocessed.
+Expected<HapticModel> load_haptic_model(const std::string& path, const PrepOptions& options);
+
+}  // namespace tangible
