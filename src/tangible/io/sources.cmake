@@ -1,2 +1,4 @@
 target_sources(tangible_core PRIVATE
-)
+  ${CMAKE_CURRENT_LIST_DIR}/ply.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/obj.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mesh_file.cpp)
