@@ -1,1 +1,25 @@
+# tangible-bench: benchmarks against the baselines a user would otherwise pick
+# (Assimp for reading, Embree for collision). Built by default; not run by CTest except the
+# small smoke runs below.
+find_package(assimp REQUIRED)
+find_package(benchmark REQUIRED)
 
+set(TANGIBLE_SHARED_DATA_FOR_BENCH "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real reconstructions")
+
+add_executable(tangible-bench
+  main.cpp
+  bench_prep.cpp
+  assimp_baseline.cpp)
+target_link_libraries(tangible-bench PRIVATE tangible::core assimp::assimp CLI11::CLI11 fmt::fmt
+  nlohmann_json::nlohmann_json tangible_warnings)
+target_compile_definitions(tangible-bench PRIVATE TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA_FOR_BENCH}")
+
+if(TANGIBLE_BUILD_TESTS)
+  # Smoke run: the benchmark works end to end on a small size (skipped without ../shared).
+  if(EXISTS "${TANGIBLE_SHARED_DATA_FOR_BENCH}/monstree/surface-L3-clean.ply")
+    add_test(NAME bench_prep_smoke COMMAND tangible-bench prep --sizes 0.5 --repetitions 1
+      --work-dir ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  else()
+    message(STATUS "bench_prep_smoke skipped: ${TANGIBLE_SHARED_DATA_FOR_BENCH} is absent")
+  endif()
+endif()

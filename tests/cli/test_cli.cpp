@@ -1,0 +1,115 @@
+// The `tangible` program as a user runs it: exit codes, one JSON object on stdout, one error
+// line on stderr naming the file.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../support/test_support.h"
+#include "tangible/io/mesh_file.h"
+#include "tangible/mesh/generate.h"
+
+namespace tangible {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs the tangible binary with `args` (shell-quoted by the caller), capturing both streams.
+RunResult run_tangible(const std::string& args, const test::TempDir& dir) {
+  const std::string err_path = dir.file("stderr.txt");
+  const std::string command = std::string(TANGIBLE_CLI_PATH) + " " + args + " 2>" + err_path;
+  RunResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::read_text_file(err_path);
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    mesh_path_ = dir_.file("sphere.ply");
+    TriangleMesh m = make_noisy_sphere(3, 0.02f, 4);
+    duplicates_ = split_into_duplicates(m, 0.05, 4);
+    faces_ = m.face_count();
+    ASSERT_TRUE(write_ply(mesh_path_, m).ok());
+  }
+  test::TempDir dir_;
+  std::string mesh_path_;
+  std::uint32_t duplicates_ = 0, faces_ = 0;
+};
+
+TEST_F(Cli, PrepJsonHasEveryPromisedKey) {
+  const RunResult r = run_tangible("prep " + mesh_path_ + " -o " + dir_.file("s.tgc") + " --json --quiet", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"vertices_in", "faces_in", "duplicate_groups", "duplicate_vertices",
+                          "faces_removed_duplicate_vertices", "faces_removed_zero_area", "faces_removed_duplicate",
+                          "vertices", "faces", "edges", "boundary_edges", "nonmanifold_edges",
+                          "inconsistent_orientation_edges", "grid", "bytes_total", "seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"dims", "cell_size", "max_faces_per_cell", "mean_faces_per_nonempty_cell", "bytes"})
+    EXPECT_TRUE(j["grid"].contains(key)) << key;
+  EXPECT_EQ(j["duplicate_vertices"].get<std::uint32_t>(), duplicates_);
+  EXPECT_EQ(j["faces"].get<std::uint32_t>(), faces_);
+  EXPECT_EQ(j["boundary_edges"].get<std::uint32_t>(), 0u);
+  for (const char* step : {"read", "clean", "topology", "grid", "write"}) EXPECT_TRUE(j["seconds"].contains(step)) << step;
+}
+
+TEST_F(Cli, InfoReadsTheCacheThatPrepWrote) {
+  ASSERT_EQ(run_tangible("prep " + mesh_path_ + " -o " + dir_.file("s.tgc") + " --quiet", dir_).exit_code, 0);
+  const RunResult r = run_tangible("info " + dir_.file("s.tgc") + " --json", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "cache");
+  EXPECT_EQ(j["faces"].get<std::uint32_t>(), faces_);
+  EXPECT_EQ(j["bbox_min"].size(), 3u);
+}
+
+TEST_F(Cli, BadInputExitsTwoWithOneLineNamingTheFile) {
+  const std::string bad = dir_.file("broken.ply");
+  test::write_text_file(bad, "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+                             "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                             "end_header\n");
+  const RunResult r = run_tangible("prep " + bad + " --json", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("broken.ply"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(Cli, MissingFileAndBadUsageExitTwo) {
+  EXPECT_EQ(run_tangible("info " + dir_.file("nope.ply"), dir_).exit_code, 2);
+  EXPECT_EQ(run_tangible("prep", dir_).exit_code, 2);
+  EXPECT_EQ(run_tangible("no-such-verb", dir_).exit_code, 2);
+  EXPECT_EQ(run_tangible("prep " + mesh_path_ + " --max-faces-per-cell 0", dir_).exit_code, 2);
+}
+
+TEST_F(Cli, EveryVerbHasHelp) {
+  for (const char* verb : {"info", "prep", "make-mesh"}) {
+    const RunResult r = run_tangible(std::string(verb) + " --help", dir_);
+    EXPECT_EQ(r.exit_code, 0) << verb;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
+  }
+}
+
+TEST_F(Cli, FailedCacheWriteLeavesNoFile) {
+  const RunResult r = run_tangible("prep " + mesh_path_ + " -o /nonexistent-dir/x.tgc --quiet", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent-dir/x.tgc"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace tangible

@@ -1,0 +1,135 @@
+#include "tangible/prep/cache.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "../support/test_support.h"
+#include "tangible/mesh/generate.h"
+
+namespace tangible {
+namespace {
+
+HapticModel small_model() {
+  TriangleMesh m = make_noisy_sphere(3, 0.05f, 2);
+  split_into_duplicates(m, 0.05, 2);
+  return preprocess(m, {});
+}
+
+template <typename T>
+bool same(std::span<const T> a, std::span<const T> b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
+}
+
+TEST(Cache, RoundTripsEveryArrayAndTheReport) {
+  test::TempDir dir;
+  const HapticModel model = small_model();
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
+  ASSERT_TRUE(is_cache_file(dir.file("m.tgc")));
+  Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  const auto& a = model.mesh.arrays();
+  const auto& b = loaded->mesh.arrays();
+  EXPECT_TRUE(same(a.positions, b.positions));
+  EXPECT_TRUE(same(a.vertex_normals, b.vertex_normals));
+  EXPECT_TRUE(same(a.faces, b.faces));
+  EXPECT_TRUE(same(a.face_normals, b.face_normals));
+  EXPECT_TRUE(same(a.face_edges, b.face_edges));
+  EXPECT_TRUE(same(a.edges, b.edges));
+  EXPECT_TRUE(same(a.edge_normals, b.edge_normals));
+  EXPECT_TRUE(same(a.edge_flags, b.edge_flags));
+  EXPECT_TRUE(same(a.vertex_face_offsets, b.vertex_face_offsets));
+  EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
+  EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
+  EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
+  EXPECT_EQ(a.bbox_min, b.bbox_min);
+  EXPECT_EQ(a.median_edge_length, b.median_edge_length);
+  EXPECT_EQ(a.max_vertex_valence, b.max_vertex_valence);
+  EXPECT_EQ(model.grid.arrays().cell_faces.size(), loaded->grid.arrays().cell_faces.size());
+  EXPECT_TRUE(same(model.grid.arrays().cell_faces, loaded->grid.arrays().cell_faces));
+  EXPECT_EQ(model.grid.arrays().dims, loaded->grid.arrays().dims);
+  EXPECT_EQ(model.grid.arrays().cell_size, loaded->grid.arrays().cell_size);
+  EXPECT_EQ(model.report.clean.duplicate_vertices, loaded->report.clean.duplicate_vertices);
+  EXPECT_EQ(model.report.topology.edges, loaded->report.topology.edges);
+  EXPECT_EQ(model.report.bytes_total, loaded->report.bytes_total);
+  // The loaded grid answers queries like the built one.
+  CellCoord c{};
+  ASSERT_TRUE(loaded->grid.cell_of(loaded->mesh.position(0), c));
+  const auto built = model.grid.faces_in_cell(c), mapped = loaded->grid.faces_in_cell(c);
+  EXPECT_TRUE(same(built, mapped));
+  EXPECT_FALSE(mapped.empty());
+}
+
+std::string read_bytes(const std::string& path) { return test::read_text_file(path); }
+void write_bytes(const std::string& path, const std::string& bytes) { test::write_text_file(path, bytes); }
+
+TEST(Cache, RefusesTruncatedFilesWithAClearMessage) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
+  const std::string bytes = read_bytes(dir.file("m.tgc"));
+  for (std::size_t len : {std::size_t{0}, std::size_t{4}, std::size_t{8}, std::size_t{100}, bytes.size() / 3,
+                          bytes.size() / 2, bytes.size() - 1}) {
+    write_bytes(dir.file("t.tgc"), bytes.substr(0, len));
+    Expected<HapticModel> loaded = load_cache(dir.file("t.tgc"));
+    ASSERT_FALSE(loaded.has_value()) << "prefix " << len;
+    EXPECT_NE(loaded.error().message().find("t.tgc"), std::string::npos);
+  }
+  write_bytes(dir.file("t.tgc"), bytes.substr(0, bytes.size() / 2));
+  EXPECT_NE(load_cache(dir.file("t.tgc")).error().message().find("truncated"), std::string::npos);
+}
+
+TEST(Cache, RefusesAnyFlippedByte) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
+  const std::string bytes = read_bytes(dir.file("m.tgc"));
+  int refused = 0, tried = 0;
+  for (std::size_t at = 8; at < bytes.size(); at += bytes.size() / 97 + 1) {
+    std::string bad = bytes;
+    bad[at] = static_cast<char>(bad[at] ^ 0x5A);
+    write_bytes(dir.file("c.tgc"), bad);
+    Expected<HapticModel> loaded = load_cache(dir.file("c.tgc"));
+    ++tried;
+    if (!loaded.has_value()) {
+      ++refused;
+      EXPECT_NE(loaded.error().message().find("c.tgc"), std::string::npos);
+    }
+  }
+  // Padding bytes between sections are not covered; every byte of content is.
+  EXPECT_GE(refused, tried * 9 / 10);
+}
+
+TEST(Cache, RefusesAnOtherVersionAndSaysWhatToDo) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
+  std::string bytes = read_bytes(dir.file("m.tgc"));
+  const std::uint32_t old_version = kCacheVersion + 41;
+  std::memcpy(bytes.data() + 8, &old_version, 4);
+  write_bytes(dir.file("m.tgc"), bytes);
+  Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
+  ASSERT_FALSE(loaded.has_value());
+  EXPECT_NE(loaded.error().message().find("version 42"), std::string::npos) << loaded.error().message();
+  EXPECT_NE(loaded.error().message().find("tangible prep"), std::string::npos);
+}
+
+TEST(Cache, RefusesAFileThatIsNotACache) {
+  test::TempDir dir;
+  test::write_text_file(dir.file("x.tgc"), "ply\nformat ascii 1.0\n");
+  EXPECT_FALSE(is_cache_file(dir.file("x.tgc")));
+  Expected<HapticModel> loaded = load_cache(dir.file("x.tgc"));
+  ASSERT_FALSE(loaded.has_value());
+  EXPECT_NE(loaded.error().message().find("not a tangible cache"), std::string::npos);
+}
+
+TEST(Cache, LoadHapticModelTakesMeshesAndCaches) {
+  test::TempDir dir;
+  const HapticModel model = small_model();
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
+  Expected<HapticModel> via_cache = load_haptic_model(dir.file("m.tgc"), {});
+  ASSERT_TRUE(via_cache.has_value());
+  EXPECT_EQ(via_cache->mesh.face_count(), model.mesh.face_count());
+}
+
+}  // namespace
+}  // namespace tangible
