@@ -28,3 +28,10 @@ tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_topology.cpp)
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
 
 # prep tests (pipeline, cache)
+tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
+
+# cli tests (the tangible program as a user runs it)
+tangible_add_test(test_cli cli/test_cli.cpp)
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE TANGIBLE_CLI_PATH="$<TARGET_FILE:tangible>")
+add_dependencies(test_cli tangible)
