@@ -209,6 +209,16 @@ TEST(ParsePly, SkipsOtherElementsBeforeAndAfter) {
   }
 }
 
+TEST(ParsePly, ReadsFacesDeclaredBeforeVertices) {
+  for (Fmt f : kAllFormats) {
+    SCOPED_TRACE(format_name(f));
+    auto mesh = parse(make_ply(f, {square_faces(), square_vertices()}));
+    ASSERT_TRUE(mesh) << mesh.error().message();
+    EXPECT_EQ(mesh->positions, kSquarePositions);
+    EXPECT_EQ(mesh->faces, kSquareFaces);
+  }
+}
+
 TEST(ParsePly, ReadsTheMveHeaderLayout) {
   // The exact header libmve writes for an FSSR surface (surface-L3-clean.ply).
   const std::string header =
