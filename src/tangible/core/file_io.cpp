@@ -90,7 +90,9 @@ Expected<MappedFile> MappedFile::open(const std::string& path) {
       ::close(fd);
       return e;
     }
-    ::madvise(p, file.size_, MADV_SEQUENTIAL | MADV_WILLNEED);
+    // Two separate pieces of advice (they are values, not bits): read ahead, and soon.
+    ::madvise(p, file.size_, MADV_SEQUENTIAL);
+    ::madvise(p, file.size_, MADV_WILLNEED);
     file.data_ = static_cast<const std::byte*>(p);
   }
   ::close(fd);
