@@ -1,0 +1,2 @@
+target_sources(tangible_core PRIVATE
+)
