@@ -24,6 +24,7 @@ tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_topology.cpp)
 
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
+tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp)
 
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
 
