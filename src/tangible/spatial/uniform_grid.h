@@ -20,6 +20,22 @@ struct GridSlot {
 };
 inline constexpr std::uint64_t kEmptyCellKey = ~std::uint64_t{0};
 
+// The hash that places a key in the table: home slot = grid_cell_hash(key) & (capacity - 1),
+// then linear probing. Part of the stored layout (a cache of slots must use the same one).
+// The splitmix64 finalizer (Steele, Lea and Flood 2014, constants of Stafford's Mix13).
+inline std::uint64_t grid_cell_hash(std::uint64_t key) noexcept {
+  key = (key ^ (key >> 30)) * 0xbf58476d1ce4e5b9ull;
+  key = (key ^ (key >> 27)) * 0x94d049bb133111ebull;
+  return key ^ (key >> 31);
+}
+
+// Coordinate of the k-th cell boundary plane on one axis: origin + k * cell_size, in double.
+// Every cell-box computation (build, brute-force checks, walk) goes through this one formula,
+// so cells tile the box without gaps or overlaps.
+inline double grid_boundary(float origin, float cell_size, std::uint32_t k) noexcept {
+  return static_cast<double>(origin) + static_cast<double>(k) * static_cast<double>(cell_size);
+}
+
 struct CellCoord {
   std::uint32_t x, y, z;
   friend bool operator==(const CellCoord&, const CellCoord&) = default;
@@ -55,14 +71,26 @@ class UniformGrid {
   // Faces touching a cell (empty span for an empty cell). No allocation.
   std::span<const FaceId> faces_in_cell(const CellCoord& c) const noexcept;
 
-  // The min and max corners of a cell.
+  // The min and max corners of a cell (the double bounds below, rounded to float).
   Vec3f cell_min(const CellCoord& c) const noexcept;
   Vec3f cell_max(const CellCoord& c) const noexcept;
+
+  // The exact closed box of a cell, as the build tests faces against it.
+  void cell_bounds(const CellCoord& c, Vec3d& lo, Vec3d& hi) const noexcept;
+
+  // Linear cell index ix + dims[0] * (iy + dims[1] * iz), the GridSlot key.
+  std::uint64_t cell_key(const CellCoord& c) const noexcept {
+    return c.x + static_cast<std::uint64_t>(a_.dims[0]) * (c.y + static_cast<std::uint64_t>(a_.dims[1]) * c.z);
+  }
+  std::uint32_t nonempty_cells() const { return a_.nonempty_cells; }
 
   // Visits, in order from p0 to p1, every cell the segment passes (3D DDA, Amanatides & Woo
   // 1987), clipped to the grid's box. visit(const CellCoord&, float t_enter, float t_exit)
   // gets the segment parameters (0..1) where the segment is inside that cell and returns
   // false to stop. Allocates nothing. Returns false if the visitor stopped the walk.
+  // Consecutive cells share a face and t_exit of one is t_enter of the next: through a cell
+  // edge or corner the walk steps one axis at a time, visiting the cells between with
+  // t_enter == t_exit. A zero-length segment inside the box visits its cell with (0, 1).
   template <typename Visitor>
   bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit) const noexcept;
 
@@ -86,7 +114,12 @@ struct GridBuildReport {
 // Builds the grid over the faces (3 vertex ids each) of `positions` (3 floats per vertex).
 // A face belongs to a cell when its triangle overlaps the closed cell box (exact separating
 // axis test, which covers the paper's vertex-in-cell and edge-crosses-cell cases).
-// Parallel (TBB); the result does not depend on the number of threads.
+// The box is that of the referenced vertices, padded so every vertex lies strictly inside.
+// Without options.cell_size the size is searched (at most 8 sizes) for the largest that keeps
+// every cell within max_faces_per_cell, or within the most faces sharing one vertex where that
+// is more (bound_reached then says false). A given cell_size is used as is, except that cells
+// per axis stay <= 2^21 and the (cell, face) pairs within 32-bit offsets.
+// Parallel (TBB); the result, bytes included, does not depend on the number of threads.
 UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const std::uint32_t> faces,
                                const GridBuildOptions& options, GridBuildReport* report = nullptr);
 

@@ -1,0 +1,437 @@
+#include "tangible/spatial/uniform_grid.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "spatial_test_meshes.h"
+#include "../support/test_support.h"
+#include "tangible/core/file_io.h"
+
+namespace tangible {
+namespace {
+
+using test::add_face;
+using test::add_patch;
+using test::add_triangle;
+using test::add_vertex;
+using test::brute_force_membership;
+using test::build_grid;
+using test::grid_membership;
+
+std::uint32_t max_slot_count(const UniformGrid& grid) {
+  std::uint32_t m = 0;
+  for (const GridSlot& s : grid.arrays().slots)
+    if (s.key != kEmptyCellKey) m = std::max(m, s.count);
+  return m;
+}
+
+// Two tiny triangles pinning the bounding box to [0, 1]^3. With cell size 1/8 the box then
+// has 9 cells per axis from -1/16: every boundary plane is a float (checked where used).
+void add_unit_box_anchors(TriangleMesh& mesh) {
+  add_triangle(mesh, {0, 0, 0}, {0.01f, 0, 0}, {0, 0.01f, 0});
+  add_triangle(mesh, {1, 1, 1}, {0.99f, 1, 1}, {1, 0.99f, 1});
+}
+
+TEST(UniformGridBuild, MembershipMatchesBruteForceOnRandomSoups) {
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    const TriangleMesh mesh = test::random_soup(seed, 200, 1.0f);
+    GridBuildOptions options;
+    options.cell_size = 0.1f;
+    const UniformGrid grid = build_grid(mesh, options);
+    const auto dims = grid.dims();
+    EXPECT_GE(std::uint64_t{dims[0]} * dims[1] * dims[2], 1000u);
+    EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh)) << "seed " << seed;
+  }
+}
+
+TEST(UniformGridBuild, MembershipMatchesBruteForceWithSearchedCellSize) {
+  const TriangleMesh mesh = test::random_soup(11, 200, 1.0f);
+  GridBuildOptions options;
+  options.max_faces_per_cell = 16;
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, options, &report);
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+  EXPECT_LE(grid.max_faces_per_cell(), 16u);
+  EXPECT_TRUE(report.bound_reached);
+}
+
+TEST(UniformGridBuild, MembershipMatchesBruteForceOnNoisySphere) {
+  const TriangleMesh mesh = test::noisy_sphere(3, 0.05f, 5);
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, {}, &report);
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+  EXPECT_LE(grid.max_faces_per_cell(), 32u);
+  EXPECT_GT(grid.arrays().nonempty_cells, 50u);
+}
+
+TEST(UniformGridBuild, MembershipMatchesBruteForceWithVerticesOnCellBoundaries) {
+  TriangleMesh base = test::random_soup(21, 100, 1.0f);
+  add_unit_box_anchors(base);
+  GridBuildOptions options;
+  options.cell_size = 0.125f;
+  const UniformGrid first = build_grid(base, options);
+  // Boundary planes strictly inside [0, 1], as floats.
+  std::vector<float> planes[3];
+  for (int axis = 0; axis < 3; ++axis)
+    for (std::uint32_t k = 0; k <= first.dims()[axis]; ++k) {
+      CellCoord c{0, 0, 0};
+      (axis == 0 ? c.x : axis == 1 ? c.y : c.z) = k;
+      Vec3d lo, hi;
+      first.cell_bounds(c, lo, hi);
+      const auto f = static_cast<float>(lo[axis]);
+      if (lo[axis] > 0 && lo[axis] < 1 && static_cast<double>(f) == lo[axis]) planes[axis].push_back(f);
+    }
+  for (int axis = 0; axis < 3; ++axis) ASSERT_GE(planes[axis].size(), 6u) << "boundary planes are not floats";
+
+  TriangleMesh mesh = base;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  const auto plane = [&](int axis) { return planes[axis][rng() % planes[axis].size()]; };
+  for (int i = 0; i < 80; ++i) {
+    Vec3f v[3];
+    for (Vec3f& p : v)
+      for (int axis = 0; axis < 3; ++axis) p[axis] = (rng() % 3 != 0) ? plane(axis) : unit(rng);
+    add_triangle(mesh, v[0], v[1], v[2]);
+  }
+  // A triangle in a boundary plane, one with an edge along a cell edge, one with a vertex on a corner.
+  const float x = planes[0][2], y = planes[1][3], z = planes[2][1];
+  add_triangle(mesh, {x, 0.1f, 0.2f}, {x, 0.8f, 0.3f}, {x, 0.4f, 0.9f});
+  add_triangle(mesh, {0.05f, y, z}, {0.95f, y, z}, {0.5f, 0.9f, 0.9f});
+  add_triangle(mesh, {x, y, z}, {0.9f, 0.95f, 0.9f}, {0.95f, 0.9f, 0.99f});
+
+  const UniformGrid grid = build_grid(mesh, options);
+  ASSERT_EQ(grid.origin(), first.origin()) << "the added faces must not move the box";
+  ASSERT_EQ(grid.dims(), first.dims());
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+}
+
+TEST(UniformGridBuild, EveryVertexLiesStrictlyInsideTheBox) {
+  for (const TriangleMesh& mesh : {test::random_soup(8, 300, 3.0f), test::noisy_sphere(2, 0.1f, 2)}) {
+    const UniformGrid grid = build_grid(mesh);
+    const auto dims = grid.dims();
+    Vec3d lo, hi, unused;
+    grid.cell_bounds({0, 0, 0}, lo, unused);
+    grid.cell_bounds({dims[0] - 1, dims[1] - 1, dims[2] - 1}, unused, hi);
+    for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+      const Vec3d p = mesh.position(v).cast<double>();
+      EXPECT_TRUE((p.array() > lo.array()).all() && (p.array() < hi.array()).all()) << "vertex " << v;
+    }
+  }
+}
+
+TEST(UniformGridBuild, FlatMeshGetsOneCellAlongItsNormal) {
+  TriangleMesh mesh;
+  add_patch(mesh, 0, 0, 4, 16, 2.5f);  // z extent 0
+  const UniformGrid grid = build_grid(mesh);
+  EXPECT_EQ(grid.dims()[2], 1u);
+  EXPECT_GT(grid.dims()[0], 1u);
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+  CellCoord c{};
+  EXPECT_TRUE(grid.cell_of(Vec3f(2, 2, 2.5f), c));
+}
+
+TEST(UniformGridBuild, SlotsFormAValidHashTable) {
+  const TriangleMesh mesh = test::noisy_sphere(4, 0.02f, 3);
+  const UniformGrid grid = build_grid(mesh);
+  const auto& a = grid.arrays();
+  const std::size_t capacity = a.slots.size();
+  ASSERT_GT(capacity, 0u);
+  EXPECT_EQ(capacity & (capacity - 1), 0u) << "capacity is a power of two";
+  std::size_t used = 0, total = 0;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
+  for (const GridSlot& s : a.slots) {
+    if (s.key == kEmptyCellKey) continue;
+    ++used;
+    total += s.count;
+    ranges.emplace_back(s.begin, s.count);
+    ASSERT_GT(s.count, 0u);
+    const auto x = static_cast<std::uint32_t>(s.key % a.dims[0]);
+    const auto y = static_cast<std::uint32_t>(s.key / a.dims[0] % a.dims[1]);
+    const auto z = static_cast<std::uint32_t>(s.key / a.dims[0] / a.dims[1]);
+    ASSERT_LT(z, a.dims[2]);
+    const auto faces = grid.faces_in_cell({x, y, z});
+    ASSERT_EQ(faces.data(), a.cell_faces.data() + s.begin) << "lookup finds the slot";
+    ASSERT_EQ(faces.size(), s.count);
+    EXPECT_TRUE(std::is_sorted(faces.begin(), faces.end()));
+    EXPECT_EQ(std::adjacent_find(faces.begin(), faces.end()), faces.end()) << "no face twice in a cell";
+  }
+  EXPECT_LE(2 * used, capacity) << "load factor <= 0.5";
+  EXPECT_EQ(used, a.nonempty_cells);
+  EXPECT_EQ(total, a.cell_faces.size());
+  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
+  // The ranges tile cell_faces.
+  std::sort(ranges.begin(), ranges.end());
+  std::uint32_t next = 0;
+  for (const auto& [begin, count] : ranges) {
+    EXPECT_EQ(begin, next);
+    next = begin + count;
+  }
+  EXPECT_EQ(grid.bytes(), capacity * sizeof(GridSlot) + a.cell_faces.size() * sizeof(std::uint32_t));
+}
+
+TEST(UniformGridBuild, FacesInEmptyOrOutOfRangeCellsAreEmpty) {
+  TriangleMesh mesh;
+  add_triangle(mesh, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+  add_triangle(mesh, {9, 9, 9}, {10, 9, 9}, {9, 10, 9});
+  GridBuildOptions options;
+  options.cell_size = 1.0f;
+  const UniformGrid grid = build_grid(mesh, options);
+  CellCoord middle{};
+  ASSERT_TRUE(grid.cell_of(Vec3f(5, 5, 5), middle));
+  EXPECT_TRUE(grid.faces_in_cell(middle).empty());
+  EXPECT_TRUE(grid.faces_in_cell({grid.dims()[0], 0, 0}).empty());
+  CellCoord corner{};
+  ASSERT_TRUE(grid.cell_of(Vec3f(0.1f, 0.1f, 0), corner));
+  ASSERT_EQ(grid.faces_in_cell(corner).size(), 1u);
+  EXPECT_EQ(grid.faces_in_cell(corner)[0], 0u);
+}
+
+TEST(UniformGridBuild, UnevenDensityStaysUnderTheBound) {
+  // 800 coarse faces of edge 1 and a patch 50 times finer (5000 faces) lying just above them.
+  TriangleMesh mesh;
+  add_patch(mesh, 0, 0, 20, 20, 0);
+  add_patch(mesh, 5, 5, 1, 50, 0.01f);
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, {}, &report);
+  EXPECT_TRUE(report.bound_reached);
+  EXPECT_LE(max_slot_count(grid), 32u);
+  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
+  EXPECT_LE(report.iterations, 8u);
+  EXPECT_GT(report.mean_faces_per_nonempty_cell, 1.0);
+}
+
+TEST(UniformGridBuild, FanOnOneVertexStopsWithBoundNotReached) {
+  TriangleMesh mesh;
+  const std::uint32_t centre = add_vertex(mesh, {0, 0, 0});
+  for (int i = 0; i < 100; ++i) {
+    const float angle = 6.2831853f * static_cast<float>(i) / 100.0f;
+    add_vertex(mesh, {std::cos(angle), std::sin(angle), 0.1f * static_cast<float>(i % 3)});
+  }
+  for (std::uint32_t i = 0; i < 100; ++i) add_face(mesh, centre, 1 + i, 1 + (i + 1) % 100);
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, {}, &report);
+  EXPECT_FALSE(report.bound_reached);
+  EXPECT_LE(report.iterations, 8u);
+  EXPECT_EQ(grid.max_faces_per_cell(), 100u);
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+}
+
+TEST(UniformGridBuild, CoincidentUnweldedFanStopsWithBoundNotReached) {
+  // The same fan with its own copy of the centre in every face: vertex valence says nothing,
+  // the stall of the search must stop it.
+  TriangleMesh mesh;
+  for (int i = 0; i < 100; ++i) {
+    const float a0 = 6.2831853f * static_cast<float>(i) / 100.0f;
+    const float a1 = 6.2831853f * static_cast<float>(i + 1) / 100.0f;
+    add_triangle(mesh, {0, 0, 0}, {std::cos(a0), std::sin(a0), 0}, {std::cos(a1), std::sin(a1), 0.05f});
+  }
+  GridBuildOptions options;
+  options.max_faces_per_cell = 32;
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, options, &report);
+  EXPECT_FALSE(report.bound_reached);
+  EXPECT_LE(report.iterations, 8u);
+  EXPECT_EQ(grid.max_faces_per_cell(), 100u);
+}
+
+TEST(UniformGridBuild, GrowsCellsWhenFarBelowTheBound) {
+  const TriangleMesh mesh = test::noisy_sphere(4, 0.0f, 1);  // edges about 0.07
+  GridBuildOptions options;
+  options.max_faces_per_cell = 400;
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, options, &report);
+  EXPECT_LE(grid.max_faces_per_cell(), 400u);
+  EXPECT_GE(grid.max_faces_per_cell(), 100u) << "cells should have grown toward the bound";
+  EXPECT_GT(report.iterations, 1u);
+}
+
+TEST(UniformGridBuild, UsesTheGivenCellSize) {
+  const TriangleMesh mesh = test::noisy_sphere(2, 0.0f, 1);
+  GridBuildOptions options;
+  options.cell_size = 0.3f;
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, options, &report);
+  EXPECT_EQ(grid.cell_size(), 0.3f);
+  EXPECT_EQ(report.iterations, 1u);
+  // The box covers the mesh with less than two cells of slack per axis.
+  float lo = 1e9f, hi = -1e9f;
+  for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+    lo = std::min(lo, mesh.position(v).x());
+    hi = std::max(hi, mesh.position(v).x());
+  }
+  EXPECT_GE(static_cast<float>(grid.dims()[0]) * 0.3f, hi - lo);
+  EXPECT_LE(static_cast<float>(grid.dims()[0]) * 0.3f, hi - lo + 0.6f);
+}
+
+TEST(UniformGridBuild, EmptyMeshGivesAnEmptyGrid) {
+  const UniformGrid grid = build_uniform_grid({}, {}, {});
+  CellCoord c{};
+  EXPECT_FALSE(grid.cell_of(Vec3f(0, 0, 0), c));
+  EXPECT_TRUE(grid.faces_in_cell({0, 0, 0}).empty());
+  EXPECT_EQ(grid.bytes(), 0u);
+  int visits = 0;
+  grid.walk_segment(Vec3f(0, 0, 0), Vec3f(1, 1, 1), [&](const CellCoord&, float, float) { return ++visits, true; });
+  EXPECT_EQ(visits, 0);
+}
+
+TEST(UniformGridBuild, SameResultForOneAndTwoThreads) {
+  TriangleMesh mesh = test::noisy_sphere(5, 0.03f, 9);
+  const TriangleMesh soup = test::random_soup(3, 2000, 1.0f);
+  const std::uint32_t base = mesh.vertex_count();
+  mesh.positions.insert(mesh.positions.end(), soup.positions.begin(), soup.positions.end());
+  for (std::uint32_t v : soup.faces) mesh.faces.push_back(base + v);
+  UniformGrid grids[2];
+  GridBuildReport reports[2];
+  for (int i = 0; i < 2; ++i) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(i + 1));
+    grids[i] = build_grid(mesh, {}, &reports[i]);
+  }
+  const auto& a = grids[0].arrays();
+  const auto& b = grids[1].arrays();
+  EXPECT_EQ(a.origin, b.origin);
+  EXPECT_EQ(a.cell_size, b.cell_size);
+  EXPECT_EQ(a.dims, b.dims);
+  EXPECT_EQ(reports[0].iterations, reports[1].iterations);
+  ASSERT_EQ(a.slots.size(), b.slots.size());
+  ASSERT_EQ(a.cell_faces.size(), b.cell_faces.size());
+  EXPECT_EQ(std::memcmp(a.slots.data(), b.slots.data(), a.slots.size_bytes()), 0);
+  EXPECT_EQ(std::memcmp(a.cell_faces.data(), b.cell_faces.data(), a.cell_faces.size_bytes()), 0);
+}
+
+TEST(UniformGridBuild, UniformMeshCostsUnderFortyBytesPerFace) {
+  const TriangleMesh mesh = test::noisy_sphere(6, 0.0f, 1);  // 81920 faces
+  const UniformGrid grid = build_grid(mesh);
+  EXPECT_LE(static_cast<double>(grid.bytes()) / mesh.face_count(), 40.0);
+}
+
+TEST(UniformGridCellOf, PointsOnTheFarFacesBelongToTheLastCell) {
+  UniformGrid::Arrays arrays;
+  arrays.origin = {0, 0, 0};
+  arrays.cell_size = 0.5f;
+  arrays.dims = {4, 3, 2};  // box [0, 2] x [0, 1.5] x [0, 1]
+  const UniformGrid grid(arrays, nullptr);
+  CellCoord c{};
+  ASSERT_TRUE(grid.cell_of(Vec3f(2, 1.5f, 1), c));
+  EXPECT_EQ(c, (CellCoord{3, 2, 1}));
+  ASSERT_TRUE(grid.cell_of(Vec3f(0, 0, 0), c));
+  EXPECT_EQ(c, (CellCoord{0, 0, 0}));
+  ASSERT_TRUE(grid.cell_of(Vec3f(2, 0.75f, 0.5f), c));
+  EXPECT_EQ(c, (CellCoord{3, 1, 1}));  // interior planes belong to the upper cell
+  ASSERT_TRUE(grid.cell_of(Vec3f(1.25f, 1.5f, 0.25f), c));
+  EXPECT_EQ(c, (CellCoord{2, 2, 0}));
+  EXPECT_FALSE(grid.cell_of(Vec3f(std::nextafter(2.0f, 3.0f), 1, 0.5f), c));
+  EXPECT_FALSE(grid.cell_of(Vec3f(1, 1, std::nextafter(0.0f, -1.0f)), c));
+  EXPECT_FALSE(grid.cell_of(Vec3f(1, std::nanf(""), 0.5f), c));
+  EXPECT_EQ(grid.cell_min({3, 2, 1}), Vec3f(1.5f, 1, 0.5f));
+  EXPECT_EQ(grid.cell_max({3, 2, 1}), Vec3f(2, 1.5f, 1));
+}
+
+TEST(UniformGridCellOf, AgreesWithCellBounds) {
+  const TriangleMesh mesh = test::random_soup(5, 100, 2.0f);
+  GridBuildOptions options;
+  options.cell_size = 0.3f;
+  const UniformGrid grid = build_grid(mesh, options);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> unit(-0.5f, 2.5f);
+  int inside = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const Vec3f p(unit(rng), unit(rng), unit(rng));
+    CellCoord c{};
+    Vec3d first_lo, last_hi, unused;
+    grid.cell_bounds({0, 0, 0}, first_lo, unused);
+    const auto dims = grid.dims();
+    grid.cell_bounds({dims[0] - 1, dims[1] - 1, dims[2] - 1}, unused, last_hi);
+    const Vec3d q = p.cast<double>();
+    const bool in_box = (q.array() >= first_lo.array()).all() && (q.array() <= last_hi.array()).all();
+    ASSERT_EQ(grid.cell_of(p, c), in_box);
+    if (!in_box) continue;
+    ++inside;
+    Vec3d lo, hi;
+    grid.cell_bounds(c, lo, hi);
+    EXPECT_TRUE((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all());
+    const std::uint32_t index[3] = {c.x, c.y, c.z};
+    for (int axis = 0; axis < 3; ++axis)
+      if (index[axis] + 1 < dims[axis]) {
+        EXPECT_LT(q[axis], hi[axis]);
+      }
+  }
+  EXPECT_GT(inside, 1000);
+}
+
+// The layout of monstree/surface-L3-clean.ply (see its README.md): a reader for that one
+// binary layout, so this test does not depend on the io module.
+bool load_monstree_surface(const std::string& path, TriangleMesh& mesh, std::string& why) {
+  auto file = MappedFile::open(path);
+  if (!file) return why = file.error().message(), false;
+  const auto bytes = file->bytes();
+  const std::string head(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 4096));
+  const std::string expected =
+      "property float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nproperty float confidence\nproperty float value\nelement face ";
+  const std::size_t end = head.find("end_header\n");
+  if (head.rfind("ply\nformat binary_little_endian 1.0\n", 0) != 0 || end == std::string::npos ||
+      head.find(expected) == std::string::npos || head.find("property list uchar int vertex_indices\n") == std::string::npos)
+    return why = "not the known libmve layout", false;
+  const std::size_t vpos = head.find("element vertex ");
+  const std::size_t fpos = head.find("element face ");
+  const std::size_t vertices = std::stoul(head.substr(vpos + 15));
+  const std::size_t faces = std::stoul(head.substr(fpos + 13));
+  constexpr std::size_t kVertexBytes = 3 * 4 + 3 + 4 + 4;
+  constexpr std::size_t kFaceBytes = 1 + 3 * 4;
+  const std::size_t data = end + 11;
+  if (bytes.size() != data + vertices * kVertexBytes + faces * kFaceBytes) return why = "unexpected file size", false;
+  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data()) + data;
+  mesh.positions.resize(3 * vertices);
+  for (std::size_t v = 0; v < vertices; ++v, p += kVertexBytes) std::memcpy(&mesh.positions[3 * v], p, 12);
+  mesh.faces.resize(3 * faces);
+  for (std::size_t f = 0; f < faces; ++f, p += kFaceBytes) {
+    if (p[0] != 3) return why = "face " + std::to_string(f) + " is not a triangle", false;
+    std::int32_t ids[3];
+    std::memcpy(ids, p + 1, 12);
+    for (int k = 0; k < 3; ++k) {
+      if (ids[k] < 0 || static_cast<std::size_t>(ids[k]) >= vertices) return why = "index out of range", false;
+      mesh.faces[3 * f + k] = static_cast<std::uint32_t>(ids[k]);
+    }
+  }
+  return true;
+}
+
+TEST(UniformGridRealData, MonstreeSurfaceHasEveryFaceInSortedCells) {
+  TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
+  TriangleMesh mesh;
+  std::string why;
+  ASSERT_TRUE(load_monstree_surface((test::shared_data() / "monstree/surface-L3-clean.ply").string(), mesh, why)) << why;
+  ASSERT_EQ(mesh.face_count(), 412332u);
+  GridBuildReport report;
+  const auto start = std::chrono::steady_clock::now();
+  const UniformGrid grid = build_grid(mesh, {}, &report);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+  const auto& a = grid.arrays();
+  std::vector<char> seen(mesh.face_count(), 0);
+  for (const GridSlot& s : a.slots) {
+    if (s.key == kEmptyCellKey) continue;
+    const auto faces = a.cell_faces.subspan(s.begin, s.count);
+    ASSERT_TRUE(std::is_sorted(faces.begin(), faces.end()));
+    for (std::uint32_t f : faces) seen[f] = 1;
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 0), 0) << "faces in no cell";
+  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
+  EXPECT_LE(grid.max_faces_per_cell(), 32u);
+  const auto dims = grid.dims();
+  std::cout << "monstree grid: dims " << dims[0] << "x" << dims[1] << "x" << dims[2] << ", cell size "
+            << grid.cell_size() << ", max faces per cell " << grid.max_faces_per_cell() << ", mean per non-empty cell "
+            << report.mean_faces_per_nonempty_cell << ", non-empty cells " << a.nonempty_cells << ", bytes "
+            << grid.bytes() << " (" << static_cast<double>(grid.bytes()) / mesh.face_count() << " per face), "
+            << report.iterations << " sizes tried, bound reached " << report.bound_reached << ", build " << ms
+            << " ms" << std::endl;
+}
+
+}  // namespace
+}  // namespace tangible
