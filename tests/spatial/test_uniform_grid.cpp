@@ -4,14 +4,13 @@
 #include <chrono>
 #include <cstring>
 #include <iostream>
-#include <string>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include "spatial_test_meshes.h"
 #include "../support/test_support.h"
-#include "tangible/core/file_io.h"
+#include "tangible/io/mesh_file.h"
 
 namespace tangible {
 namespace {
@@ -364,49 +363,11 @@ TEST(UniformGridCellOf, AgreesWithCellBounds) {
   EXPECT_GT(inside, 1000);
 }
 
-// The layout of monstree/surface-L3-clean.ply (see its README.md): a reader for that one
-// binary layout, so this test does not depend on the io module.
-bool load_monstree_surface(const std::string& path, TriangleMesh& mesh, std::string& why) {
-  auto file = MappedFile::open(path);
-  if (!file) return why = file.error().message(), false;
-  const auto bytes = file->bytes();
-  const std::string head(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 4096));
-  const std::string expected =
-      "property float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-      "property uchar blue\nproperty float confidence\nproperty float value\nelement face ";
-  const std::size_t end = head.find("end_header\n");
-  if (head.rfind("ply\nformat binary_little_endian 1.0\n", 0) != 0 || end == std::string::npos ||
-      head.find(expected) == std::string::npos || head.find("property list uchar int vertex_indices\n") == std::string::npos)
-    return why = "not the known libmve layout", false;
-  const std::size_t vpos = head.find("element vertex ");
-  const std::size_t fpos = head.find("element face ");
-  const std::size_t vertices = std::stoul(head.substr(vpos + 15));
-  const std::size_t faces = std::stoul(head.substr(fpos + 13));
-  constexpr std::size_t kVertexBytes = 3 * 4 + 3 + 4 + 4;
-  constexpr std::size_t kFaceBytes = 1 + 3 * 4;
-  const std::size_t data = end + 11;
-  if (bytes.size() != data + vertices * kVertexBytes + faces * kFaceBytes) return why = "unexpected file size", false;
-  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data()) + data;
-  mesh.positions.resize(3 * vertices);
-  for (std::size_t v = 0; v < vertices; ++v, p += kVertexBytes) std::memcpy(&mesh.positions[3 * v], p, 12);
-  mesh.faces.resize(3 * faces);
-  for (std::size_t f = 0; f < faces; ++f, p += kFaceBytes) {
-    if (p[0] != 3) return why = "face " + std::to_string(f) + " is not a triangle", false;
-    std::int32_t ids[3];
-    std::memcpy(ids, p + 1, 12);
-    for (int k = 0; k < 3; ++k) {
-      if (ids[k] < 0 || static_cast<std::size_t>(ids[k]) >= vertices) return why = "index out of range", false;
-      mesh.faces[3 * f + k] = static_cast<std::uint32_t>(ids[k]);
-    }
-  }
-  return true;
-}
-
 TEST(UniformGridRealData, MonstreeSurfaceHasEveryFaceInSortedCells) {
   TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
-  TriangleMesh mesh;
-  std::string why;
-  ASSERT_TRUE(load_monstree_surface((test::shared_data() / "monstree/surface-L3-clean.ply").string(), mesh, why)) << why;
+  auto read = read_ply((test::shared_data() / "monstree/surface-L3-clean.ply").string());
+  ASSERT_TRUE(read) << read.error().message();
+  const TriangleMesh& mesh = *read;
   ASSERT_EQ(mesh.face_count(), 412332u);
   GridBuildReport report;
   const auto start = std::chrono::steady_clock::now();
