@@ -1,7 +1,10 @@
 # tangible_warnings: the warning set every target of ours uses; -Werror behind TANGIBLE_WERROR.
 add_library(tangible_warnings INTERFACE)
 target_compile_options(tangible_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  # GCC 12 reports std::string concatenation at -O3 as overlapping memcpy (GCC bug 105329,
+  # a false positive in libstdc++'s inlined code), so -Wrestrict cannot be an error here.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(TANGIBLE_WERROR)
   target_compile_options(tangible_warnings INTERFACE -Werror)
 endif()
