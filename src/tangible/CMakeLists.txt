@@ -9,11 +9,13 @@ target_link_libraries(tangible_core
 # Each module lists its own sources, in dependency order.
 include(core/sources.cmake)
 include(io/sources.cmake)
+include(io/scene_sources.cmake)
 include(mesh/sources.cmake)
 include(spatial/sources.cmake)
 include(collision/sources.cmake)
 include(haptics/sources.cmake)
 include(prep/sources.cmake)
+include(scene/sources.cmake)
 
 # tangible::tangible: what other programs link.
 add_library(tangible_all INTERFACE)

@@ -1,0 +1,21 @@
+// Checks shared by the scene readers (MVE, COLMAP), internal to io/: rotations, the mesh path.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "tangible/core/expected.h"
+#include "tangible/io/scene_data.h"
+
+namespace tangible::io_detail {
+
+// True when R is a rotation: |R^T R - I| <= 1e-3 per entry and det R > 0 (the files keep
+// about 7 to 10 digits). Otherwise `why` says what is wrong.
+bool is_rotation(const Eigen::Matrix3d& r, std::string* why);
+
+// Sets scene.mesh_path: options.mesh_path if given (an error if it does not exist), else the
+// MVE rule in `folder` (find_mesh_in_folder); no mesh found is a warning, not an error.
+Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, Scene& scene);
+
+}  // namespace tangible::io_detail
