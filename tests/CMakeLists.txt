@@ -36,3 +36,6 @@ tangible_add_test(test_cli cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE TANGIBLE_CLI_PATH="$<TARGET_FILE:tangible>")
 add_dependencies(test_cli tangible)
+
+# scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
+tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp)
