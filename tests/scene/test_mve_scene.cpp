@@ -88,14 +88,11 @@ TEST(MveMeta, UnregisteredViewNeedsOnlyTheFocalLength) {
   EXPECT_EQ(m->focal_length, 0.0);
 }
 
-TEST(MveMeta, EveryTruncatedPrefixIsAnErrorOrAValidMeta) {
+TEST(MveMeta, EveryPrefixWithoutTheLastKeyIsAnError) {
   const std::string text = mve_meta(2, "IMG_2", 0.8, kR, kT);
-  for (std::size_t n = 0; n < text.size(); ++n) {
-    Expected<MveViewMeta> m = parse_mve_meta(text.substr(0, n), "meta.ini");
-    if (!m) {
-      EXPECT_FALSE(m.error().reason.empty());
-    }
-  }
+  const std::size_t last = text.find("name = ") + 7;  // [view] name is the last key
+  for (std::size_t n = 0; n < last; ++n) EXPECT_FALSE(parse_mve_meta(text.substr(0, n), "meta.ini")) << "prefix " << n;
+  EXPECT_TRUE(parse_mve_meta(text, "meta.ini"));
 }
 
 TEST(MveCalibration, FollowsMveRuleForLandscapeAndPortrait) {
@@ -263,6 +260,32 @@ TEST(MveScene, MissingPhotoSkipsTheViewUnlessPhotosAreOptional) {
   ASSERT_EQ(s->views.size(), 2u);
   EXPECT_TRUE(s->views[1].image_path.empty());
   EXPECT_DOUBLE_EQ(s->views[1].camera.fx, 0.8 * 320);
+}
+
+TEST(MveScene, PhotosWhoseAspectsDisagreeMakeABadView) {
+  test::TempDir dir;
+  test::write_mve_view(dir.path(), 0, mve_meta(0, "IMG_0", 0.8, kR, kT), 640, 480);
+  test::write_mve_view(dir.path(), 1, mve_meta(1, "IMG_1", 0.8, kR, kT), 640, 480);
+  test::write_text_file((dir.path() / "views/view_0000.mve/original.jpg").string(), test::png_header(1280, 960));
+  test::write_text_file((dir.path() / "views/view_0001.mve/original.jpg").string(), test::png_header(960, 1280));
+  Expected<Scene> s = load_mve_scene(dir.path().string(), {});
+  ASSERT_TRUE(s) << s.error().message();
+  ASSERT_EQ(s->views.size(), 1u);  // a scaled original is fine, a turned one is not
+  EXPECT_EQ(s->views[0].id, 0u);
+  ASSERT_FALSE(s->warnings.empty());
+  EXPECT_TRUE(contains(s->warnings[0], "the photo is 640x480 but original is 960x1280: their aspects disagree"))
+      << s->warnings[0];
+}
+
+TEST(MveScene, UsesTheDistortedOriginalWhenThereIsNoUndistortedPhoto) {
+  test::TempDir dir;
+  test::write_mve_view(dir.path(), 0, mve_meta(0, "IMG_0", 0.8, kR, kT, 0.05, -0.08), 0, 0, false);
+  test::write_text_file((dir.path() / "views/view_0000.mve/original.JPG").string(), test::png_header(800, 600));
+  Expected<Scene> s = load_mve_scene(dir.path().string(), {});
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->views[0].camera.model, CameraModel::kRadial);
+  EXPECT_EQ(s->views[0].camera.distortion, (std::array<double, 4>{0.05, -0.08, 0, 0}));
+  EXPECT_EQ(s->views[0].camera.width, 800u);
 }
 
 TEST(MveScene, NoUsableViewIsAnError) {

@@ -521,9 +521,9 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
       scene.warnings.push_back(folder + ": camera " + std::to_string(cam.id) + " is defined twice (the first is used)");
 
   const std::string image_dir = find_image_dir(folder, options);
-  if (image_dir.empty())
+  if (image_dir.empty() && options.require_images)
     scene.warnings.push_back(folder + ": no images/ folder in, beside or two levels above the model (give the photo "
-                                      "folder); the views have no photos");
+                                      "folder)");
   std::vector<const ColmapImage*> images;
   for (const ColmapImage& image : model.images) images.push_back(&image);
   std::stable_sort(images.begin(), images.end(), [](const ColmapImage* a, const ColmapImage* b) { return a->id < b->id; });
@@ -570,8 +570,6 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
       } else if (options.require_images) {
         scene.warnings.push_back(photo + ": the photo is missing (view skipped)");
         continue;
-      } else {
-        scene.warnings.push_back(photo + ": the photo is missing (the view has no photo)");
       }
     } else if (options.require_images) {
       scene.warnings.push_back(where + ": no photo (view skipped)");

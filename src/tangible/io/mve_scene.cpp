@@ -33,6 +33,7 @@ Expected<MveViewMeta> parse_mve_meta(std::string_view text, const std::string& p
   meta.id = static_cast<std::uint32_t>(*id);
   Expected<std::string> name = ini->string("view", "name");
   if (!name) return name.error();
+  if (name->empty()) return Error{path, "line " + std::to_string(ini->find("view", "name")->line), "[view] name is empty"};
   meta.name = *name;
 
   Expected<double> focal = ini->number("camera", "focal_length");
@@ -239,18 +240,12 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// The view's photo: undistorted.* first (MVE's "undistorted" embedding), else original.*.
-std::string find_view_image(const fs::path& dir, bool& is_original) {
-  for (const char* stem : {"undistorted", "original"}) {
-    for (const char* ext : {".png", ".jpg", ".jpeg"}) {
-      std::error_code ec;
-      for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-        const std::string name = e.path().filename().string();
-        if (lower(name) == std::string(stem) + ext && e.is_regular_file(ec)) {
-          is_original = std::string(stem) == "original";
-          return e.path().string();
-        }
-      }
+// The view's photo STEM.png, .jpg or .jpeg (any case); empty when there is none.
+std::string find_view_photo(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".png", ".jpg", ".jpeg"}) {
+    std::error_code ec;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+      if (lower(e.path().filename().string()) == stem + ext && e.is_regular_file(ec)) return e.path().string();
     }
   }
   return {};
@@ -267,11 +262,24 @@ Expected<View> load_mve_view(const fs::path& dir, const SceneLoadOptions& option
   view.id = meta->id;
   view.name = meta->name;
   view.registered = meta->focal_length > 0;
-  bool is_original = false;
-  const std::string image = find_view_image(dir, is_original);
+  // MVE's "undistorted" embedding first, else the "original" photo (distorted).
+  const std::string undistorted = find_view_photo(dir, "undistorted");
+  const std::string original = find_view_photo(dir, "original");
+  const bool is_original = undistorted.empty();
+  const std::string image = is_original ? original : undistorted;
   std::uint32_t width = 0, height = 0;
   if (!image.empty()) {
     Expected<ImageInfo> info = read_image_info(image);
+    if (info && !undistorted.empty() && !original.empty()) {
+      // The two must show the same frame; their sizes may differ by a scale (both are
+      // calibrated relative to their size), not by the aspect.
+      Expected<ImageInfo> other = read_image_info(original);
+      if (other && std::abs(double(info->width) * other->height - double(other->width) * info->height) >
+                       double(std::max(info->width, other->width)))
+        info = Error{image, {}, "the photo is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
+                                    " but original is " + std::to_string(other->width) + "x" +
+                                    std::to_string(other->height) + ": their aspects disagree"};
+    }
     if (info) {
       view.image_path = image;
       width = info->width;
@@ -284,9 +292,7 @@ Expected<View> load_mve_view(const fs::path& dir, const SceneLoadOptions& option
   }
   if (!view.registered) return view;
   if (view.image_path.empty()) {
-    const std::string why = image.empty() ? dir.string() + ": no undistorted.* or original.* photo (PNG or JPEG)" : "";
     if (options.require_images) return Error{dir.string(), {}, "no undistorted.* or original.* photo (PNG or JPEG)"};
-    if (!why.empty()) warnings.push_back(why + "; the view has no photo");
     width = options.fallback_width;
     height = options.fallback_height;
     if (width == 0 || height == 0)

@@ -34,6 +34,7 @@ Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, 
     scene.mesh_path = options.mesh_path;
     return {};
   }
+  if (!options.find_mesh) return {};
   std::string why;
   scene.mesh_path = find_mesh_in_folder(folder, &why);
   if (scene.mesh_path.empty()) scene.warnings.push_back(why);

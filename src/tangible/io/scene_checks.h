@@ -15,7 +15,8 @@ namespace tangible::io_detail {
 bool is_rotation(const Eigen::Matrix3d& r, std::string* why);
 
 // Sets scene.mesh_path: options.mesh_path if given (an error if it does not exist), else the
-// MVE rule in `folder` (find_mesh_in_folder); no mesh found is a warning, not an error.
+// MVE rule in `folder` (find_mesh_in_folder) unless options.find_mesh is false; no mesh found
+// is a warning, not an error.
 Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, Scene& scene);
 
 }  // namespace tangible::io_detail

@@ -97,11 +97,13 @@ struct Scene {
 struct SceneLoadOptions {
   std::string mesh_path;        // --mesh: overrides the search; must exist
   std::string image_dir;        // COLMAP: folder of the photos (default: images/ beside the model)
-  bool require_images = true;   // false: a view whose photo is missing still loads (no photo),
-                                // for check-alignment and info, which need no pixels
+  bool require_images = true;   // false: a view whose photo is missing still loads, with an
+                                // empty image_path and no warning (check-alignment, info and
+                                // project need no pixels)
   // MVE without photos: the image size to calibrate with (0: take it from the photo).
   std::uint32_t fallback_width = 0, fallback_height = 0;
   bool load_points = true;      // the sparse points and their observations
+  bool find_mesh = true;        // false: no mesh search (check-alignment needs no mesh)
 };
 
 }  // namespace tangible

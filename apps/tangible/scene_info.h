@@ -1,0 +1,23 @@
+// `tangible info SCENE`: what a scene folder holds (views and their cameras, walkthrough rows,
+// unregistered views, the mesh and its counts, warnings), as JSON and as text for people.
+#pragma once
+
+#include <ostream>
+
+#include <nlohmann/json.hpp>
+
+#include "tangible/io/scene_data.h"
+
+namespace tangible::cli {
+
+// Keys: folder, format, views [{id, name, image, width, height, focal_px [fx, fy],
+// principal_point [cx, cy], camera_model, distortion [k1 k2 p1 p2], center [x y z], row}],
+// unregistered [{id, name}], rows, up [x y z], mesh {path, vertices, faces} (null without a
+// mesh; "error" instead of the counts when its header cannot be read), points, observations,
+// warnings. Reads only the mesh's header (PLY) to count it.
+nlohmann::json scene_info_json(const Scene& scene);
+
+// The same, as a few lines of text (one per view).
+void print_scene_info(const nlohmann::json& info, std::ostream& out);
+
+}  // namespace tangible::cli

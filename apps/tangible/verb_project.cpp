@@ -1,0 +1,148 @@
+// `tangible project SCENE --view N --points P.csv [--out Q.csv]`: world points (x,y,z) to the
+// pixels of a view's photo and their depth (u,v,depth,visible), for tests and alignment checks.
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "tangible/core/file_io.h"
+#include "tangible/io/text_scan.h"
+#include "tangible/scene/camera.h"
+#include "tangible/scene/scene.h"
+
+namespace tangible::cli {
+namespace {
+
+// x,y,z rows; blank lines, '#' comments and a first line that is not numbers (a header) are
+// skipped. Errors name the file and the line.
+Expected<std::vector<Vec3d>> read_points_csv(const std::string& path) {
+  Expected<MappedFile> file = MappedFile::open(path);
+  if (!file) return file.error();
+  const std::string_view text(reinterpret_cast<const char*>(file->bytes().data()), file->bytes().size());
+  std::vector<Vec3d> points;
+  std::size_t pos = 0;
+  std::uint32_t line_number = 0;
+  bool first = true;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    while (!line.empty() && io_detail::is_blank(line.back())) line.remove_suffix(1);
+    while (!line.empty() && io_detail::is_blank(line.front())) line.remove_prefix(1);
+    if (line.empty() || line.front() == '#') continue;
+    std::vector<std::string_view> fields;
+    for (std::size_t start = 0;;) {
+      const std::size_t comma = line.find(',', start);
+      std::string_view f = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      while (!f.empty() && io_detail::is_blank(f.front())) f.remove_prefix(1);
+      while (!f.empty() && io_detail::is_blank(f.back())) f.remove_suffix(1);
+      fields.push_back(f);
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    Vec3d p;
+    bool numeric = fields.size() == 3;
+    for (std::size_t i = 0; numeric && i < 3; ++i) numeric = io_detail::parse_number(fields[i], p[static_cast<int>(i)]) && std::isfinite(p[static_cast<int>(i)]);
+    const bool was_first = first;
+    first = false;
+    if (!numeric) {
+      if (was_first && fields.size() == 3 && !io_detail::parse_number(fields[0], p[0])) continue;  // a header
+      return Error{path, "line " + std::to_string(line_number),
+                   "expected x,y,z (three finite numbers), found " + io_detail::quoted(line)};
+    }
+    points.push_back(p);
+  }
+  return points;
+}
+
+}  // namespace
+
+void register_project(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string scene, view, points, out, image_size;
+    bool undistorted = false, json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* verb = app.add_subcommand("project", "Project world points (x,y,z CSV) into a view's photo: u,v,depth,visible");
+  verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
+  verb->add_option("--view", args->view, "View id or photo name")->required();
+  verb->add_option("--points", args->points, "CSV of world points x,y,z")->required();
+  verb->add_option("--out", args->out, "Write u,v,depth,visible here (default: stdout)");
+  verb->add_flag("--undistorted", args->undistorted,
+                 "Pixels of the undistorted photo (as shown) instead of the photo file, for lens models with distortion");
+  verb->add_option("--image-size", args->image_size, "WxH to calibrate MVE views whose photo is absent");
+  verb->add_flag("--json", args->json, "Print a summary as one JSON object on stdout (with the rows when there is no --out)");
+  verb->callback([args, &exit_code] {
+    SceneLoadOptions options;
+    options.require_images = false;
+    options.find_mesh = false;
+    options.load_points = false;
+    if (!args->image_size.empty() && std::sscanf(args->image_size.c_str(), "%ux%u", &options.fallback_width,
+                                                 &options.fallback_height) != 2) {
+      exit_code = fail(make_error("--image-size " + io_detail::quoted(args->image_size) + ": expected WxH, e.g. 2016x1512"));
+      return;
+    }
+    Expected<Scene> scene = load_scene(args->scene, options);
+    if (!scene) {
+      exit_code = fail(scene.error());
+      return;
+    }
+    const std::uint32_t index = find_view(*scene, args->view);
+    if (index == kInvalidId || !scene->views[index].registered) {
+      exit_code = fail(Error{args->scene, {},
+                             "no registered view with id or name " + io_detail::quoted(args->view) + " (tangible info lists them)"});
+      return;
+    }
+    Expected<std::vector<Vec3d>> points = read_points_csv(args->points);
+    if (!points) {
+      exit_code = fail(points.error());
+      return;
+    }
+    const View& view = scene->views[index];
+    const ViewCamera camera = ViewCamera::of_photo(view);
+    std::string csv = "u,v,depth,visible\n";
+    nlohmann::json rows = nlohmann::json::array();
+    std::size_t visible_count = 0;
+    for (const Vec3d& p : *points) {
+      const Vec3d c = camera.camera_from_world(p);
+      Eigen::Vector2d px = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      if (c.z() != 0) px = args->undistorted || c.z() < 0 ? camera.ideal_pixel_from_camera(c) : camera.pixel_from_camera(c);
+      const bool visible = c.z() > 0 && camera.in_image(px);
+      visible_count += visible ? 1 : 0;
+      csv += fmt::format("{:.4f},{:.4f},{:.9g},{}\n", px.x(), px.y(), c.z(), visible ? 1 : 0);
+      if (args->json && args->out.empty()) rows.push_back({px.x(), px.y(), c.z(), visible});
+    }
+    if (!args->out.empty()) {
+      Status written = write_file_atomic(args->out, [&csv](FileWriter& w) {
+        w.write(csv);
+        return Status{};
+      });
+      if (!written) {
+        exit_code = fail(written.error());
+        return;
+      }
+    }
+    for (const std::string& w : scene->warnings) std::cerr << "tangible: warning: " << w << "\n";
+    if (args->json) {
+      nlohmann::json out = {{"view", {{"id", view.id}, {"name", view.name}}},
+                            {"width", view.camera.width},
+                            {"height", view.camera.height},
+                            {"points", points->size()},
+                            {"visible", visible_count},
+                            {"undistorted", args->undistorted || !view.camera.has_distortion()},
+                            {"out", args->out.empty() ? nlohmann::json() : nlohmann::json(args->out)}};
+      if (args->out.empty()) out["rows"] = rows;
+      print_json(out);
+    } else {
+      if (args->out.empty()) std::cout << csv;
+      std::cerr << fmt::format("view {} ({}): {} points, {} visible in the {}x{} photo{}\n", view.id, view.name,
+                               points->size(), visible_count, view.camera.width, view.camera.height,
+                               args->out.empty() ? "" : "; wrote " + args->out);
+    }
+  });
+}
+
+}  // namespace tangible::cli
