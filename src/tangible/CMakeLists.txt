@@ -10,6 +10,7 @@ target_link_libraries(tangible_core
 include(core/sources.cmake)
 include(io/sources.cmake)
 include(io/scene_sources.cmake)
+include(io/csv_sources.cmake)
 include(mesh/sources.cmake)
 include(spatial/sources.cmake)
 include(collision/sources.cmake)
