@@ -21,6 +21,7 @@ include(cmake/dependencies.cmake)
 
 add_subdirectory(src/tangible)
 add_subdirectory(apps/tangible)
+add_subdirectory(apps/tangible-device-sim)
 
 if(TANGIBLE_BUILD_TESTS)
   enable_testing()

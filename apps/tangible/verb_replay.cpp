@@ -1,0 +1,79 @@
+// `tangible replay MESH_OR_CACHE --trajectory T.csv --out TRACE.csv`: the detector and force
+// model tick by tick over a trajectory on a simulated 1 kHz clock, headless (issue 3 sec. 4).
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "tangible/haptics/replay.h"
+#include "tangible/io/csv.h"
+
+namespace tangible::cli {
+
+void register_replay(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string input, trajectory, out, preset = "paper";
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* verb = app.add_subcommand("replay", "Run collision detection and force over a trajectory, tick by tick (1 kHz simulated)");
+  verb->add_option("MESH_OR_CACHE", args->input, "PLY/OBJ mesh or .tgc cache")->required();
+  verb->add_option("--trajectory", args->trajectory, "CSV with header t_ms,x,y,z (mesh units)")->required();
+  verb->add_option("--out", args->out, "Write TRACE.csv here (one row per tick)")->required();
+  verb->add_option("--preset", args->preset, "Force model: paper (Sec. 3.4 as published) or smooth (shading, friction, ramp)")
+      ->check(CLI::IsMember({"paper", "smooth"}));
+  verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
+  verb->callback([args, &exit_code] {
+    Expected<Trajectory> trajectory = read_trajectory_csv(args->trajectory);
+    if (!trajectory) {
+      exit_code = fail(trajectory.error());
+      return;
+    }
+    if (trajectory->frame != TrajectoryFrame::kWorld) {
+      exit_code = fail(Error{args->trajectory, "line 1",
+                             "replay works in mesh units: the header must be t_ms,x,y,z (a t_ms,dx_mm,dy_mm,dz_mm "
+                             "trajectory needs a view's device mapping: tangible run)"});
+      return;
+    }
+    Expected<HapticModel> model = load_haptic_model(args->input, PrepOptions{});
+    if (!model) {
+      exit_code = fail(model.error());
+      return;
+    }
+    ReplayOptions options;
+    options.force = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
+    options.trace_path = args->out;
+    Expected<ReplayResult> result = replay_trajectory(*model, *trajectory, options);
+    if (!result) {
+      exit_code = fail(result.error());
+      return;
+    }
+    const ReplayResult& r = *result;
+    const double edge = model->mesh.median_edge_length();
+    if (args->json) {
+      print_json({
+          {"ticks", r.ticks},
+          {"contact_ticks", r.contact_ticks},
+          {"pop_throughs", r.pop_throughs},
+          {"query_ns", {{"p50", r.query_ns.p50}, {"p99", r.query_ns.p99}, {"p999", r.query_ns.p999}, {"max", r.query_ns.max}}},
+          {"preset", args->preset},
+          {"faces", model->mesh.face_count()},
+          {"median_edge_length", edge},
+          {"step_per_tick",
+           {{"max", r.max_step},
+            {"mean", r.mean_step},
+            {"max_edges", edge > 0 ? r.max_step / edge : 0.0},
+            {"mean_edges", edge > 0 ? r.mean_step / edge : 0.0}}},
+          {"trace", args->out},
+      });
+    } else {
+      std::cerr << fmt::format(
+          "{}: {} ticks, {} in contact, {} pop-throughs; query p50 {} ns, p99 {} ns, p99.9 {} ns, max {} ns\n"
+          "  motion per tick: max {:.4g} ({:.2f} median edges), mean {:.4g}; wrote {}\n",
+          args->trajectory, r.ticks, r.contact_ticks, r.pop_throughs, r.query_ns.p50, r.query_ns.p99, r.query_ns.p999,
+          r.query_ns.max, r.max_step, edge > 0 ? r.max_step / edge : 0.0, r.mean_step, args->out);
+    }
+  });
+}
+
+}  // namespace tangible::cli

@@ -1,0 +1,226 @@
+// `tangible run SCENE_OR_MESH --device sim:T.csv|udp:PORT|openhaptics`: the real-time 1 kHz
+// servo loop, headless, with its timing, trace and pop-through count (issue 5).
+#include <signal.h>
+
+#include <atomic>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "tangible/collision/pop_through_oracle.h"
+#include "tangible/devices/openhaptics_device.h"
+#include "tangible/devices/sim_device.h"
+#include "tangible/devices/udp_device.h"
+#include "tangible/haptics/servo_loop.h"
+#include "tangible/haptics/trace_writer.h"
+#include "tangible/io/csv.h"
+
+namespace tangible::cli {
+namespace {
+
+volatile sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+
+// What the loop drives: the model and the device mapping of one view.
+struct RunTarget {
+  std::shared_ptr<const HapticModel> model;
+  DeviceMapping mapping;
+};
+
+// The hook for scenes: a folder will be a scene (view N gives the mapping, Fig. 3). A mesh or
+// a cache: device frame = world frame, 1 mm per mesh unit.
+Expected<RunTarget> load_run_target(const std::string& path, std::optional<int> view) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return Error{path, {},
+                 "is a folder: scenes are not supported by tangible run yet; pass the scene's mesh or its .tgc cache "
+                 "(the device frame is then the mesh frame, 1 mm per mesh unit)"};
+  }
+  if (view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
+  Expected<HapticModel> model = load_haptic_model(path, PrepOptions{});
+  if (!model) return model.error();
+  RunTarget t;
+  t.model = std::make_shared<const HapticModel>(std::move(*model));
+  t.mapping = DeviceMapping::identity(1.0f);
+  return t;
+}
+
+// "sim:T.csv", "udp:PORT" or "openhaptics".
+Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const DeviceMapping& mapping) {
+  if (spec.rfind("sim:", 0) == 0) {
+    const std::string path = spec.substr(4);
+    Expected<Trajectory> t = read_trajectory_csv(path);
+    if (!t) return t.error();
+    SimDeviceOptions options;
+    options.script = std::move(*t);
+    if (options.script.frame == TrajectoryFrame::kWorld) {  // world units: through the view's mapping
+      for (Vec3f& p : options.script.points) p = mapping.device_from_world(p);
+      options.script.frame = TrajectoryFrame::kDevice;
+    }
+    return std::unique_ptr<Device>(std::make_unique<SimDevice>(std::move(options)));
+  }
+  if (spec.rfind("udp:", 0) == 0) {
+    const std::string port = spec.substr(4);
+    unsigned long value = 0;
+    std::size_t used = 0;
+    try {
+      value = std::stoul(port, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != port.size() || port.empty() || value == 0 || value > 65535) {
+      return make_error("--device " + spec + ": the port must be a number from 1 to 65535");
+    }
+    UdpDeviceOptions options;
+    options.port = static_cast<std::uint16_t>(value);
+    return std::unique_ptr<Device>(std::make_unique<UdpDevice>(options));
+  }
+  if (spec == "openhaptics") return std::unique_ptr<Device>(std::make_unique<OpenHapticsDevice>());
+  return make_error("--device " + spec + ": expected sim:TRAJECTORY.csv, udp:PORT or openhaptics");
+}
+
+nlohmann::json summary_json(const LatencySummary& s) {
+  return {{"p50", s.p50}, {"p99", s.p99}, {"p999", s.p999}, {"max", s.max}};
+}
+
+}  // namespace
+
+void register_run(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string input, device, trace, preset = "paper";
+    std::optional<int> view;
+    double seconds = 0;
+    int cpu = -1;
+    bool no_realtime = false, json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* verb = app.add_subcommand("run", "Run the 1 kHz haptic loop headless on a device (sim, udp or openhaptics)");
+  verb->add_option("SCENE_OR_MESH", args->input, "PLY/OBJ mesh or .tgc cache (scene folders: not yet)")->required();
+  verb->add_option("--device", args->device, "sim:TRAJECTORY.csv, udp:PORT (loopback) or openhaptics")->required();
+  verb->add_option("--view", args->view, "View of the scene whose mapping the device uses");
+  verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e6));
+  verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
+  verb->add_option("--preset", args->preset, "Force model: paper or smooth")->check(CLI::IsMember({"paper", "smooth"}));
+  verb->add_option("--cpu", args->cpu, "Pin the servo thread to this CPU")->check(CLI::Range(0, 1023));
+  verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
+  verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
+  verb->callback([args, &exit_code] {
+    Expected<RunTarget> target = load_run_target(args->input, args->view);
+    if (!target) {
+      exit_code = fail(target.error());
+      return;
+    }
+    Expected<std::unique_ptr<Device>> made = make_device(args->device, target->mapping);
+    if (!made) {
+      exit_code = fail(made.error());
+      return;
+    }
+    Device& device = **made;
+    auto* sim = dynamic_cast<SimDevice*>(&device);
+    auto* udp = dynamic_cast<UdpDevice*>(&device);
+
+    ServoConfig config;
+    config.realtime = !args->no_realtime;
+    config.cpu = args->cpu;
+    ServoLoop loop(device, config);
+    const ForceParams params = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
+    loop.publish(std::make_unique<ServoWorld>(target->model, target->mapping, params));
+    const PopThroughOracle oracle(target->model->mesh);  // judged in the trace writer's thread
+
+    if (Status started = loop.start(); !started) {
+      exit_code = fail(started.error());
+      return;
+    }
+    TraceWriterOptions trace_options;
+    trace_options.path = args->trace;
+    trace_options.oracle = &oracle;
+    TraceWriter writer(*loop.trace(), trace_options);
+    writer.start();
+
+    struct sigaction action {}, previous {};
+    action.sa_handler = on_interrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous);
+    g_interrupted = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const double limit_s = args->seconds > 0 ? args->seconds : 0.0;
+    bool reported_silent = false;
+    if (!args->json) std::cerr << "tangible: running " << device.name() << (limit_s > 0 || sim ? "" : " (Ctrl-C stops)") << "\n";
+    while (g_interrupted == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (limit_s > 0 && elapsed >= limit_s) break;
+      if (limit_s == 0 && sim != nullptr && sim->finished()) break;
+      const DeviceStats ds = device.stats();
+      if (ds.silent && !reported_silent) std::cerr << "tangible: " << device.name() << ": the device stopped sending\n";
+      if (!ds.silent && reported_silent) std::cerr << "tangible: " << device.name() << ": the device is back\n";
+      reported_silent = ds.silent;
+    }
+    sigaction(SIGINT, &previous, nullptr);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    loop.stop();
+    const Status written = writer.finish();
+    if (!written) {
+      exit_code = fail(written.error());
+      return;
+    }
+    const DeviceStats ds = device.stats();
+    if (udp != nullptr && ds.readings == 0) {
+      exit_code = fail(make_error(device.name() + ": no state packet arrived in " + fmt::format("{:.1f}", seconds) +
+                                  " s: is the bridge (or tangible-device-sim --port " + std::to_string(udp->port()) +
+                                  ") running and sending to 127.0.0.1:" + std::to_string(udp->port()) + "?"));
+      return;
+    }
+
+    const TickTiming& timing = loop.timing();
+    const LatencySummary cost = summarize(timing.cost_ns);
+    const LatencySummary lateness = summarize(timing.lateness_ns);
+    const TraceSummary& trace = writer.summary();
+    const SchedulingReport sched = loop.scheduling();
+    if (args->json) {
+      nlohmann::json j = {
+          {"ticks", loop.ticks()},
+          {"rate_hz", loop.measured_rate_hz()},
+          {"tick_ns", summary_json(cost)},
+          {"late_100us", timing.late_100us},
+          {"late_1ms", timing.late_1ms},
+          {"lost_trace_samples", loop.lost_trace_samples()},
+          {"contact_ticks", loop.contact_ticks()},
+          {"pop_throughs", trace.pop_throughs},
+          {"lateness_ns", summary_json(lateness)},
+          {"skipped_deadlines", timing.skipped_deadlines},
+          {"seconds", seconds},
+          {"realtime", sched.realtime ? "SCHED_FIFO" : "normal"},
+          {"pinned", sched.pinned},
+          {"device",
+           {{"name", device.name()},
+            {"readings", ds.readings},
+            {"missed_ticks", ds.missed_ticks},
+            {"lost_packets", ds.lost_packets},
+            {"late_packets", ds.late_packets},
+            {"bad_packets", ds.bad_packets},
+            {"silent_episodes", ds.silent_episodes}}},
+      };
+      if (!args->trace.empty()) j["trace"] = args->trace;
+      print_json(j);
+    } else {
+      std::cerr << fmt::format(
+          "{}: {} ticks in {:.2f} s ({:.1f} Hz, {}), {} in contact, {} pop-throughs\n"
+          "  tick cost p50 {} ns, p99 {} ns, p99.9 {} ns, max {} ns; late >100 us: {}, >1 ms: {}; lost trace samples {}\n",
+          device.name(), loop.ticks(), seconds, loop.measured_rate_hz(), sched.realtime ? "SCHED_FIFO" : "normal scheduling",
+          loop.contact_ticks(), trace.pop_throughs, cost.p50, cost.p99, cost.p999, cost.max, timing.late_100us,
+          timing.late_1ms, loop.lost_trace_samples());
+      if (udp != nullptr) {
+        std::cerr << fmt::format("  udp: {} states, {} ticks without one, {} lost, {} late, {} silent episodes\n",
+                                 ds.readings, ds.missed_ticks, ds.lost_packets, ds.late_packets, ds.silent_episodes);
+      }
+      if (!args->trace.empty()) std::cerr << "  wrote " << args->trace << "\n";
+    }
+  });
+}
+
+}  // namespace tangible::cli
