@@ -39,3 +39,12 @@ add_dependencies(test_cli tangible)
 
 # scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp)
+
+# servo loop, devices and trace tests
+tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
+add_library(tangible_fake_hd MODULE haptics/fake_hd.cpp)
+target_link_libraries(tangible_fake_hd PRIVATE Threads::Threads)
+target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_definitions(test_haptics PRIVATE TANGIBLE_DEVICE_SIM_PATH="$<TARGET_FILE:tangible-device-sim>"
+                                                TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>")
+add_dependencies(test_haptics tangible-device-sim tangible_fake_hd)
