@@ -1,0 +1,217 @@
+#include "tangible/collision/active_primitive_tracker.h"
+
+#include <cmath>
+#include <limits>
+
+#include "tangible/collision/closest_feature.h"
+
+namespace tangible {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec3d pos(const HapticMesh& m, VertexId v) { return m.position(v).cast<double>(); }
+
+// Strict order of Algorithm 1's choice: (distance, kind face < edge < vertex, id).
+bool better(double d, PrimitiveRef p, double best_d, PrimitiveRef best) {
+  if (d != best_d) return d < best_d;
+  if (p.kind != best.kind) return static_cast<int>(p.kind) < static_cast<int>(best.kind);
+  return p.id < best.id;
+}
+
+}  // namespace
+
+ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const TrackerOptions& options)
+    : mesh_(&mesh), options_(options) {
+  if (options_.max_iterations == 0) options_.max_iterations = 1;
+  visited_.resize(options_.max_iterations + 1);
+}
+
+bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
+  switch (p.kind) {
+    case PrimitiveKind::kFace: return p.id < mesh_->face_count();
+    case PrimitiveKind::kEdge: return p.id < mesh_->edge_count();
+    case PrimitiveKind::kVertex: return p.id < mesh_->vertex_count();
+    case PrimitiveKind::kNone: break;
+  }
+  return false;
+}
+
+bool ActivePrimitiveTracker::allowed(PrimitiveRef p, const Vec3f* reference) const noexcept {
+  if (reference == nullptr) return true;
+  Vec3f n = Vec3f::Zero();
+  switch (p.kind) {
+    case PrimitiveKind::kFace: n = mesh_->face_normal(p.id); break;
+    case PrimitiveKind::kEdge: n = mesh_->edge_normal(p.id); break;
+    case PrimitiveKind::kVertex: n = mesh_->vertex_normal(p.id); break;
+    case PrimitiveKind::kNone: return false;
+  }
+  const float len = n.norm();
+  if (!(len > 1e-6f)) return true;  // no usable normal (e.g. an edge between opposite faces)
+  return n.dot(*reference) >= options_.min_normal_dot * len;
+}
+
+double ActivePrimitiveTracker::distance_to(PrimitiveRef p, const Vec3d& hip) const noexcept {
+  const HapticMesh& m = *mesh_;
+  switch (p.kind) {
+    case PrimitiveKind::kFace:
+      return std::sqrt(closest_point_on_triangle(hip, pos(m, m.face_vertex(p.id, 0)), pos(m, m.face_vertex(p.id, 1)),
+                                                 pos(m, m.face_vertex(p.id, 2)))
+                           .distance_squared);
+    case PrimitiveKind::kEdge:
+      return std::sqrt(
+          closest_point_on_segment(hip, pos(m, m.edge_vertex(p.id, 0)), pos(m, m.edge_vertex(p.id, 1))).distance_squared);
+    case PrimitiveKind::kVertex: return (hip - pos(m, p.id)).norm();
+    case PrimitiveKind::kNone: break;
+  }
+  return kInf;
+}
+
+// One pass of the repeat-until body of Fig. 8: polygons of A first, then lines and vertices.
+ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cur, const Vec3d& hip,
+                                                                 const Vec3f* reference) const noexcept {
+  const HapticMesh& m = *mesh_;
+  Candidate best{{}, kInf};
+
+  auto consider_face = [&](FaceId f) {
+    const PrimitiveRef p{PrimitiveKind::kFace, f};
+    if (!allowed(p, reference)) return;
+    const PlaneProjection pp =
+        project_onto_triangle_plane(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)));
+    if (!pp.valid || !pp.inside) return;
+    const double d = std::abs(pp.signed_distance);
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
+  };
+  std::span<const FaceId> around;
+  switch (cur.kind) {
+    case PrimitiveKind::kFace: consider_face(cur.id); break;
+    case PrimitiveKind::kEdge: around = m.faces_of_edge(cur.id); break;
+    case PrimitiveKind::kVertex: around = m.faces_of_vertex(cur.id); break;
+    case PrimitiveKind::kNone: return best;
+  }
+  for (const FaceId f : around) consider_face(f);
+  if (best.ref.kind != PrimitiveKind::kNone) return best;
+
+  auto consider_edge = [&](EdgeId e) {
+    const PrimitiveRef p{PrimitiveKind::kEdge, e};
+    if (!allowed(p, reference)) return;
+    const SegmentPoint sp = closest_point_on_segment(hip, pos(m, m.edge_vertex(e, 0)), pos(m, m.edge_vertex(e, 1)));
+    if (!sp.inside) return;
+    const double d = std::sqrt(sp.distance_squared);
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
+  };
+  auto consider_vertex = [&](VertexId v) {
+    const PrimitiveRef p{PrimitiveKind::kVertex, v};
+    if (!allowed(p, reference)) return;
+    const double d = (hip - pos(m, v)).norm();
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
+  };
+  auto consider_face_parts = [&](FaceId f) {
+    for (std::uint32_t i = 0; i < 3; ++i) consider_edge(m.face_edge(f, i));
+    for (std::uint32_t i = 0; i < 3; ++i) consider_vertex(m.face_vertex(f, i));
+  };
+  switch (cur.kind) {
+    case PrimitiveKind::kFace: consider_face_parts(cur.id); break;
+    case PrimitiveKind::kEdge:
+      consider_edge(cur.id);
+      consider_vertex(m.edge_vertex(cur.id, 0));
+      consider_vertex(m.edge_vertex(cur.id, 1));
+      break;
+    case PrimitiveKind::kVertex: consider_vertex(cur.id); break;
+    case PrimitiveKind::kNone: break;
+  }
+  for (const FaceId f : around) consider_face_parts(f);
+  return best;
+}
+
+void ActivePrimitiveTracker::finish(PrimitiveRef p, const Vec3d& hip, TrackResult& r) const noexcept {
+  const HapticMesh& m = *mesh_;
+  r.primitive = p;
+  switch (p.kind) {
+    case PrimitiveKind::kFace: {
+      const VertexId v0 = m.face_vertex(p.id, 0), v1 = m.face_vertex(p.id, 1), v2 = m.face_vertex(p.id, 2);
+      const Vec3d a = pos(m, v0), b = pos(m, v1), c = pos(m, v2);
+      r.normal = m.face_normal(p.id).cast<double>();
+      r.support_vertices = {v0, v1, v2};
+      const PlaneProjection pp = project_onto_triangle_plane(hip, a, b, c);
+      if (pp.valid && pp.inside) {
+        r.projection = pp.point;
+        r.distance = std::abs(pp.signed_distance);
+        r.support_weights = pp.barycentric;
+        r.collision = pp.signed_distance <= 0;  // sign from (hip - a) . n in double
+      } else {
+        const TrianglePoint tp = closest_point_on_triangle(hip, a, b, c);
+        r.projection = tp.point;
+        r.distance = std::sqrt(tp.distance_squared);
+        r.support_weights = tp.barycentric;
+        const Vec3d n = (b - a).cross(c - a);
+        r.collision = (tp.point - hip).dot(n) >= 0;
+      }
+      break;
+    }
+    case PrimitiveKind::kEdge: {
+      const VertexId v0 = m.edge_vertex(p.id, 0), v1 = m.edge_vertex(p.id, 1);
+      const Vec3d a = pos(m, v0), b = pos(m, v1);
+      const SegmentPoint sp = closest_point_on_segment(hip, a, b);
+      r.projection = sp.point;
+      r.distance = std::sqrt(sp.distance_squared);
+      r.normal = m.edge_normal(p.id).cast<double>();
+      r.support_vertices = {v0, v1, kInvalidId};
+      r.support_weights = {1 - sp.t, sp.t, 0};
+      r.collision = ((a - hip) + sp.t * (b - a)).dot(r.normal) >= 0;
+      break;
+    }
+    case PrimitiveKind::kVertex: {
+      const Vec3d v = pos(m, p.id);
+      r.projection = v;
+      r.distance = (hip - v).norm();
+      r.normal = m.vertex_normal(p.id).cast<double>();
+      r.support_vertices = {p.id, kInvalidId, kInvalidId};
+      r.support_weights = {1, 0, 0};
+      r.collision = (v - hip).dot(r.normal) >= 0;
+      break;
+    }
+    case PrimitiveKind::kNone: break;
+  }
+}
+
+TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f, const Vec3f* reference,
+                                          std::uint32_t max_iterations) noexcept {
+  TrackResult r;
+  if (!is_valid(start) || !hip_f.allFinite()) return r;
+  if (reference != nullptr && !reference->allFinite()) reference = nullptr;
+  const Vec3d hip = hip_f.cast<double>();
+
+  std::size_t visited = 0;
+  Candidate current{start, distance_to(start, hip)};
+  visited_[visited++] = current;
+  const std::uint32_t bound =
+      max_iterations > 0 && max_iterations < options_.max_iterations ? max_iterations : options_.max_iterations;
+  while (r.iterations < bound) {
+    ++r.iterations;
+    const Candidate choice = select(current.ref, hip, reference);
+    if (choice.ref.kind == PrimitiveKind::kNone || choice.ref == current.ref) {
+      r.converged = true;
+      break;
+    }
+    bool seen = false;
+    for (std::size_t i = 0; i < visited && !seen; ++i) seen = visited_[i].ref == choice.ref;
+    if (seen) {
+      r.repeated = true;
+      break;
+    }
+    current = choice;
+    visited_[visited++] = current;
+  }
+  PrimitiveRef result = current.ref;
+  if (!r.converged) {
+    Candidate best = visited_[0];
+    for (std::size_t i = 1; i < visited; ++i)
+      if (better(visited_[i].distance, visited_[i].ref, best.distance, best.ref)) best = visited_[i];
+    result = best.ref;
+  }
+  finish(result, hip, r);
+  return r;
+}
+
+}  // namespace tangible
