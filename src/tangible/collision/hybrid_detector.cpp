@@ -1,0 +1,277 @@
+#include "tangible/collision/hybrid_detector.h"
+
+#include <cmath>
+#include <limits>
+
+#include "tangible/collision/closest_feature.h"
+#include "tangible/collision/ray_triangle.h"
+
+namespace tangible {
+
+const char* to_string(DetectPath path) {
+  switch (path) {
+    case DetectPath::kFree: return "free";
+    case DetectPath::kEntered: return "entered";
+    case DetectPath::kTracked: return "tracked";
+    case DetectPath::kKept: return "kept";
+    case DetectPath::kConstrained: return "constrained";
+    case DetectPath::kReleased: return "released";
+    case DetectPath::kInvalidInput: return "invalid_input";
+  }
+  return "free";
+}
+
+namespace {
+
+Vec3f unit_or(const Vec3f& n, const Vec3f& fallback) {
+  const float len = n.norm();
+  return len > 1e-6f ? Vec3f(n / len) : fallback;
+}
+
+Vec3f primitive_normal_of(const HapticMesh& m, PrimitiveRef p) {
+  switch (p.kind) {
+    case PrimitiveKind::kFace: return m.face_normal(p.id);
+    case PrimitiveKind::kEdge: return m.edge_normal(p.id);
+    case PrimitiveKind::kVertex: return m.vertex_normal(p.id);
+    case PrimitiveKind::kNone: break;
+  }
+  return Vec3f::Zero();
+}
+
+bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
+  return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+}
+
+}  // namespace
+
+HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options)
+    : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker) {}
+
+void HybridDetector::reset(const Vec3f& hip) noexcept {
+  started_ = true;
+  in_contact_ = false;
+  held_face_ = kInvalidId;
+  active_ = {};
+  proxy_ = hip;
+  last_hip_ = hip;
+  side_normal_ = Vec3f::Zero();
+}
+
+// Sec. 3.3.1: cells along P0 -> P1 in order; stop at the first cell with a hit inside it.
+bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, Entry& out,
+                          ContactReport& report) const noexcept {
+  const SegmentQuery q = make_segment_query(p0, p1);
+  if (!q.valid || mesh_->face_count() == 0) return false;
+  const HapticMesh& m = *mesh_;
+  const double tol = options_.cell_t_tolerance;
+  Entry best;
+  best.t = std::numeric_limits<double>::infinity();
+  std::uint32_t cells = 0, tests = 0;
+  grid_->walk_segment(p0, p1, [&](const CellCoord& cell, float t_enter, float t_exit) {
+    ++cells;
+    const double lo = std::max(t_min, static_cast<double>(t_enter) - tol);
+    const double hi = static_cast<double>(t_exit) + tol;
+    for (const FaceId f : grid_->faces_in_cell(cell)) {
+      ++tests;
+      SegmentHit hit;
+      if (!intersect_segment_triangle(q, m.position(m.face_vertex(f, 0)), m.position(m.face_vertex(f, 1)),
+                                      m.position(m.face_vertex(f, 2)), hit, t_min))
+        continue;
+      if ((side == Side::kFront && !hit.front) || (side == Side::kBack && hit.front)) continue;
+      if (hit.t < lo || hit.t > hi) continue;
+      if (hit.t < best.t || (hit.t == best.t && f < best.face)) best = {f, hit.t};
+    }
+    return best.face == kInvalidId;  // keep walking until a cell yields a hit
+  });
+  report.cells_visited += cells;
+  report.faces_tested += tests;
+  if (best.face == kInvalidId) return false;
+  out = best;
+  return true;
+}
+
+bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference,
+                                ContactReport& report, std::uint32_t max_iterations) noexcept {
+  const TrackResult r = tracker_.track(start, hip, reference, max_iterations);
+  report.iterations += r.iterations;
+  report.iteration_bound_hit =
+      report.iteration_bound_hit || (!r.converged && !r.repeated && r.iterations >= tracker_.options().max_iterations);
+  if (!r.collision) return false;
+  report.contact = true;
+  report.primitive = r.primitive;
+  report.proxy = r.projection.cast<float>();
+  report.depth = static_cast<float>(r.distance);
+  report.primitive_normal = r.normal.cast<float>();
+  const Vec3f pn = unit_or(report.primitive_normal, Vec3f::UnitZ());
+  if (r.primitive.kind == PrimitiveKind::kFace) {
+    report.normal = pn;
+  } else {
+    const Vec3d d = r.projection - hip.cast<double>();
+    const double len = d.norm();
+    report.normal = len > 0 ? Vec3f((d / len).cast<float>()) : pn;
+  }
+  report.support_vertices = r.support_vertices;
+  for (int i = 0; i < 3; ++i) report.support_weights[i] = static_cast<float>(r.support_weights[i]);
+  return true;
+}
+
+bool HybridDetector::behind_face(FaceId f, const Vec3f& p) const noexcept {
+  const HapticMesh& m = *mesh_;
+  const Vec3d a = m.position(m.face_vertex(f, 0)).cast<double>();
+  const Vec3d n = (m.position(m.face_vertex(f, 1)).cast<double>() - a).cross(m.position(m.face_vertex(f, 2)).cast<double>() - a);
+  return (p.cast<double>() - a).dot(n) <= 0;
+}
+
+void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport& report) const noexcept {
+  const HapticMesh& m = *mesh_;
+  const Vec3d h = hip.cast<double>();
+  const TrianglePoint tp = closest_point_on_triangle(h, m.position(m.face_vertex(f, 0)).cast<double>(),
+                                                     m.position(m.face_vertex(f, 1)).cast<double>(),
+                                                     m.position(m.face_vertex(f, 2)).cast<double>());
+  report.contact = true;
+  switch (tp.region) {
+    case TriangleRegion::kInterior: report.primitive = {PrimitiveKind::kFace, f}; break;
+    case TriangleRegion::kEdge: report.primitive = {PrimitiveKind::kEdge, m.face_edge(f, tp.index)}; break;
+    case TriangleRegion::kVertex: report.primitive = {PrimitiveKind::kVertex, m.face_vertex(f, tp.index)}; break;
+  }
+  report.proxy = tp.point.cast<float>();
+  report.depth = static_cast<float>(std::sqrt(tp.distance_squared));
+  report.primitive_normal = primitive_normal_of(m, report.primitive);
+  const Vec3f fn = unit_or(m.face_normal(f), Vec3f::UnitZ());
+  if (tp.region == TriangleRegion::kInterior || !(tp.distance_squared > 0)) {
+    report.normal = fn;
+  } else {
+    report.normal = ((tp.point - h) / std::sqrt(tp.distance_squared)).cast<float>();
+  }
+  for (int i = 0; i < 3; ++i) {
+    report.support_vertices[i] = m.face_vertex(f, static_cast<std::uint32_t>(i));
+    report.support_weights[i] = static_cast<float>(tp.barycentric[i]);
+  }
+}
+
+// Guard step 1 and 3: the first front crossing of P0 -> HIP starts (or keeps) the contact.
+bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept {
+  Entry e;
+  if (!walk(p0, hip, Side::kFront, -options_.start_t_tolerance, e, report)) return false;
+  const Vec3f face_normal = unit_or(mesh_->face_normal(e.face), Vec3f::UnitZ());
+  if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report)) {
+    report.path = in_contact_ ? DetectPath::kKept : DetectPath::kEntered;
+    side_normal_ = unit_or(report.primitive_normal, face_normal);
+  } else {
+    constrain_to_face(e.face, hip, report);
+    report.path = DetectPath::kConstrained;
+    side_normal_ = face_normal;  // the side we crossed from
+    held_face_ = e.face;
+  }
+  return true;
+}
+
+bool HybridDetector::on_boundary(PrimitiveRef p) const noexcept {
+  const HapticMesh& m = *mesh_;
+  if (p.kind == PrimitiveKind::kEdge) return (m.edge_flags(p.id) & kEdgeBoundary) != 0;
+  if (p.kind != PrimitiveKind::kVertex) return false;
+  for (const FaceId f : m.faces_of_vertex(p.id))
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      const EdgeId e = m.face_edge(f, i);
+      if ((m.edge_flags(e) & kEdgeBoundary) != 0 && (m.edge_vertex(e, 0) == p.id || m.edge_vertex(e, 1) == p.id))
+        return true;
+    }
+  return false;
+}
+
+// Guard step 4: from a rim, look for the surface right above the HIP.
+void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept {
+  if (!on_boundary(report.primitive) || !(report.depth > 0) || !side_normal_.allFinite()) return;
+  const Vec3f up_end = hip + side_normal_ * report.depth;
+  Entry above;
+  if (!walk(hip, up_end, Side::kBack, 0.0, above, report)) return;
+  ContactReport candidate;
+  const Vec3f side = side_normal_;
+  if (!track_into({PrimitiveKind::kFace, above.face}, hip, &side, candidate) || !(candidate.depth < report.depth)) {
+    report.iterations += candidate.iterations;
+    return;
+  }
+  Entry crossing;
+  const bool blocked = walk(proxy_, candidate.proxy, Side::kFront, 0.0, crossing, candidate);
+  candidate.cells_visited += report.cells_visited;
+  candidate.faces_tested += report.faces_tested;
+  candidate.iterations += report.iterations;
+  candidate.iteration_bound_hit = candidate.iteration_bound_hit || report.iteration_bound_hit;
+  if (blocked) {
+    report.cells_visited = candidate.cells_visited;
+    report.faces_tested = candidate.faces_tested;
+    report.iterations = candidate.iterations;
+    return;
+  }
+  candidate.hip = report.hip;
+  candidate.path = report.path;
+  candidate.reseated = true;
+  report = candidate;
+}
+
+ContactReport HybridDetector::finish(ContactReport report) noexcept {
+  if (!report.contact) {
+    report.primitive = {};
+    report.proxy = report.hip;
+    report.depth = 0;
+    report.normal = Vec3f::Zero();
+    report.primitive_normal = Vec3f::Zero();
+    report.support_vertices = {kInvalidId, kInvalidId, kInvalidId};
+    report.support_weights = {0, 0, 0};
+  }
+  if (report.path != DetectPath::kConstrained) held_face_ = kInvalidId;
+  in_contact_ = report.contact;
+  active_ = report.primitive;
+  proxy_ = report.proxy;
+  last_hip_ = report.hip;
+  return report;
+}
+
+ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
+  ContactReport report;
+  report.hip = hip;
+  if (!hip.allFinite()) {
+    report.proxy = proxy_;
+    report.path = DetectPath::kInvalidInput;
+    return report;
+  }
+  if (!started_) {
+    reset(hip);
+    report.proxy = hip;
+    return report;
+  }
+
+  if (!options_.guard) {  // Fig. 5 as written
+    if (in_contact_) {
+      report.path = track_into(active_, hip, nullptr, report) ? DetectPath::kTracked : DetectPath::kReleased;
+      return finish(report);
+    }
+    Entry e;
+    if (inside_box(hip, mesh_->bbox_min(), mesh_->bbox_max()) &&
+        walk(last_hip_, hip, Side::kAny, 0.0, e, report) &&
+        track_into({PrimitiveKind::kFace, e.face}, hip, nullptr, report))
+      report.path = DetectPath::kEntered;
+    return finish(report);
+  }
+
+  if (in_contact_) {
+    const bool held = held_face_ != kInvalidId;
+    if (track_into(active_, hip, &side_normal_, report, held ? options_.constrained_iterations : 0)) {
+      report.path = DetectPath::kTracked;
+      reseat_from_rim(hip, report);
+      side_normal_ = unit_or(report.primitive_normal, report.normal);
+      return finish(report);
+    }
+    if (held && behind_face(held_face_, hip)) {
+      constrain_to_face(held_face_, hip, report);
+      report.path = DetectPath::kConstrained;
+      return finish(report);
+    }
+    if (!enter(proxy_, hip, report)) report.path = DetectPath::kReleased;
+    return finish(report);
+  }
+  enter(proxy_, hip, report);  // path stays kFree when nothing is crossed
+  return finish(report);
+}
+
+}  // namespace tangible

@@ -1,0 +1,156 @@
+// Per-tick collision detection of the haptic interaction point with the mesh (paper Sec. 3.3,
+// Fig. 5): a grid walk finds the first contact, tracking of the active primitive keeps it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "tangible/collision/active_primitive_tracker.h"
+#include "tangible/core/types.h"
+#include "tangible/mesh/haptic_mesh.h"
+#include "tangible/spatial/uniform_grid.h"
+
+namespace tangible {
+
+// How a tick's result came about.
+enum class DetectPath : std::uint8_t {
+  kFree = 0,         // no contact before, none now
+  kEntered = 1,      // no contact before; the walk found a front face and tracking confirmed it
+  kTracked = 2,      // contact before; tracking from the previous active primitive kept it
+  kKept = 3,         // guard: tracking would have let go, but the motion crossed a front face
+  kConstrained = 4,  // guard: contact on the crossed face itself (tracking found no collision)
+  kReleased = 5,     // contact before, none now
+  kInvalidInput = 6, // the HIP was NaN or Inf: no contact reported, state left as it was
+};
+const char* to_string(DetectPath path);
+
+struct ContactReport {
+  bool contact = false;
+  PrimitiveRef primitive;            // the active primitive (kNone in free space)
+  Vec3f hip = Vec3f::Zero();
+  Vec3f proxy = Vec3f::Zero();       // on the active primitive in contact; the HIP in free space
+  float depth = 0;                   // penetration, world units, >= 0: plane distance on a face,
+                                     // |proxy - HIP| on an edge or vertex
+  Vec3f normal = Vec3f::Zero();      // unit direction the spring pushes: the face normal on a
+                                     // face, (proxy - HIP) / depth on an edge or a vertex
+  Vec3f primitive_normal = Vec3f::Zero();  // the HapticMesh normal of the primitive
+  // The proxy as a combination of mesh vertices (force shading): face corners with their
+  // barycentrics, an edge's two ends, or the vertex; unused ids are kInvalidId.
+  std::array<VertexId, 3> support_vertices{kInvalidId, kInvalidId, kInvalidId};
+  std::array<float, 3> support_weights{};
+  std::uint32_t iterations = 0;      // tracker passes this tick (all calls together)
+  std::uint32_t cells_visited = 0;   // grid cells walked this tick
+  std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
+  bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
+  bool reseated = false;             // guard step 4 moved the proxy off a rim
+  DetectPath path = DetectPath::kFree;
+};
+
+struct DetectorOptions {
+  TrackerOptions tracker;
+  // true: the pop-through guard described at HybridDetector. false: the paper's Fig. 5 as
+  // written (P0 = previous HIP, HIP-in-bbox test, nearest hit of either side, no side
+  // preference, contact ends when tracking fails); kept to measure what the guard buys.
+  bool guard = true;
+  // A hit this far (in segment parameter) outside the cell being walked still counts as in
+  // it: the DDA's cell bounds and the triangle test round differently.
+  double cell_t_tolerance = 1e-6;
+  // A front hit this far (segment parameter) before P0 counts: P0 is often a proxy lying on
+  // the surface, a rounding error either side of it.
+  double start_t_tolerance = 1e-9;
+  // While the proxy is held on a crossed face (guard step 3, kConstrained), tracking gets
+  // this many iterations per tick to find a colliding neighbour; the hold itself is kept
+  // while the HIP stays behind that face's plane. Keeps a HIP pushed deep through a thin
+  // part from costing two full tracker runs every tick.
+  std::uint32_t constrained_iterations = 8;
+};
+
+// The hybrid detector of Fig. 5. State: previous HIP, previous proxy, contact flag, active
+// primitive, and the normal of the side the proxy is on.
+//   No contact before: the segment P0 -> P1 (clipped to the grid's box) is walked cell by
+//   cell in order; the faces of each cell are tested (watertight, ray_triangle.h) and the
+//   walk stops at the first cell that has a hit lying inside that cell; the hit nearest P0
+//   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
+//   Contact before: Algorithm 1 from the previous active primitive.
+//
+// The pop-through guard (on by default), in the spirit of god-object / proxy methods (Zilles
+// and Salisbury 1995; Ruspini et al. 1997): the proxy, not the HIP, is what may never pass
+// through the surface.
+//  1. The walk runs from the last PROXY to the HIP (in free space the proxy is the HIP), is
+//     not limited to an HIP inside the box (a fast strike may end beyond the mesh), and only
+//     FRONT hits (direction . normal < 0) start a contact: a segment leaving through a back
+//     face is leaving the solid, so the Fig. 7 case (crossing an open sheet from its back to
+//     its front, both ends outside) gives no collision, and a back hit cannot hide a front
+//     face behind it in the same tick.
+//  2. Tracking prefers the side the proxy is on: with the normal of the last active
+//     primitive (or of the entered face) as reference, candidates turned by more than
+//     acos(min_normal_dot) are left out of A. Thin walls, knife ridges and folded sheets
+//     share vertices between the two sides; without this the nearest feature can jump to
+//     the back side and push the HIP through.
+//  3. When tracking would end a contact, or finds no collision after a front crossing, the
+//     segment last proxy -> HIP is walked for a front crossing before contact may end. If
+//     one is found, contact continues from that face (tracking from it, or, if tracking
+//     still finds no collision, constrained to it: proxy = closest point of that triangle to
+//     the HIP). This keeps contact when the HIP ended beyond a thin part, in local minima of
+//     imperfect meshes, and on strikes faster than a wall's thickness. While held so,
+//     the hold lasts as long as the HIP stays behind that face's plane and a short tracking
+//     (constrained_iterations) finds no colliding neighbour.
+//  4. Rims: when tracking holds the proxy on a boundary edge or vertex (the paper's rule that
+//     keeps a cursor from falling into a hole), a short segment from the HIP along the side
+//     normal (as long as |proxy - HIP|) is walked for the surface above the HIP, hit from
+//     behind. If tracking from that face finds a closer collision and the straight path
+//     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
+//     over a hole carries on on its far side instead of hanging on the near rim.
+// Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
+// Per tick: at most 3 tracker calls of max_iterations each, and walks bounded by the cells
+// the segment crosses, each with at most max_faces_per_cell tests. detect() is noexcept and
+// allocates nothing; no virtual calls. One detector per servo thread.
+class HybridDetector {
+ public:
+  // `mesh` and `grid` (built over the same positions and faces) must outlive the detector.
+  HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options = {});
+
+  // Starts in free space with the HIP at `hip` (the next detect() walks from there).
+  void reset(const Vec3f& hip) noexcept;
+
+  // One tick: the HIP in world coordinates. The first call after construction acts as reset.
+  ContactReport detect(const Vec3f& hip) noexcept;
+
+  bool in_contact() const { return in_contact_; }
+  PrimitiveRef active_primitive() const { return active_; }
+  Vec3f proxy() const { return proxy_; }
+  Vec3f last_hip() const { return last_hip_; }
+  const DetectorOptions& options() const { return options_; }
+  const HapticMesh& mesh() const { return *mesh_; }
+
+ private:
+  struct Entry {
+    FaceId face = kInvalidId;
+    double t = 0;
+  };
+  enum class Side : std::uint8_t { kAny, kFront, kBack };
+  bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, Entry& out,
+            ContactReport& report) const noexcept;
+  bool on_boundary(PrimitiveRef p) const noexcept;
+  void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
+  bool track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference, ContactReport& report,
+                  std::uint32_t max_iterations = 0) noexcept;
+  bool behind_face(FaceId f, const Vec3f& p) const noexcept;
+  void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report) const noexcept;
+  bool enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept;
+  ContactReport finish(ContactReport report) noexcept;
+
+  const HapticMesh* mesh_;
+  const UniformGrid* grid_;
+  DetectorOptions options_;
+  ActivePrimitiveTracker tracker_;
+  bool started_ = false;
+  bool in_contact_ = false;
+  PrimitiveRef active_;
+  Vec3f proxy_ = Vec3f::Zero();
+  Vec3f last_hip_ = Vec3f::Zero();
+  Vec3f side_normal_ = Vec3f::Zero();  // normal of the side the proxy is on (contact only)
+  FaceId held_face_ = kInvalidId;      // the face the proxy is held on (kConstrained), else invalid
+};
+
+}  // namespace tangible
