@@ -1,0 +1,161 @@
+#include "tangible/haptics/force_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tangible {
+
+ForceParams ForceParams::paper() { return ForceParams{}; }
+
+ForceParams ForceParams::smooth() {
+  ForceParams p;
+  p.force_shading = true;
+  p.static_friction = 0.3f;
+  p.dynamic_friction = 0.2f;
+  p.ramp_ms = 5.0f;
+  return p;
+}
+
+ForceModel::ForceModel(const HapticMesh& mesh, const ForceParams& params) : mesh_(&mesh), params_(params) {}
+
+void ForceModel::reset() noexcept {
+  was_in_contact_ = false;
+  sliding_ = false;
+  contact_time_s_ = 0;
+  anchor_ = Vec3f::Zero();
+}
+
+bool ForceModel::vertex_on_boundary(VertexId v) const noexcept {
+  const HapticMesh& m = *mesh_;
+  for (const FaceId f : m.faces_of_vertex(v))
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      const EdgeId e = m.face_edge(f, i);
+      if ((m.edge_vertex(e, 0) == v || m.edge_vertex(e, 1) == v) &&
+          (m.edge_flags(e) & (kEdgeBoundary | kEdgeNonManifold)) != 0)
+        return true;
+    }
+  return false;
+}
+
+// Morgenbesser & Srinivasan 1996: the force direction follows the vertex normals
+// interpolated at the proxy (Phong's idea applied to force).
+bool ForceModel::shaded_direction(const ContactReport& c, const Vec3f& contact_dir, Vec3f& out) const noexcept {
+  const HapticMesh& m = *mesh_;
+  switch (c.primitive.kind) {
+    case PrimitiveKind::kFace: break;
+    case PrimitiveKind::kEdge:
+      if (c.primitive.id >= m.edge_count() || (m.edge_flags(c.primitive.id) & (kEdgeBoundary | kEdgeNonManifold)) != 0)
+        return false;
+      break;
+    case PrimitiveKind::kVertex:
+      if (c.primitive.id >= m.vertex_count() || vertex_on_boundary(c.primitive.id)) return false;
+      break;
+    case PrimitiveKind::kNone: return false;
+  }
+  Vec3f n = Vec3f::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const VertexId v = c.support_vertices[static_cast<std::size_t>(i)];
+    if (v == kInvalidId || v >= m.vertex_count()) continue;
+    n += c.support_weights[static_cast<std::size_t>(i)] * m.vertex_normal(v);
+  }
+  const float len = n.norm();
+  if (!(len > 1e-6f) || !std::isfinite(len)) return false;
+  n /= len;
+  if (!(n.dot(contact_dir) > 0)) return false;
+  out = n;
+  return true;
+}
+
+ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
+  ForceSample s;
+  s.proxy = c.hip;
+  if (!c.contact) {
+    was_in_contact_ = false;
+    contact_time_s_ = 0;
+    if (!c.hip.allFinite()) s.invalid = true;
+    return s;
+  }
+  const ForceParams& p = params_;
+  const bool params_ok = std::isfinite(p.stiffness_N_per_mm) && p.stiffness_N_per_mm >= 0 &&
+                         std::isfinite(p.max_force_N) && p.max_force_N >= 0 && std::isfinite(p.mm_per_world_unit) &&
+                         std::isfinite(p.ramp_ms) && std::isfinite(p.static_friction) &&
+                         std::isfinite(p.dynamic_friction);
+  if (!params_ok || !c.hip.allFinite() || !c.proxy.allFinite() || !c.normal.allFinite() || !std::isfinite(c.depth) ||
+      !std::isfinite(dt_s)) {
+    reset();
+    s.invalid = true;
+    s.proxy = c.proxy.allFinite() ? c.proxy : c.hip;
+    return s;
+  }
+
+  // The contact direction: the report's, or failing that proxy - HIP.
+  Vec3f dir = c.normal;
+  if (!(std::abs(dir.squaredNorm() - 1.0f) < 1e-3f)) {
+    const Vec3f d = c.proxy - c.hip;
+    const float len = d.norm();
+    dir = len > 0 ? Vec3f(d / len) : Vec3f::Zero();
+  }
+  Vec3f spring_dir = dir;
+  if (p.force_shading) {
+    Vec3f shaded;
+    if (shaded_direction(c, dir, shaded)) spring_dir = shaded;
+  }
+
+  const float n_per_world = p.stiffness_N_per_mm * p.mm_per_world_unit;  // N per world unit
+  const float normal_N = n_per_world * std::max(0.0f, c.depth);
+
+  // Friction on the proxy, measured from the HIP: the tangential part (to the spring
+  // direction) of anchor - HIP. It does not depend on where the frictionless proxy lies, so
+  // the step a proxy makes where Algorithm 1 changes face does not jerk the friction force.
+  Vec3f offset = Vec3f::Zero();
+  const bool friction = p.static_friction > 0 || p.dynamic_friction > 0;
+  if (friction && spring_dir.squaredNorm() > 0) {
+    const float depth = std::max(0.0f, c.depth);
+    const Vec3f base = c.hip + depth * spring_dir;  // the frictionless contact point along the spring
+    if (!was_in_contact_) {
+      anchor_ = base;
+      sliding_ = false;
+    }
+    const Vec3f v = anchor_ - c.hip;
+    offset = v - v.dot(spring_dir) * spring_dir;
+    const float len = offset.norm();
+    // Two cones: a stuck proxy breaks away at mu_s, a sliding one sticks again only inside
+    // mu_d (otherwise a slow slide would stick and slip every few ticks).
+    const float mu = sliding_ ? p.dynamic_friction : p.static_friction;
+    if (n_per_world * len <= mu * normal_N) {
+      s.sticking = true;
+      sliding_ = false;
+    } else if (len > 0) {
+      offset *= std::min(1.0f, p.dynamic_friction * depth / len);
+      anchor_ = base + offset;
+      sliding_ = true;
+    }
+  }
+  if (!was_in_contact_) contact_time_s_ = 0;
+  contact_time_s_ += std::max(0.0f, dt_s);
+  was_in_contact_ = true;
+  s.ramp = p.ramp_ms > 0 ? std::min(1.0f, contact_time_s_ * 1000.0f / p.ramp_ms) : 1.0f;
+
+  Vec3f force = s.ramp * (normal_N * spring_dir + n_per_world * offset);
+  s.normal_N = s.ramp * normal_N;
+  s.tangential_N = s.ramp * n_per_world * offset.norm();
+  const float mag = force.norm();
+  if (!std::isfinite(mag)) {
+    reset();
+    s = ForceSample{};
+    s.invalid = true;
+    s.contact = true;
+    s.proxy = c.proxy;
+    return s;
+  }
+  if (mag > p.max_force_N) {
+    force *= p.max_force_N / mag;
+    s.clamped = true;
+  }
+  s.force_N = force;
+  s.proxy = c.proxy + offset;
+  s.contact = true;
+  return s;
+}
+
+}  // namespace tangible
