@@ -1,0 +1,320 @@
+// The hybrid detector (Fig. 5) with its pop-through guard: first contact, tracking, release,
+// the Fig. 7 case, thin walls, ridges, creases, holes and fast motion, judged by the oracle.
+#include "tangible/collision/hybrid_detector.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "collision_fixtures.h"
+#include "tangible/mesh/generate.h"
+
+// Counting allocator for the whole test binary: the real-time test reads it around its loop.
+static std::atomic<std::size_t> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace tangible {
+namespace {
+
+struct Scene {
+  explicit Scene(const TriangleMesh& raw, std::uint32_t faces_per_cell = 8)
+      : model(test::make_model(raw, faces_per_cell)), oracle(model.mesh) {}
+  HapticModel model;
+  PopThroughOracle oracle;
+  DetectorOptions options(bool guard) const {
+    DetectorOptions o;
+    o.guard = guard;
+    return o;
+  }
+  test::RunStats run(const std::vector<Vec3f>& hips, bool guard = true) {
+    HybridDetector d(model.mesh, model.grid, options(guard));
+    return test::run_and_judge(d, oracle, hips);
+  }
+};
+
+std::vector<Vec3f> line(const Vec3f& from, const Vec3f& to, int steps) {
+  std::vector<Vec3f> out;
+  for (int i = 0; i <= steps; ++i) out.push_back(from + (to - from) * (static_cast<float>(i) / static_cast<float>(steps)));
+  return out;
+}
+
+void append(std::vector<Vec3f>& a, const std::vector<Vec3f>& b) { a.insert(a.end(), b.begin() + 1, b.end()); }
+
+TEST(HybridDetector, FreeSpaceStaysFree) {
+  Scene s(test::make_sheet(4, 0, 0, 1, 0));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(Vec3f(0.2f, 0.2f, 0.3f));
+  for (const Vec3f& p : line(Vec3f(0.2f, 0.2f, 0.3f), Vec3f(0.8f, 0.7f, 0.01f), 20)) {
+    const ContactReport r = d.detect(p);
+    EXPECT_FALSE(r.contact);
+    EXPECT_EQ(r.path, DetectPath::kFree);
+    EXPECT_EQ(r.proxy, p);
+    EXPECT_EQ(r.primitive.kind, PrimitiveKind::kNone);
+  }
+}
+
+TEST(HybridDetector, EntersThroughTheFrontFaceAndTracks) {
+  Scene s(test::make_sheet(4, 0, 0, 1, 0));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(Vec3f(0.3f, 0.4f, 0.1f));
+  ContactReport r = d.detect(Vec3f(0.3f, 0.4f, -0.05f));
+  EXPECT_TRUE(r.contact);
+  EXPECT_EQ(r.path, DetectPath::kEntered);
+  EXPECT_EQ(r.primitive.kind, PrimitiveKind::kFace);
+  EXPECT_NEAR(r.depth, 0.05f, 1e-6f);
+  EXPECT_LT((r.proxy - Vec3f(0.3f, 0.4f, 0)).norm(), 1e-6f);
+  EXPECT_NEAR(r.normal.z(), 1.0f, 1e-6f);
+  EXPECT_GE(r.cells_visited, 1u);
+  EXPECT_GE(r.faces_tested, 1u);
+  EXPECT_GE(r.iterations, 1u);
+  r = d.detect(Vec3f(0.6f, 0.45f, -0.07f));
+  EXPECT_TRUE(r.contact);
+  EXPECT_EQ(r.path, DetectPath::kTracked);
+  EXPECT_EQ(r.cells_visited, 0u);
+  EXPECT_LT((r.proxy - Vec3f(0.6f, 0.45f, 0)).norm(), 1e-6f);
+}
+
+TEST(HybridDetector, LeavingTheSurfaceEndsContact) {
+  Scene s(test::make_sheet(4, 0, 0, 1, 0));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(Vec3f(0.3f, 0.4f, 0.1f));
+  ASSERT_TRUE(d.detect(Vec3f(0.3f, 0.4f, -0.05f)).contact);
+  const ContactReport r = d.detect(Vec3f(0.35f, 0.4f, 0.02f));
+  EXPECT_FALSE(r.contact);
+  EXPECT_EQ(r.path, DetectPath::kReleased);
+  EXPECT_EQ(r.proxy, Vec3f(0.35f, 0.4f, 0.02f));
+  EXPECT_FALSE(d.in_contact());
+  EXPECT_FALSE(d.detect(Vec3f(0.36f, 0.4f, 0.2f)).contact);
+}
+
+// Fig. 7: the segment intersects the mesh but neither end is inside.
+TEST(HybridDetector, Fig7CrossingAnOpenSheetFromItsBackIsNoCollision) {
+  TriangleMesh two = test::make_sheet(4, 0, 0, 1, 0);
+  const TriangleMesh far = test::make_sheet(1, 3, 0, 1, 1);  // only widens the box, so the paper's HIP-in-box test passes
+  for (const std::uint32_t f : far.faces) two.faces.push_back(f + two.vertex_count());
+  two.positions.insert(two.positions.end(), far.positions.begin(), far.positions.end());
+  Scene s(two);
+  for (const bool guard : {true, false}) {
+    HybridDetector d(s.model.mesh, s.model.grid, s.options(guard));
+    d.reset(Vec3f(0.3f, 0.4f, -0.1f));
+    const ContactReport r = d.detect(Vec3f(0.32f, 0.41f, 0.1f));
+    EXPECT_FALSE(r.contact) << "guard " << guard;
+    EXPECT_GE(r.faces_tested, 1u);
+    EXPECT_FALSE(s.oracle.is_pop_through(Vec3f(0.3f, 0.4f, -0.1f), Vec3f(0.32f, 0.41f, 0.1f), false, r.proxy));
+  }
+}
+
+TEST(HybridDetector, StrikeThroughAThinSlabInOneTickKeepsContactOnTheFront) {
+  Scene s(test::make_slab(6, 1, 0.01f));
+  const std::vector<Vec3f> strike{Vec3f(0.41f, 0.52f, 0.2f), Vec3f(0.42f, 0.52f, -0.6f), Vec3f(0.43f, 0.52f, -0.7f)};
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(strike[0]);
+  const ContactReport r = d.detect(strike[1]);
+  EXPECT_TRUE(r.contact);
+  EXPECT_NEAR(r.proxy.z(), 0.005f, 1e-6f);  // on the top face
+  EXPECT_NEAR(r.depth, 0.605f, 1e-5f);
+  EXPECT_EQ(s.run(strike).pop_throughs, 0u);
+  // The paper's Fig. 5 as written: the HIP ended outside the bounding box, so no contact.
+  EXPECT_GT(s.run(strike, /*guard=*/false).pop_throughs, 0u);
+}
+
+TEST(HybridDetector, PressingThroughAThinSlabAndSlidingNeverPopsThrough) {
+  Scene s(test::make_slab(8, 1, 0.01f));
+  std::vector<Vec3f> hips = line(Vec3f(0.37f, 0.41f, 0.05f), Vec3f(0.37f, 0.41f, -0.3f), 70);  // 5 mm steps of 10 mm wall
+  append(hips, line(hips.back(), Vec3f(0.83f, 0.77f, -0.05f), 200));
+  append(hips, line(hips.back(), Vec3f(0.2f, 0.6f, -0.004f), 200));
+  const test::RunStats guarded = s.run(hips);
+  EXPECT_EQ(guarded.pop_throughs, 0u) << guarded.first_failure;
+  EXPECT_GE(guarded.contact_ticks, guarded.ticks - 11);  // contact from the first tick under the top
+  // Fig. 5 as written loses the contact where the walk reaches the slab's edge deep down.
+  const test::RunStats paper = s.run(hips, false);
+  std::printf("[ detector ] thin slab: guard %u pop-throughs, paper Fig. 5 %u of %u ticks\n", guarded.pop_throughs,
+              paper.pop_throughs, paper.ticks);
+}
+
+// A knife fin: two sheets meeting at a rim, sharing its vertices. The HIP enters the +x side
+// near the rim, presses past the back side and slides along: the nearest feature is then the
+// back side, which is what pushes a HIP through without the guard.
+TEST(HybridDetector, ThinWallNearAKnifeRimNeverPopsThrough) {
+  Scene s(test::make_fin(8, 1, 1, 0.05f));
+  std::vector<Vec3f> hips = line(Vec3f(0.05f, 0.9f, 0.5f), Vec3f(-0.02f, 0.9f, 0.5f), 30);  // in, and past the back
+  append(hips, line(hips.back(), Vec3f(-0.02f, 0.85f, 0.8f), 100));
+  append(hips, line(hips.back(), Vec3f(-0.02f, 1.05f, 0.6f), 100));  // over the rim, still behind the front
+  append(hips, line(hips.back(), Vec3f(-0.02f, 0.9f, 0.3f), 100));   // down the back side, in free space
+  append(hips, line(hips.back(), Vec3f(0.08f, 1.1f, 0.3f), 50));
+  append(hips, line(hips.back(), Vec3f(0.01f, 0.95f, 0.2f), 50));    // onto the front again
+  append(hips, line(hips.back(), Vec3f(-0.03f, 0.99f, 0.9f), 100));
+  const test::RunStats guarded = s.run(hips);
+  EXPECT_EQ(guarded.pop_throughs, 0u) << guarded.first_failure;
+  EXPECT_GT(guarded.contact_ticks, guarded.ticks / 2);
+  const test::RunStats paper = s.run(hips, false);
+  std::printf("[ detector ] knife rim: guard %u pop-throughs, paper Fig. 5 %u of %u ticks\n", guarded.pop_throughs,
+              paper.pop_throughs, paper.ticks);
+  EXPECT_GT(paper.pop_throughs, 0u) << "the scene no longer exercises the failure the guard is for";
+}
+
+TEST(HybridDetector, SharpRidgeSlideNeverPopsThrough) {
+  for (const float turn : {100.0f, 150.0f, 170.0f}) {
+    Scene s(test::make_hinge(6, 6, 1, 0.5f, turn));
+    // Press in beside the ridge from the flat side, slide over it and along it.
+    std::vector<Vec3f> hips = line(Vec3f(0.5f, -0.1f, 0.05f), Vec3f(0.5f, -0.03f, -0.04f), 20);
+    append(hips, line(hips.back(), Vec3f(0.6f, 0.05f, -0.06f), 100));
+    append(hips, line(hips.back(), Vec3f(0.1f, 0.01f, -0.02f), 100));
+    append(hips, line(hips.back(), Vec3f(0.8f, -0.2f, -0.2f), 100));
+    const test::RunStats r = s.run(hips);
+    EXPECT_EQ(r.pop_throughs, 0u) << "turn " << turn << ": " << r.first_failure;
+    EXPECT_GT(r.contact_ticks, 0u);
+  }
+}
+
+TEST(HybridDetector, ConvexRidgeSlideCarriesTheProxyOver) {
+  Scene s(test::make_hinge(6, 6, 1, 0.5f, 40));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  const float th = 40.0f * 3.14159265f / 180.0f;
+  const float depth = 0.01f;
+  // Along the surface at constant depth: flat part, then the sloped part.
+  std::vector<Vec3f> hips{Vec3f(0.5f, -0.3f, 0.05f)};
+  for (int i = 0; i <= 60; ++i) hips.push_back(Vec3f(0.5f, -0.3f + 0.005f * static_cast<float>(i), -depth));
+  for (int i = 0; i <= 60; ++i) {
+    const float sl = 0.005f * static_cast<float>(i);
+    hips.push_back(Vec3f(0.5f, sl * std::cos(th) - depth * std::sin(th), -sl * std::sin(th) - depth * std::cos(th)));
+  }
+  test::RunStats stats = test::run_and_judge(d, s.oracle, hips);
+  EXPECT_EQ(stats.pop_throughs, 0u) << stats.first_failure;
+  EXPECT_EQ(stats.contact_ticks, stats.ticks);
+  EXPECT_GT(d.proxy().y(), 0.2f);  // on the slope now
+}
+
+TEST(HybridDetector, CreaseSlideKeepsTheProxyInTheCrease) {
+  Scene s(test::make_hinge(8, 4, 1, 0.5f, -60));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(Vec3f(0.05f, 0.02f, 0.1f));
+  d.detect(Vec3f(0.05f, -0.01f, -0.01f));
+  int on_crease = 0;
+  for (int i = 0; i <= 80; ++i) {
+    const ContactReport r = d.detect(Vec3f(0.05f + 0.01f * static_cast<float>(i), 0.02f, -0.05f));
+    ASSERT_TRUE(r.contact) << i;
+    EXPECT_LT(std::abs(r.proxy.y()) + std::abs(r.proxy.z()), 1e-5f);
+    on_crease += r.primitive.kind != PrimitiveKind::kFace ? 1 : 0;
+  }
+  EXPECT_EQ(on_crease, 81);
+}
+
+TEST(HybridDetector, SlidingOverAHoleDoesNotFallIn) {
+  Scene s(test::make_sheet(8, 0, 0, 1, 0, 3, 5));  // hole [0.375, 0.625]^2
+  HybridDetector d(s.model.mesh, s.model.grid);
+  std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.05f), Vec3f(0.1f, 0.5f, -0.02f), 10);
+  append(hips, line(hips.back(), Vec3f(0.9f, 0.5f, -0.02f), 160));
+  const test::RunStats stats = test::run_and_judge(d, s.oracle, hips);
+  EXPECT_EQ(stats.pop_throughs, 0u) << stats.first_failure;
+  // Replay and look at every tick in contact.
+  d.reset(hips[0]);
+  int rim_ticks = 0, contact = 0;
+  for (std::size_t i = 1; i < hips.size(); ++i) {
+    const ContactReport r = d.detect(hips[i]);
+    if (!r.contact) {
+      EXPECT_GT(hips[i].z(), 0.0f) << "contact lost at tick " << i;
+      continue;
+    }
+    ++contact;
+    EXPECT_GE(r.proxy.z(), -1e-6f) << "proxy fell in at tick " << i;
+    EXPECT_GE(r.normal.z(), 0.0f) << "force would pull down at tick " << i;
+    if (hips[i].x() > 0.4f && hips[i].x() < 0.6f) {
+      EXPECT_NE(r.primitive.kind, PrimitiveKind::kFace);
+      rim_ticks += 1;
+    }
+  }
+  EXPECT_GT(rim_ticks, 20);
+  EXPECT_GT(contact, 150);
+}
+
+// Noisy sphere of radius 1 seen as 80 mm across (mm_per_world_unit = 40): 2.5 and 10 mm per
+// tick are 0.0625 and 0.25 world units, about 1.3 and 5 median edge lengths.
+TEST(HybridDetector, FastMotionIntoAndAlongANoisySphereNeverPopsThrough) {
+  Scene s(make_noisy_sphere(4, 0.05f, 21));
+  const float mm_per_unit = 40.0f;
+  const float edge = s.model.mesh.median_edge_length();
+  std::mt19937 rng(4);
+  std::normal_distribution<float> g(0, 1);
+  std::uint32_t ticks = 0, contact = 0;
+  for (const float mm_per_tick : {2.5f, 10.0f}) {
+    const float step = mm_per_tick / mm_per_unit;
+    for (int trial = 0; trial < 12; ++trial) {
+      Vec3f dir(g(rng), g(rng), g(rng));
+      dir.normalize();
+      Vec3f side = dir.cross(Vec3f(g(rng), g(rng), g(rng))).normalized();
+      // Straight in, through the centre and out the far side.
+      std::vector<Vec3f> in = line(1.6f * dir, -1.6f * dir, static_cast<int>(3.2f / step));
+      test::RunStats r = s.run(in);
+      EXPECT_EQ(r.pop_throughs, 0u) << mm_per_tick << " mm/tick, straight in: " << r.first_failure;
+      ticks += r.ticks;
+      contact += r.contact_ticks;
+      // Along the surface at two depths: a great circle at radius 1 - depth.
+      for (const float depth : {0.03f, 0.12f}) {
+        std::vector<Vec3f> along{1.3f * dir};
+        const float dphi = step / (1 - depth);
+        for (int k = 0; k < 400; ++k) {
+          const float phi = dphi * static_cast<float>(k);
+          along.push_back((1 - depth) * (std::cos(phi) * dir + std::sin(phi) * side));
+        }
+        r = s.run(along);
+        EXPECT_EQ(r.pop_throughs, 0u) << mm_per_tick << " mm/tick, depth " << depth << ": " << r.first_failure;
+        ticks += r.ticks;
+        contact += r.contact_ticks;
+      }
+    }
+    std::printf("[ detector ] noisy sphere, %.1f mm/tick = %.3f units = %.2f median edges: judged\n", mm_per_tick, step,
+                step / edge);
+  }
+  std::printf("[ detector ] noisy sphere: %u ticks, %u in contact, 0 pop-throughs expected\n", ticks, contact);
+  EXPECT_GT(contact, ticks / 3);
+}
+
+TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {
+  Scene s(test::make_sheet(4, 0, 0, 1, 0));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(Vec3f(0.3f, 0.4f, 0.1f));
+  ASSERT_TRUE(d.detect(Vec3f(0.3f, 0.4f, -0.05f)).contact);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (const Vec3f& bad : {Vec3f(nan, 0, 0), Vec3f(0, inf, 0), Vec3f(0, 0, -inf)}) {
+    const ContactReport r = d.detect(bad);
+    EXPECT_FALSE(r.contact);
+    EXPECT_EQ(r.path, DetectPath::kInvalidInput);
+    EXPECT_TRUE(d.in_contact());
+  }
+  const ContactReport r = d.detect(Vec3f(0.31f, 0.4f, -0.05f));
+  EXPECT_TRUE(r.contact);
+  EXPECT_EQ(r.path, DetectPath::kTracked);
+}
+
+TEST(HybridDetector, TickAllocatesNothing) {
+  Scene s(make_noisy_sphere(3, 0.05f, 2));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  std::vector<Vec3f> hips;
+  for (int k = 0; k < 5000; ++k) {
+    const float phi = 0.01f * static_cast<float>(k);
+    const float r = 0.9f + 0.25f * std::sin(0.037f * static_cast<float>(k));  // in and out of contact
+    hips.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
+  }
+  d.reset(hips[0]);
+  std::uint32_t contact = 0;
+  const std::size_t before = g_allocations.load();
+  for (const Vec3f& p : hips) contact += d.detect(p).contact ? 1 : 0;
+  const std::size_t after = g_allocations.load();
+  EXPECT_EQ(after - before, 0u);
+  EXPECT_GT(contact, 500u);
+  EXPECT_LT(contact, 4500u);
+}
+
+}  // namespace
+}  // namespace tangible

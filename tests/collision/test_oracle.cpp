@@ -1,0 +1,118 @@
+// The pop-through oracle: exact crossings (shared edges, points on the plane), each verdict
+// on hand-made cases, no false alarm on legitimate slides, BVH against brute force.
+#include "tangible/collision/pop_through_oracle.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "collision_fixtures.h"
+#include "tangible/collision/ray_triangle.h"
+#include "tangible/mesh/generate.h"
+
+namespace tangible {
+namespace {
+
+PopThroughOracle oracle_of(const TriangleMesh& m) { return PopThroughOracle(m.positions, m.faces); }
+
+TEST(PopThroughOracle, FrontCrossingWithoutContactIsAPopThrough) {
+  const PopThroughOracle o = oracle_of(test::make_sheet(4, 0, 0, 1, 0));
+  const Vec3f above(0.3f, 0.4f, 0.1f), below(0.31f, 0.4f, -0.1f);
+  EXPECT_EQ(o.check(above, below, false, below).verdict, PopThrough::kCrossedWithoutContact);
+  EXPECT_EQ(o.check(above, below, true, Vec3f(0.31f, 0.4f, 0)).verdict, PopThrough::kNone);
+  EXPECT_EQ(o.check(above, Vec3f(0.5f, 0.5f, 0.01f), false, Vec3f(0.5f, 0.5f, 0.01f)).verdict, PopThrough::kNone);
+}
+
+TEST(PopThroughOracle, BackToFrontCrossingIsNotAPopThrough) {
+  const PopThroughOracle o = oracle_of(test::make_sheet(4, 0, 0, 1, 0));
+  EXPECT_FALSE(o.is_pop_through(Vec3f(0.3f, 0.4f, -0.1f), Vec3f(0.3f, 0.4f, 0.1f), false, Vec3f(0.3f, 0.4f, 0.1f)));
+}
+
+TEST(PopThroughOracle, MotionStartingOrEndingOnTheSurfaceCounts) {
+  const PopThroughOracle o = oracle_of(test::make_sheet(4, 0, 0, 1, 0));
+  const Vec3f on(0.3f, 0.4f, 0);
+  EXPECT_NE(o.first_front_crossing(on, Vec3f(0.3f, 0.45f, -0.1f)), kInvalidId);  // from the surface inwards
+  EXPECT_EQ(o.first_front_crossing(on, Vec3f(0.3f, 0.45f, 0.1f)), kInvalidId);   // from it outwards
+  EXPECT_NE(o.first_front_crossing(Vec3f(0.3f, 0.4f, 0.2f), on), kInvalidId);    // onto it
+  EXPECT_EQ(o.first_front_crossing(on, Vec3f(0.4f, 0.4f, 0)), kInvalidId);       // along it
+}
+
+TEST(PopThroughOracle, SegmentsThroughSharedEdgesAndVerticesAreCaught) {
+  const PopThroughOracle o = oracle_of(test::make_fan());
+  for (int spoke = 0; spoke < 8; ++spoke) {
+    const float a = 0.785398163f * static_cast<float>(spoke);
+    const Vec3f on(std::cos(a) * 0.5f, std::sin(a) * 0.5f, 0);
+    const Vec3f tilt(0.0625f * static_cast<float>(spoke % 3), -0.03125f * static_cast<float>(spoke % 2), 0.5f);
+    const std::uint32_t n = o.count_front_crossings(on + tilt, on - tilt);
+    EXPECT_GE(n, 1u) << spoke;
+    EXPECT_LE(n, 2u) << spoke;
+  }
+  EXPECT_GE(o.count_front_crossings(Vec3f(0.125f, -0.25f, 1), Vec3f(-0.125f, 0.25f, -1)), 1u);  // through the centre
+}
+
+// An endpoint exactly on a tilted plane, and one float step in front of it: only exact
+// arithmetic tells them apart.
+TEST(PopThroughOracle, ExactPredicatesDecidePointsOnATiltedPlane) {
+  const std::vector<float> pos{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const std::vector<std::uint32_t> faces{0, 1, 2};  // plane x + y + z = 1, front towards +(1,1,1)
+  const PopThroughOracle o(pos, faces);
+  const Vec3f on(0.25f, 0.25f, 0.5f);
+  const Vec3f start(1, 1, 1);
+  EXPECT_NE(o.first_front_crossing(start, on), kInvalidId);
+  const Vec3f just_in_front(0.25f, 0.25f, std::nextafter(0.5f, 1.0f));
+  EXPECT_EQ(o.first_front_crossing(start, just_in_front), kInvalidId);
+  const Vec3f just_behind(0.25f, 0.25f, std::nextafter(0.5f, 0.0f));
+  EXPECT_NE(o.first_front_crossing(start, just_behind), kInvalidId);
+}
+
+TEST(PopThroughOracle, ProxyThatJumpedToTheBackOfAThinWallIsFlagged) {
+  const PopThroughOracle o = oracle_of(test::make_slab(4, 1, 0.02f));
+  const Vec3f last_proxy(0.4f, 0.4f, 0.01f);  // on the top face
+  const Vec3f hip(0.41f, 0.4f, -0.006f);        // inside the slab, nearer the bottom
+  const PopThroughCheck jump = o.check(last_proxy, hip, true, Vec3f(0.41f, 0.4f, -0.01f));
+  EXPECT_EQ(jump.verdict, PopThrough::kProxyOnFarSide);
+  EXPECT_EQ(o.check(last_proxy, hip, true, Vec3f(0.41f, 0.4f, 0.01f)).verdict, PopThrough::kNone);
+  // Struck from free space: the first front face crossed is the top; a proxy on the bottom is a pop-through.
+  EXPECT_EQ(o.check(Vec3f(0.4f, 0.4f, 0.2f), Vec3f(0.4f, 0.4f, -0.004f), true, Vec3f(0.4f, 0.4f, -0.01f)).verdict,
+            PopThrough::kProxyOnFarSide);
+}
+
+TEST(PopThroughOracle, SlidesOverConvexRidgesAndConcaveCreasesAreNotFlagged) {
+  for (const float turn : {40.0f, 90.0f, -60.0f}) {
+    const PopThroughOracle o = oracle_of(test::make_hinge(4, 4, 1, 0.5f, turn));
+    const float th = turn * 3.14159265f / 180.0f;
+    const Vec3f last_proxy(0.5f, -0.05f, 0);
+    const float s = 0.1f, d = 0.01f;
+    const Vec3f on_slope(0.5f, s * std::cos(th), -s * std::sin(th));
+    const Vec3f normal(0, std::sin(th), std::cos(th));
+    const Vec3f hip = on_slope - d * normal;
+    EXPECT_EQ(o.check(last_proxy, hip, true, on_slope).verdict, PopThrough::kNone) << turn;
+  }
+}
+
+TEST(PopThroughOracle, BvhFindsWhatBruteForceFinds) {
+  const TriangleMesh sphere = make_noisy_sphere(3, 0.05f, 8);
+  const PopThroughOracle o = oracle_of(sphere);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<float> u(-1.3f, 1.3f);
+  std::uint32_t total = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Vec3f p(u(rng), u(rng), u(rng)), q(u(rng), u(rng), u(rng));
+    const SegmentQuery sq = make_segment_query(p, q);
+    std::uint32_t brute = 0;
+    for (std::uint32_t f = 0; f < sphere.face_count(); ++f) {
+      SegmentHit h;
+      if (intersect_segment_triangle(sq, sphere.position(sphere.faces[3 * f]), sphere.position(sphere.faces[3 * f + 1]),
+                                     sphere.position(sphere.faces[3 * f + 2]), h) &&
+          h.front)
+        ++brute;
+    }
+    EXPECT_EQ(o.count_front_crossings(p, q), brute) << k;
+    total += brute;
+  }
+  EXPECT_GT(total, 100u);
+}
+
+}  // namespace
+}  // namespace tangible
