@@ -47,6 +47,7 @@ nlohmann::json prep_report_json(const PrepReport& r, const HapticModel& model) {
         {"max_faces_per_cell", g.max_faces_per_cell},
         {"max_faces_per_cell_bound", g.bound},
         {"bound_reached", g.bound_reached},
+        {"sizes_tried", g.sizes_tried},
         {"mean_faces_per_nonempty_cell", g.mean_faces_per_nonempty_cell},
         {"nonempty_cells", g.nonempty_cells},
         {"bytes", g.bytes}}},

@@ -65,7 +65,7 @@ TEST(UniformGridBuild, MembershipMatchesBruteForceOnNoisySphere) {
   GridBuildReport report;
   const UniformGrid grid = build_grid(mesh, {}, &report);
   EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
-  EXPECT_LE(grid.max_faces_per_cell(), 32u);
+  EXPECT_LE(grid.max_faces_per_cell(), GridBuildOptions{}.max_faces_per_cell);
   EXPECT_GT(grid.arrays().nonempty_cells, 50u);
 }
 
@@ -199,7 +199,7 @@ TEST(UniformGridBuild, UnevenDensityStaysUnderTheBound) {
   GridBuildReport report;
   const UniformGrid grid = build_grid(mesh, {}, &report);
   EXPECT_TRUE(report.bound_reached);
-  EXPECT_LE(max_slot_count(grid), 32u);
+  EXPECT_LE(max_slot_count(grid), GridBuildOptions{}.max_faces_per_cell);
   EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
   EXPECT_LE(report.iterations, 8u);
   EXPECT_GT(report.mean_faces_per_nonempty_cell, 1.0);
@@ -384,7 +384,7 @@ TEST(UniformGridRealData, MonstreeSurfaceHasEveryFaceInSortedCells) {
   }
   EXPECT_EQ(std::count(seen.begin(), seen.end(), 0), 0) << "faces in no cell";
   EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
-  EXPECT_LE(grid.max_faces_per_cell(), 32u);
+  EXPECT_LE(grid.max_faces_per_cell(), GridBuildOptions{}.max_faces_per_cell);
   const auto dims = grid.dims();
   std::cout << "monstree grid: dims " << dims[0] << "x" << dims[1] << "x" << dims[2] << ", cell size "
             << grid.cell_size() << ", max faces per cell " << grid.max_faces_per_cell() << ", mean per non-empty cell "

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "tangible/core/file_io.h"
+#include "tangible/core/huge_pages.h"
 #include "tangible/io/text_scan.h"
 
 namespace tangible {
@@ -130,25 +131,6 @@ double read_scalar(const std::byte* p, ScalarType t, bool swap) {
     case ScalarType::kFloat64: return load<double>(p, swap);
   }
   return 0.0;
-}
-
-// Resizes a fresh vector, asking for transparent huge pages before the first touch. Faulting in
-// 4 KiB pages of new memory dominated reading a 10M-triangle file (0.45 s of 0.72 s on the
-// 2-core dev VM, THP in "madvise" mode); with 2 MiB pages that part drops to about 0.03 s.
-template <typename T>
-void sized_with_huge_pages(std::vector<T>& v, std::size_t n) {
-  v.reserve(n);
-#ifdef MADV_HUGEPAGE
-  constexpr std::size_t kHuge = std::size_t{2} << 20;
-  const std::size_t bytes = n * sizeof(T);
-  if (bytes >= 2 * kHuge) {
-    const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
-    const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-    const std::uintptr_t last = (begin + bytes) & ~(kHuge - 1);
-    if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // only advice: failure is harmless
-  }
-#endif
-  v.resize(n);
 }
 
 enum class Role : std::uint8_t { kNone, kX, kY, kZ, kIndices };
@@ -371,8 +353,8 @@ class PlyParser {
 
   // Storage for the kept elements, sized once the capacity check has passed.
   void allocate(const Element& e) {
-    if (e.kind == ElementKind::kVertex) sized_with_huge_pages(mesh_.positions, 3 * e.count);
-    if (e.kind == ElementKind::kFace) sized_with_huge_pages(mesh_.faces, 3 * e.count);
+    if (e.kind == ElementKind::kVertex) resize_with_huge_pages(mesh_.positions, 3 * e.count);
+    if (e.kind == ElementKind::kFace) resize_with_huge_pages(mesh_.faces, 3 * e.count);
   }
 
   // ---- shared by the paths ----

@@ -9,6 +9,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "tangible/core/huge_pages.h"
+
 namespace tangible {
 
 namespace {
@@ -48,10 +50,10 @@ void store(std::vector<float>& p, std::uint32_t i, const Vec3d& v) {
 // Counting sort of faces by vertex: CSR with each list in increasing face order.
 void build_vertex_faces(const std::vector<std::uint32_t>& faces, std::uint32_t vertex_count,
                         std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& incident) {
-  offsets.assign(std::size_t{vertex_count} + 1, 0);
+  assign_with_huge_pages(offsets, std::size_t{vertex_count} + 1, std::uint32_t{0});
   for (std::uint32_t v : faces) ++offsets[v + 1];
   std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-  incident.resize(faces.size());
+  resize_with_huge_pages(incident, faces.size());
   std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
   const auto face_count = static_cast<std::uint32_t>(faces.size() / 3);
   for (std::uint32_t f = 0; f < face_count; ++f)
@@ -64,8 +66,10 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   auto s = std::make_shared<HapticMeshStorage>();
   const std::uint32_t V = mesh.vertex_count();
   const std::uint32_t F = mesh.face_count();
-  s->positions = mesh.positions;
-  s->faces = mesh.faces;
+  resize_with_huge_pages(s->positions, mesh.positions.size());
+  std::copy(mesh.positions.begin(), mesh.positions.end(), s->positions.begin());
+  resize_with_huge_pages(s->faces, mesh.faces.size());
+  std::copy(mesh.faces.begin(), mesh.faces.end(), s->faces.begin());
   const auto& faces = s->faces;
   const auto& pos = s->positions;
 
@@ -81,7 +85,8 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
       ++group_offsets[std::min(a, b) + 1];
     }
   std::partial_sum(group_offsets.begin(), group_offsets.end(), group_offsets.begin());
-  std::vector<HalfEdge> half(faces.size());
+  std::vector<HalfEdge> half;
+  resize_with_huge_pages(half, faces.size());
   {
     std::vector<std::uint32_t> cursor(group_offsets.begin(), group_offsets.end() - 1);
     for (std::uint32_t f = 0; f < F; ++f)
@@ -101,10 +106,10 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   });
   std::partial_sum(unique_per_vertex.begin(), unique_per_vertex.end(), unique_per_vertex.begin());
   const std::uint32_t E = unique_per_vertex[V];
-  s->edges.resize(2 * std::size_t{E});
-  s->edge_face_offsets.assign(std::size_t{E} + 1, 0);
-  s->face_edges.resize(faces.size());
-  s->edge_faces.resize(faces.size());  // every half-edge is one (edge, face) incidence
+  resize_with_huge_pages(s->edges, 2 * std::size_t{E});
+  assign_with_huge_pages(s->edge_face_offsets, std::size_t{E} + 1, std::uint32_t{0});
+  resize_with_huge_pages(s->face_edges, faces.size());
+  resize_with_huge_pages(s->edge_faces, faces.size());  // every half-edge is one (edge, face) incidence
   parallel_range(V, [&](std::uint32_t v) {
     std::uint32_t e = unique_per_vertex[v] - 1;
     for (std::uint32_t h = group_offsets[v]; h < group_offsets[v + 1]; ++h) {
@@ -122,7 +127,7 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   half = {};
 
   // Face normals.
-  s->face_normals.resize(3 * std::size_t{F});
+  resize_with_huge_pages(s->face_normals, 3 * std::size_t{F});
   parallel_range(F, [&](std::uint32_t f) {
     const Vec3d a = load(pos, faces[3 * f]), b = load(pos, faces[3 * f + 1]), c = load(pos, faces[3 * f + 2]);
     const Vec3d n = (b - a).cross(c - a);
@@ -131,7 +136,7 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   });
 
   // Vertex normals, angle-weighted (eq. 1, Thürmer and Wüthrich).
-  s->vertex_normals.resize(3 * std::size_t{V});
+  resize_with_huge_pages(s->vertex_normals, 3 * std::size_t{V});
   parallel_range(V, [&](std::uint32_t v) {
     Vec3d sum = Vec3d::Zero();
     const Vec3d p = load(pos, v);
@@ -153,8 +158,8 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   });
 
   // Edge normals and classes.
-  s->edge_normals.resize(3 * std::size_t{E});
-  s->edge_flags.assign(E, 0);
+  resize_with_huge_pages(s->edge_normals, 3 * std::size_t{E});
+  assign_with_huge_pages(s->edge_flags, E, std::uint8_t{0});
   parallel_range(E, [&](std::uint32_t e) {
     const std::uint32_t begin = s->edge_face_offsets[e], end = s->edge_face_offsets[e + 1];
     Vec3d sum = Vec3d::Zero();

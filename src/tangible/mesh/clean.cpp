@@ -9,6 +9,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "tangible/core/huge_pages.h"
 #include "tangible/mesh/exact_predicates.h"
 
 namespace tangible {
@@ -38,10 +39,12 @@ std::size_t table_capacity_for(std::size_t count) {
 // filled in index order so the first (smallest) index of each position is the effective one.
 std::vector<std::uint32_t> find_exact_duplicates(const TriangleMesh& mesh) {
   const std::uint32_t n = mesh.vertex_count();
-  std::vector<std::uint32_t> effective(n);
+  std::vector<std::uint32_t> effective;
+  resize_with_huge_pages(effective, n);
   const std::size_t capacity = table_capacity_for(n);
   const std::size_t mask = capacity - 1;
-  std::vector<std::uint32_t> table(capacity, kInvalidId);
+  std::vector<std::uint32_t> table;
+  assign_with_huge_pages(table, capacity, kInvalidId);
   const float* p = mesh.positions.data();
   for (std::uint32_t v = 0; v < n; ++v) {
     const std::uint32_t bx = canonical_bits(p[3 * v]), by = canonical_bits(p[3 * v + 1]),
@@ -120,7 +123,9 @@ std::vector<std::uint32_t> find_near_duplicates(const TriangleMesh& mesh, double
 // Open-addressing set of faces keyed by their sorted vertex triple; insertion in face order.
 class FaceSet {
  public:
-  explicit FaceSet(std::size_t count) : table_(table_capacity_for(count), kInvalidId), mask_(table_.size() - 1) {}
+  explicit FaceSet(std::size_t count) : mask_(table_capacity_for(count) - 1) {
+    assign_with_huge_pages(table_, mask_ + 1, kInvalidId);
+  }
 
   // True if a face with the same vertex set was inserted before.
   bool insert(const std::uint32_t* faces, std::uint32_t f) {
@@ -145,8 +150,8 @@ class FaceSet {
     if (k[0] > k[1]) std::swap(k[0], k[1]);
     return k;
   }
-  std::vector<std::uint32_t> table_;
   std::size_t mask_;
+  std::vector<std::uint32_t> table_;
 };
 
 enum class FaceFate : std::uint8_t { kKeep, kDuplicateVertices, kZeroArea };
@@ -189,8 +194,10 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
   }
 
   // Remap every face to effective vertices and classify it (parallel: faces are independent).
-  std::vector<std::uint32_t> remapped(raw.faces.size());
-  std::vector<FaceFate> fate(face_count);
+  std::vector<std::uint32_t> remapped;
+  resize_with_huge_pages(remapped, raw.faces.size());
+  std::vector<FaceFate> fate;
+  resize_with_huge_pages(fate, face_count);
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, face_count, 4096), [&](const auto& range) {
     for (std::uint32_t f = range.begin(); f != range.end(); ++f) {
       const std::uint32_t a = effective[raw.faces[3 * f]], b = effective[raw.faces[3 * f + 1]],
@@ -212,6 +219,7 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
   FaceSet seen(face_count);
   std::vector<std::uint32_t>& kept_faces = result.old_face_from_new;
   kept_faces.reserve(face_count);
+  advise_huge_pages(kept_faces.data(), face_count * sizeof(std::uint32_t));
   for (std::uint32_t f = 0; f < face_count; ++f) {
     switch (fate[f]) {
       case FaceFate::kDuplicateVertices: ++report.faces_removed_duplicate_vertices; break;
@@ -228,7 +236,7 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
 
   // Keep only referenced effective vertices, in their original order.
   std::vector<std::uint32_t>& new_from_old = result.new_vertex_from_old;
-  new_from_old.assign(vertex_count, kInvalidId);
+  assign_with_huge_pages(new_from_old, vertex_count, kInvalidId);
   for (std::uint32_t f : kept_faces)
     for (int i = 0; i < 3; ++i) new_from_old[remapped[3 * f + i]] = 0;
   std::vector<std::uint32_t>& old_from_new = result.old_vertex_from_new;
@@ -243,10 +251,10 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
     if (effective[v] != v) new_from_old[v] = new_from_old[effective[v]];
 
   TriangleMesh& out = result.mesh;
-  out.positions.resize(3 * old_from_new.size());
+  resize_with_huge_pages(out.positions, 3 * old_from_new.size());
   for (std::size_t i = 0; i < old_from_new.size(); ++i)
     std::memcpy(&out.positions[3 * i], &raw.positions[3 * std::size_t{old_from_new[i]}], 3 * sizeof(float));
-  out.faces.resize(3 * kept_faces.size());
+  resize_with_huge_pages(out.faces, 3 * kept_faces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept_faces.size(), 4096), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i)
       for (int c = 0; c < 3; ++c) out.faces[3 * i + c] = new_from_old[remapped[3 * std::size_t{kept_faces[i]} + c]];

@@ -63,6 +63,7 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   report.grid.max_faces_per_cell = g.max_faces_per_cell;
   report.grid.bound = options.grid.max_faces_per_cell;
   report.grid.bound_reached = grid_report.bound_reached;
+  report.grid.sizes_tried = grid_report.iterations;
   report.grid.mean_faces_per_nonempty_cell = grid_report.mean_faces_per_nonempty_cell;
   report.grid.nonempty_cells = g.nonempty_cells;
   report.grid.bytes = model.grid.bytes();

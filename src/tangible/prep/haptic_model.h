@@ -22,6 +22,7 @@ struct GridStats {
   std::uint32_t max_faces_per_cell = 0;
   std::uint32_t bound = 0;  // the max_faces_per_cell asked for
   bool bound_reached = true;
+  std::uint32_t sizes_tried = 0;  // cell sizes the search counted (0 when loaded from a cache)
   double mean_faces_per_nonempty_cell = 0;
   std::uint32_t nonempty_cells = 0;
   std::uint64_t bytes = 0;

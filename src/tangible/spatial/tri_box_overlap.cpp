@@ -13,7 +13,7 @@
 namespace tangible {
 
 TriangleBoxTest::TriangleBoxTest(const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept
-    : origin_(a), tri_min_(a.cwiseMin(b).cwiseMin(c)), tri_max_(a.cwiseMax(b).cwiseMax(c)) {
+    : origin_(a), b_(b), c_(c), tri_min_(a.cwiseMin(b).cwiseMin(c)), tri_max_(a.cwiseMax(b).cwiseMax(c)) {
   const Vec3d e0 = b - a;
   const Vec3d e1 = c - a;
   const auto add_axis = [&](const Vec3d& axis) {
@@ -41,6 +41,10 @@ bool TriangleBoxTest::overlaps(const Vec3d& box_min, const Vec3d& box_max) const
   // A triangle inside the box overlaps it; deciding this exactly here keeps rounding in the
   // other axes from ever rejecting it.
   if ((tri_min_.array() >= box_min.array()).all() && (tri_max_.array() <= box_max.array()).all()) return true;
+  // So does one with a corner in the box, also decided exactly (a corner on a face of the box
+  // must not be lost to rounding in the axis tests below).
+  const auto inside = [&](const Vec3d& p) { return (p.array() >= box_min.array()).all() && (p.array() <= box_max.array()).all(); };
+  if (inside(origin_) || inside(b_) || inside(c_)) return true;
   const Vec3d centre = 0.5 * (box_min + box_max) - origin_;
   const Vec3d half = 0.5 * (box_max - box_min);
   for (int k = 0; k < axis_count_; ++k) {

@@ -25,6 +25,7 @@ class TriangleBoxTest {
  private:
   static constexpr int kMaxAxes = 10;  // the normal and the 9 edge x box-axis products
   Vec3d origin_;                       // vertex a; axes are projected relative to it
+  Vec3d b_, c_;                        // the other corners, for the exact corner-inside test
   Vec3d tri_min_, tri_max_;            // the triangle's bounding box (the 3 box axes)
   Vec3d axis_[kMaxAxes];
   Vec3d abs_axis_[kMaxAxes];

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -12,6 +13,7 @@
 #include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 
+#include "tangible/core/huge_pages.h"
 #include "tangible/spatial/tri_box_overlap.h"
 
 // The uniform grid of paper Sec. 3.2 ("the size of the cell is determined by the highest local
@@ -114,7 +116,12 @@ void for_each_cell_of_face(const Layout& layout, const MeshView& mesh, std::size
     emit(layout.key(first[0], first[1], first[2]));
     return;
   }
-  const TriangleBoxTest triangle(a, b, c);
+  // A cell holding a corner overlaps without further test (most cells of a small face); the
+  // separating-axis test is set up only when a cell holds none.
+  std::optional<TriangleBoxTest> triangle;
+  const auto inside = [](const Vec3d& p, const Vec3d& lo_box, const Vec3d& hi_box) {
+    return (p.array() >= lo_box.array()).all() && (p.array() <= hi_box.array()).all();
+  };
   Vec3d cell_lo;
   Vec3d cell_hi;
   for (std::uint32_t z = first[2]; z <= last[2]; ++z) {
@@ -126,7 +133,12 @@ void for_each_cell_of_face(const Layout& layout, const MeshView& mesh, std::size
       for (std::uint32_t x = first[0]; x <= last[0]; ++x) {
         cell_lo.x() = layout.boundary(0, x);
         cell_hi.x() = layout.boundary(0, x + 1);
-        if (triangle.overlaps(cell_lo, cell_hi)) emit(layout.key(x, y, z));
+        if (inside(a, cell_lo, cell_hi) || inside(b, cell_lo, cell_hi) || inside(c, cell_lo, cell_hi)) {
+          emit(layout.key(x, y, z));
+          continue;
+        }
+        if (!triangle) triangle.emplace(a, b, c);
+        if (triangle->overlaps(cell_lo, cell_hi)) emit(layout.key(x, y, z));
       }
     }
   }
@@ -163,10 +175,32 @@ struct CellCounts {
   }
 };
 
+// Cells of the faces' bounding boxes, summed over faces, stopping early past `limit`: a cheap
+// guard run before a counting pass, which would take forever where cells are far smaller than
+// some faces (the counting pass visits every one of them).
+std::uint64_t candidate_cells(const Layout& layout, const MeshView& mesh, std::uint64_t limit) {
+  const double inv = 1.0 / static_cast<double>(layout.cell_size);
+  std::atomic<std::uint64_t> total{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count(), 16384), [&](const tbb::blocked_range<std::size_t>& r) {
+    if (total.load(std::memory_order_relaxed) > limit) return;
+    double local = 0;
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const Vec3f a = mesh.vertex(mesh.faces[3 * f]), b = mesh.vertex(mesh.faces[3 * f + 1]),
+                  c = mesh.vertex(mesh.faces[3 * f + 2]);
+      const Vec3f lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+      double cells = 1;
+      for (int axis = 0; axis < 3; ++axis) cells *= std::floor(double(hi[axis] - lo[axis]) * inv) + 2.0;
+      local += cells;
+    }
+    total.fetch_add(static_cast<std::uint64_t>(std::min(local, 1e18)), std::memory_order_relaxed);
+  });
+  return total.load();
+}
+
 CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t capacity) {
   CellCounts out;
-  out.keys.assign(capacity, kEmptyCellKey);
-  out.counts.assign(capacity, 0);
+  assign_with_huge_pages(out.keys, capacity, kEmptyCellKey);
+  assign_with_huge_pages(out.counts, capacity, std::uint32_t{0});
   const std::uint64_t limit = capacity / 2;
   std::atomic<std::uint64_t> occupied{0};
   std::atomic<bool> overflow{false};
@@ -252,6 +286,29 @@ double median_edge_cell_size(const MeshView& mesh, const Aabb& box) {
   return size;
 }
 
+// A first cell size aimed at the densest region, so the search starts near its answer: a cell
+// of size s cut by a surface holds about 2 s^2 / a faces of area a (the plane's section of a
+// cube is between s^2 and 1.7 s^2, plus the faces straddling its sides), and the densest
+// region's faces have about the 2nd-percentile area.
+double dense_region_cell_size(const MeshView& mesh, const Aabb& box, std::uint32_t target) {
+  const std::size_t face_count = mesh.face_count();
+  const std::size_t stride = std::max<std::size_t>(1, face_count >> 18);
+  std::vector<double> areas;
+  areas.reserve(face_count / stride + 1);
+  for (std::size_t f = 0; f < face_count; f += stride) {
+    const Vec3d a = mesh.vertex(mesh.faces[3 * f]).cast<double>();
+    const Vec3d b = mesh.vertex(mesh.faces[3 * f + 1]).cast<double>();
+    const Vec3d c = mesh.vertex(mesh.faces[3 * f + 2]).cast<double>();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (area > 0) areas.push_back(area);
+  }
+  if (areas.empty()) return median_edge_cell_size(mesh, box);
+  const auto nth = areas.begin() + static_cast<std::ptrdiff_t>(areas.size() / 50);
+  std::nth_element(areas.begin(), nth, areas.end());
+  const double size = std::sqrt(0.9 * double(target) * *nth / 2.0);
+  return std::isfinite(size) && size > 0 ? size : median_edge_cell_size(mesh, box);
+}
+
 // The largest number of faces sharing one vertex: a cell holding that vertex holds them all,
 // whatever its size, so the search cannot go below it.
 std::uint32_t max_faces_on_a_vertex(const MeshView& mesh) {
@@ -303,7 +360,7 @@ UniformGrid assemble(const Layout& layout, const MeshView& mesh, CellCounts coun
   auto storage = std::make_shared<Storage>();
   const std::uint64_t capacity = next_power_of_two(std::max<std::uint64_t>(2, 2 * cell_keys.size()));
   const std::uint64_t mask = capacity - 1;
-  storage->slots.assign(capacity, GridSlot{kEmptyCellKey, 0, 0});
+  assign_with_huge_pages(storage->slots, capacity, GridSlot{kEmptyCellKey, 0, 0});
   std::uint64_t begin = 0;
   // Serial, in key order: the table's layout is a function of the key set alone, and cells
   // close in x, y, z get close ranges of cell_faces.
@@ -318,7 +375,7 @@ UniformGrid assemble(const Layout& layout, const MeshView& mesh, CellCounts coun
   const std::size_t cell_count = cell_keys.size();
   std::vector<std::uint64_t>().swap(cell_keys);
   std::vector<std::uint32_t>().swap(cell_counts);
-  storage->cell_faces.resize(begin);
+  resize_with_huge_pages(storage->cell_faces, begin);
 
   GridSlot* slots = storage->slots.data();
   std::uint32_t* cell_faces = storage->cell_faces.data();
@@ -460,7 +517,9 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
   const std::uint32_t bound = std::max<std::uint32_t>(1, options.max_faces_per_cell);
   const std::uint32_t target = std::max(bound, max_faces_on_a_vertex(mesh));
   const double ceiling_size = std::max(2.0 * box.extent().cast<double>().maxCoeff(), floor_size);
-  double size = std::clamp(median_edge_cell_size(mesh, box), floor_size, ceiling_size);
+  // Not below a quarter of the median-edge size: smaller starts cost many candidate cells.
+  const double edge_size = median_edge_cell_size(mesh, box);
+  double size = std::clamp(std::max(dense_region_cell_size(mesh, box, target), 0.25 * edge_size), floor_size, ceiling_size);
 
   // What to build: the largest size within the target, or, while none is, the fewest faces
   // in the fullest cell (ties: the larger size). Only the latest trial's table is kept, so a
@@ -491,6 +550,14 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
     const double tried = layout.cell_size;
     const std::uint64_t expected = cells_expected_at(tried);
     latest = CellCounts{};  // one counting table at a time
+    if (candidate_cells(layout, mesh, 8 * max_pairs) > 8 * max_pairs) {
+      // Far too fine for some faces: grow without counting (see the pairs limit below).
+      ++rep.iterations;
+      floor_size = std::max(floor_size, 2.0 * tried);
+      size = floor_size;
+      latest_size = 0;
+      continue;
+    }
     latest = count_cells_retrying(layout, mesh, expected);
     latest_size = tried;
     ++rep.iterations;

@@ -100,7 +100,7 @@ class UniformGrid {
 };
 
 struct GridBuildOptions {
-  std::uint32_t max_faces_per_cell = 32;  // target bound; the cell size shrinks until it holds
+  std::uint32_t max_faces_per_cell = 64;  // target bound (64: see docs/benchmarks.md); the cell size shrinks until it holds
   float cell_size = 0;                    // > 0: use exactly this size and skip the search
 };
 
