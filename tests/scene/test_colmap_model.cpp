@@ -158,7 +158,8 @@ TEST(ColmapBinary, EveryTruncatedPrefixIsAnError) {
   for (int f = 0; f < 3; ++f) {
     for (std::size_t n = 0; n < files[f].size(); ++n) {
       ColmapModel out;
-      const auto bytes = as_bytes(files[f].substr(0, n));
+      const std::string prefix = files[f].substr(0, n);
+      const auto bytes = as_bytes(prefix);
       const Status s = f == 0 ? parse_colmap_cameras_binary(bytes, "x", out)
                               : f == 1 ? parse_colmap_images_binary(bytes, "x", out) : parse_colmap_points_binary(bytes, "x", out);
       EXPECT_FALSE(s) << "file " << f << " prefix " << n;
@@ -198,7 +199,10 @@ TEST(ColmapScene, BuildsViewsByIdWithObservations) {
   EXPECT_EQ(s->points[1].observation_count, 1u);
   EXPECT_DOUBLE_EQ(s->points[0].reported_error_px, 0.75);
   bool warned = false;
-  for (const std::string& w : s->warnings) warned |= contains(w, "refers to keypoint 1 of image 3");
+  for (const std::string& w : s->warnings) {
+    warned |= contains(w, "refers to keypoint 1 of image 3");
+    EXPECT_FALSE(contains(w, "photo")) << w;  // photos are optional here: no noise about them
+  }
   EXPECT_TRUE(warned);
 }
 

@@ -333,5 +333,23 @@ TEST(MveScene, ObservationsComeFromPrebundleInPixels) {
   EXPECT_DOUBLE_EQ(o.y, -0.0625 * 640 + 240);
 }
 
+TEST(MveScene, BundleAndPrebundleThatDoNotBelongTogetherGiveAWarning) {
+  test::TempDir dir;
+  const fs::path root = dir.path();
+  test::write_mve_view(root, 0, mve_meta(0, "IMG_0", 0.8, Eigen::Matrix3d::Identity(), {0, 0, 2}), 640, 480);
+  // Feature 5 of view 0, but the prebundle has 2 features; and the bundle's camera is turned.
+  test::write_text_file((root / "synth_0.out").string(),
+                        "drews 1.0\n1 1\n0.8 0 0\n0 1 0\n-1 0 0\n0 0 1\n0 0 2\n0.5 -0.25 1\n1 2 3\n1 0 5 0\n");
+  test::write_text_file((root / "prebundle.sfm").string(), prebundle_bytes({{0.f, 0.f, 0.125f, -0.0625f}}));
+  Expected<Scene> s = load_scene(root.string());
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->points.size(), 1u);
+  EXPECT_TRUE(s->observations.empty());
+  std::string all;
+  for (const std::string& w : s->warnings) all += w + "\n";
+  EXPECT_TRUE(contains(all, "synth_0.out: camera 0 has another rotation than its meta.ini")) << all;
+  EXPECT_TRUE(contains(all, "point 0 refers to feature 5 of view 0, which prebundle.sfm does not have")) << all;
+}
+
 }  // namespace
 }  // namespace tangible

@@ -225,6 +225,10 @@ TEST(SharedMveScene, ViewSubsetThroughTheGridEqualsBruteForce) {
     }
     EXPECT_EQ(got, want) << "view " << view;
     EXPECT_GT(want.size(), 1000u);
+    EXPECT_LT(stats.faces_tested, m.mesh.face_count());  // no full scan
+    std::cout << "[ clipping ] view " << view << ": " << got.size() << " of " << m.mesh.face_count() << " faces, "
+              << stats.cells_inside << " cells inside, " << stats.cells_crossing << " crossing, " << stats.faces_tested
+              << " faces tested\n";
   }
 }
 

@@ -344,8 +344,17 @@ void load_mve_points(const fs::path& root, Scene& scene) {
     scene.warnings.push_back(root.string() + ": no prebundle.sfm, so the sparse points have no observed positions");
   }
   std::unordered_map<std::uint32_t, std::uint32_t> index_of_id;
-  for (std::uint32_t i = 0; i < scene.views.size(); ++i)
-    if (scene.views[i].registered) index_of_id.emplace(scene.views[i].id, i);
+  for (std::uint32_t i = 0; i < scene.views.size(); ++i) {
+    const View& v = scene.views[i];
+    if (!v.registered) continue;
+    index_of_id.emplace(v.id, i);
+    // The bundle keeps 6 digits of the poses meta.ini keeps 10 of: a larger difference means
+    // the files come from different runs, and the observations would not fit the cameras.
+    if (v.id < bundle->cameras.size() &&
+        (bundle->cameras[v.id].rotation - v.camera_R_world).cwiseAbs().maxCoeff() > 1e-4)
+      scene.warnings.push_back(bundle_path + ": camera " + std::to_string(v.id) +
+                               " has another rotation than its meta.ini (are the files from different runs?)");
+  }
 
   std::vector<SparsePoint> points;
   std::vector<Observation> observations;
