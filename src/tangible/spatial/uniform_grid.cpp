@@ -515,7 +515,10 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
   // The size search (step 2). The target is the bound, or the most faces on one vertex when
   // that is more: no cell size gets a cell below it.
   const std::uint32_t bound = std::max<std::uint32_t>(1, options.max_faces_per_cell);
-  const std::uint32_t target = std::max(bound, max_faces_on_a_vertex(mesh));
+  // A vertex with many faces puts them all in one cell, plus its neighbours' faces: the
+  // target leaves that a quarter more room instead of chasing it with ever smaller cells.
+  const std::uint32_t vertex_faces = max_faces_on_a_vertex(mesh);
+  const std::uint32_t target = std::max(bound, vertex_faces > bound ? vertex_faces + vertex_faces / 4 : bound);
   const double ceiling_size = std::max(2.0 * box.extent().cast<double>().maxCoeff(), floor_size);
   // Not below a quarter of the median-edge size: smaller starts cost many candidate cells.
   const double edge_size = median_edge_cell_size(mesh, box);
@@ -539,6 +542,13 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
   double smallest_miss = std::numeric_limits<double>::infinity();
   std::uint32_t smallest_miss_max = 0;
   int stalls = 0;
+  bool outlier_limited = false;
+  struct Trial {
+    double size;
+    std::uint32_t max_count;
+    std::uint64_t pairs, cells;
+  };
+  std::vector<Trial> trials;
   // Cells of the next trial: the latest trial's, scaled by area.
   const auto cells_expected_at = [&](double s) {
     if (latest_size <= 0) return expected_cells(s);
@@ -571,6 +581,7 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
       if (have_best && best_fits) break;
       continue;
     }
+    trials.push_back({tried, latest.max_count, pairs, latest.cells});
     const bool fits = m <= target;
     if (!have_best || (fits && (!best_fits || tried > best.size)) || (!fits && !best_fits && m < best.max_count)) {
       best = Outcome{tried, latest.max_count, pairs, latest.cells};
@@ -580,9 +591,18 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
     if (fits) {
       largest_fit = std::max(largest_fit, tried);
     } else if (tried < smallest_miss) {
-      // Smaller cells that twice do not lower the max (coincident faces): no size will. Twice,
-      // because the max over cells also moves a little with the grid's alignment.
-      if (smallest_miss_max > 0 && m >= smallest_miss_max && ++stalls >= 2) break;
+      // On a surface the fullest cell shrinks with the cell's area. Where a smaller size
+      // barely lowers it (overlapping sheets, coincident or needle faces meeting at a point),
+      // a few outlier cells, not the surface density, set the max: smaller cells would
+      // multiply the memory for nothing, so the search stops (the largest size with about
+      // the lowest max is then built, and bound_reached reports the miss).
+      if (smallest_miss_max > 0) {
+        const double predicted = smallest_miss_max * (tried / smallest_miss) * (tried / smallest_miss);
+        if (m > 0.5 * (smallest_miss_max + predicted) && ++stalls >= 1) {
+          outlier_limited = true;
+          break;
+        }
+      }
       smallest_miss = tried;
       smallest_miss_max = m;
     }
@@ -598,6 +618,14 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
       next = std::sqrt(largest_fit * smallest_miss);  // keep inside the bracket
     if (next == tried || (!fits && !(next < tried))) break;  // at the floor
     size = next;
+  }
+  if (outlier_limited && !best_fits) {
+    // The largest size whose max is within 10% of the lowest max seen.
+    std::uint32_t lowest = ~0u;
+    for (const Trial& t : trials) lowest = std::min(lowest, t.max_count);
+    for (const Trial& t : trials)
+      if (10 * std::uint64_t{t.max_count} <= 11 * std::uint64_t{lowest} && t.size > best.size)
+        best = Outcome{t.size, t.max_count, t.pairs, t.cells};
   }
   rep.bound_reached = best.max_count <= bound;
   rep.mean_faces_per_nonempty_cell =
