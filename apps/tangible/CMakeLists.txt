@@ -4,5 +4,8 @@ add_executable(tangible
   cli_common.cpp
   verb_info.cpp
   verb_prep.cpp
-  verb_make_mesh.cpp)
+  verb_make_mesh.cpp
+  verb_project.cpp
+  verb_check_alignment.cpp
+  scene_info.cpp)
 target_link_libraries(tangible PRIVATE tangible::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)

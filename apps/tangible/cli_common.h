@@ -55,5 +55,7 @@ class ProgressLine {
 void register_info(CLI::App& app, int& exit_code);
 void register_prep(CLI::App& app, int& exit_code);
 void register_make_mesh(CLI::App& app, int& exit_code);
+void register_project(CLI::App& app, int& exit_code);
+void register_check_alignment(CLI::App& app, int& exit_code);
 
 }  // namespace tangible::cli

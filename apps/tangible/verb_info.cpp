@@ -4,8 +4,10 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "scene_info.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/cache.h"
+#include "tangible/scene/scene.h"
 
 namespace tangible::cli {
 
@@ -15,10 +17,26 @@ void register_info(CLI::App& app, int& exit_code) {
     bool json = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* verb = app.add_subcommand("info", "Counts and bounding box of a mesh (PLY, OBJ) or a .tgc cache");
-  verb->add_option("FILE", args->input, "Mesh or cache")->required();
+  CLI::App* verb = app.add_subcommand("info", "Views of a scene (MVE folder or COLMAP model), or counts and bounding box of a mesh or .tgc cache");
+  verb->add_option("FILE", args->input, "Scene folder, mesh or cache")->required();
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
+    if (is_scene_folder(args->input)) {
+      SceneLoadOptions options;
+      options.require_images = false;
+      Expected<Scene> scene = load_scene(args->input, options);
+      if (!scene) {
+        exit_code = fail(scene.error());
+        return;
+      }
+      const nlohmann::json info = scene_info_json(*scene);
+      if (args->json) {
+        print_json(info);
+      } else {
+        print_scene_info(info, std::cerr);
+      }
+      return;
+    }
     nlohmann::json out;
     if (is_cache_file(args->input)) {
       Expected<HapticModel> model = load_cache(args->input);

@@ -98,7 +98,7 @@ TEST_F(Cli, MissingFileAndBadUsageExitTwo) {
 }
 
 TEST_F(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"info", "prep", "make-mesh"}) {
+  for (const char* verb : {"info", "prep", "make-mesh", "project", "check-alignment"}) {
     const RunResult r = run_tangible(std::string(verb) + " --help", dir_);
     EXPECT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
@@ -109,6 +109,58 @@ TEST_F(Cli, FailedCacheWriteLeavesNoFile) {
   const RunResult r = run_tangible("prep " + mesh_path_ + " -o /nonexistent-dir/x.tgc --quiet", dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent-dir/x.tgc"), std::string::npos) << r.err;
+}
+
+TEST(CliScene, CheckAlignmentOnTheRealMveSceneIsSubPixel) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  const RunResult r = run_tangible("check-alignment " + (test::shared_data() / "monstree").string() + " --json", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"mean_px", "median_px", "p95_px", "points", "views"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_LT(j["median_px"].get<double>(), 1.0);
+  EXPECT_LT(j["p95_px"].get<double>(), 3.0);
+  ASSERT_EQ(j["views"].size(), 23u);
+  for (const char* key : {"id", "name", "points", "median_px", "p95_px"}) EXPECT_TRUE(j["views"][0].contains(key)) << key;
+}
+
+TEST(CliScene, CheckAlignmentOnTheColmapModelMatchesColmapsOwnError) {
+  TANGIBLE_REQUIRE_SHARED("monstree/colmap/images.txt");
+  test::TempDir dir;
+  const RunResult r = run_tangible("check-alignment " + (test::shared_data() / "monstree/colmap").string() + " --json", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["mean_px"].get<double>(), 1.26, 0.05 * 1.26);
+}
+
+TEST(CliScene, InfoListsTheViewsOfAScene) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  const RunResult r = run_tangible("info " + (test::shared_data() / "monstree").string() + " --json", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("views"));
+  EXPECT_EQ(j["views"].size(), 23u);
+}
+
+TEST(CliScene, ProjectWritesPixelsAndRejectsBadPoints) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  const std::string scene = (test::shared_data() / "monstree").string();
+  test::write_text_file(dir.file("p.csv"), "x,y,z\n0.5,-1.0,9.0\n");
+  const RunResult ok = run_tangible("project " + scene + " --view 5 --points " + dir.file("p.csv") + " --out " + dir.file("q.csv"), dir);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const std::string q = test::read_text_file(dir.file("q.csv"));
+  EXPECT_EQ(q.rfind("u,v,depth,visible", 0), 0u) << q;
+  test::write_text_file(dir.file("bad.csv"), "x,y,z\n0.5,oops,9.0\n");
+  const RunResult bad = run_tangible("project " + scene + " --view 5 --points " + dir.file("bad.csv"), dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
+}
+
+TEST(CliScene, MissingSceneExitsTwo) {
+  test::TempDir dir;
+  EXPECT_EQ(run_tangible("check-alignment " + dir.file("no-such-scene"), dir).exit_code, 2);
 }
 
 }  // namespace
