@@ -3,14 +3,19 @@
 # small smoke runs below.
 find_package(assimp REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(embree 3 REQUIRED)
 
 set(TANGIBLE_SHARED_DATA_FOR_BENCH "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real reconstructions")
 
 add_executable(tangible-bench
   main.cpp
+  bench_inputs.cpp
   bench_prep.cpp
+  bench_collide.cpp
+  collide_methods.cpp
+  trajectories.cpp
   assimp_baseline.cpp)
-target_link_libraries(tangible-bench PRIVATE tangible::core assimp::assimp CLI11::CLI11 fmt::fmt
+target_link_libraries(tangible-bench PRIVATE tangible::core assimp::assimp embree CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json tangible_warnings)
 target_compile_definitions(tangible-bench PRIVATE TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA_FOR_BENCH}")
 

@@ -15,11 +15,13 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "assimp_baseline.h"
+#include "bench_inputs.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/mesh/generate.h"
 #include "tangible/prep/cache.h"
@@ -74,16 +76,6 @@ Expected<nlohmann::json> run_child(const std::vector<std::string>& args) {
   } catch (const std::exception& e) {
     return make_error(std::string("child printed no JSON: ") + e.what());
   }
-}
-
-// The benchmark meshes: the shared mesh subdivided until it has at least `faces` faces,
-// truncated to exactly that many (first faces in file order), then seams split.
-Status make_input(const TriangleMesh& base, std::uint64_t faces, const std::string& path) {
-  TriangleMesh mesh = base;
-  while (mesh.face_count() < faces) mesh = subdivide_1to4(mesh);
-  mesh.faces.resize(3 * std::min<std::uint64_t>(faces, mesh.face_count()));
-  split_into_duplicates(mesh, 0.01, 1);
-  return write_ply(path, mesh);
 }
 
 }  // namespace
@@ -162,8 +154,8 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (double millions : options.sizes_millions) {
     const auto faces = static_cast<std::uint64_t>(std::llround(millions * 1e6));
-    const std::string input = (fs::path(options.work_dir) / fmt::format("monstree-{}.ply", faces)).string();
-    const std::string cache = (fs::path(options.work_dir) / fmt::format("monstree-{}.tgc", faces)).string();
+    const std::string input = input_path(options.work_dir, faces);
+    const std::string cache = cache_path(options.work_dir, faces);
     if (!fs::exists(input)) {
       Status made = make_input(*base, faces, input);
       if (!made) {

@@ -15,6 +15,8 @@ include(mesh/sources.cmake)
 include(spatial/sources.cmake)
 include(collision/sources.cmake)
 include(haptics/sources.cmake)
+include(haptics/servo_sources.cmake)
+include(devices/sources.cmake)
 include(prep/sources.cmake)
 include(scene/sources.cmake)
 

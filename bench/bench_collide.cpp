@@ -1,0 +1,191 @@
+#include "bench_collide.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "bench_inputs.h"
+#include "collide_methods.h"
+#include "tangible/collision/pop_through_oracle.h"
+#include "trajectories.h"
+
+namespace tangible::bench {
+
+namespace {
+
+struct RunStats {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+  std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0;
+};
+
+double percentile(std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const std::size_t i = std::min(sorted.size() - 1, static_cast<std::size_t>(q * double(sorted.size())));
+  return sorted[i];
+}
+
+// Streams through a buffer much larger than the caches while a paced run goes on, as the
+// renderer does in the real program, so the collision data is cold between ticks.
+class MemoryStreamer {
+ public:
+  explicit MemoryStreamer(bool on) {
+    if (!on) return;
+    thread_ = std::thread([this] {
+      std::vector<std::uint64_t> buffer(64u << 20);  // 512 MB
+      std::uint64_t sum = 0;
+      while (!stop_.load(std::memory_order_relaxed))
+        for (std::size_t i = 0; i < buffer.size() && !stop_.load(std::memory_order_relaxed); i += 8) {
+          sum += buffer[i];
+          buffer[i] = sum;
+        }
+      sink_.store(sum);
+    });
+  }
+  ~MemoryStreamer() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> sink_{0};
+  std::thread thread_;
+};
+
+RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips, std::size_t ticks,
+             bool paced) {
+  RunStats stats;
+  std::vector<double> ns;
+  ns.reserve(ticks);
+  method.reset(hips[0]);
+  Vec3f last_proxy = hips[0];
+  MemoryStreamer streamer(paced);
+  timespec deadline{};
+  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  for (std::size_t i = 1; i < std::min(ticks, hips.size()); ++i) {
+    if (paced) {
+      deadline.tv_nsec += 1000000;
+      if (deadline.tv_nsec >= 1000000000) {
+        deadline.tv_nsec -= 1000000000;
+        ++deadline.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const MethodTick t = method.tick(hips[i]);
+    const auto t1 = std::chrono::steady_clock::now();
+    ns.push_back(double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
+    stats.contact_ticks += t.contact ? 1 : 0;
+    if (oracle.is_pop_through(last_proxy, hips[i], t.contact, t.proxy)) ++stats.pop_throughs;
+    last_proxy = t.proxy;
+  }
+  std::sort(ns.begin(), ns.end());
+  stats.ticks = ns.size();
+  stats.p50 = percentile(ns, 0.5);
+  stats.p99 = percentile(ns, 0.99);
+  stats.p999 = percentile(ns, 0.999);
+  stats.max = ns.empty() ? 0 : ns.back();
+  return stats;
+}
+
+}  // namespace
+
+int run_collide_benchmark(const CollideBenchOptions& options) {
+  namespace fs = std::filesystem;
+  Expected<TriangleMesh> base = read_ply(options.base_mesh);
+  if (!base) {
+    std::cerr << "tangible-bench: " << base.error().message() << "\n";
+    return 2;
+  }
+  fs::create_directories(options.out_dir);
+  std::ofstream dat(fs::path(options.out_dir) / "collide.dat");
+  dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
+  std::cout << fmt::format("# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory\n\n",
+                           options.base_mesh, options.ticks_back_to_back, options.ticks_paced);
+  std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
+               "p99 ns | p99.9 ns | max ns | pop-throughs |\n"
+               "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (double millions : options.sizes_millions) {
+    Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
+    if (!model) {
+      std::cerr << "tangible-bench: " << model.error().message() << "\n";
+      return 2;
+    }
+    const std::uint32_t faces = model->mesh.face_count();
+    TrajectoryOptions topt;
+    topt.mm_per_world_unit = touch_scale_mm_per_unit(model->mesh);
+    topt.ticks = std::max(options.ticks_back_to_back, options.ticks_paced) + 1;
+    std::vector<Trajectory> trajectories;
+    {
+      EmbreeRayCaster caster(*model);
+      trajectories = make_trajectories(*model, caster, topt);
+    }
+    const PopThroughOracle oracle(model->mesh);
+    std::vector<std::unique_ptr<CollisionMethod>> methods;
+    methods.push_back(make_hybrid_method(*model));
+    if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
+    methods.push_back(make_embree_method(*model));
+    methods.push_back(make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
+    const double edge_mm = model->mesh.median_edge_length() * topt.mm_per_world_unit;
+    for (bool paced : {false, true}) {
+      if (paced && !options.paced) continue;
+      for (auto& method : methods) {
+        const bool brute = std::string(method->name()) == "brute-force";
+        for (const Trajectory& t : trajectories) {
+          if (t.hip.size() < 2) continue;
+          const std::size_t ticks = (paced ? options.ticks_paced : options.ticks_back_to_back) / (brute ? 10 : 1);
+          const RunStats s = run(*method, oracle, t.hip, ticks + 1, paced);
+          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} |\n",
+                                   method->name(), faces, paced ? "paced 1 kHz" : "back to back", t.name,
+                                   t.speed_mm_per_tick, t.speed_mm_per_tick / edge_mm, s.ticks,
+                                   100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)), s.p50,
+                                   s.p99, s.p999, s.max, s.pop_throughs);
+          std::cout.flush();
+          dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", method->name(), faces,
+                             paced ? "paced" : "b2b", t.name, s.p50, s.p99, s.p999, s.max, s.pop_throughs);
+        }
+      }
+    }
+  }
+  dat.close();
+  std::cout << "\nTimes are per tick (collision query plus proxy update), steady_clock around the call. Paced: one "
+               "tick per 1 ms deadline while another thread streams through 512 MB. speed edges/tick: the speed in "
+               "median edge lengths of that mesh.\n";
+  if (options.plot) {
+    const fs::path gp = fs::path(options.out_dir) / "collide.gp";
+    std::ofstream script(gp);
+    script << "set terminal pngcairo size 1000,640\n"
+              "set output '" << (fs::path(options.out_dir) / "collide.png").string() << "'\n"
+              "set logscale xy\nset xlabel 'triangles'\nset ylabel 'ns per tick (paced at 1 kHz, all trajectories)'\n"
+              "set key outside right\nset grid\n"
+              "set title 'Collision query per tick, paced at 1 kHz with memory traffic: p50 (solid), p99.9 (dashed)'\n";
+    script << "plot ";
+    const char* names[] = {"hybrid", "brute-force", "embree", "grid-scan"};
+    for (int i = 0; i < 4; ++i) {
+      const std::string data = (fs::path(options.out_dir) / "collide.dat").string();
+      // Median over trajectories per size: the awk keeps the slide-fast rows, the hardest sliding.
+      script << fmt::format("'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:5 "
+                            "with linespoints lw 2 lc {2} title '{0} p50', "
+                            "'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:7 "
+                            "with linespoints dt 2 lc {2} title '{0} p99.9'{3}",
+                            names[i], data, i + 1, i < 3 ? ", " : "\n");
+    }
+    script.close();
+    const int rc = std::system(("gnuplot " + gp.string()).c_str());
+    if (rc != 0) std::cerr << "tangible-bench: gnuplot failed (is gnuplot-nox installed?)\n";
+  }
+  return 0;
+}
+
+}  // namespace tangible::bench

@@ -1,0 +1,24 @@
+// The collision benchmark (issue: hybrid collision detection, section 6): the hybrid detector
+// against brute force, Embree and a grid scan, back to back and paced at 1 kHz.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace tangible::bench {
+
+struct CollideBenchOptions {
+  std::string base_mesh;
+  std::vector<double> sizes_millions{0.1, 1, 5, 10, 20};
+  std::string work_dir = "/tmp/tangible-bench";
+  std::string out_dir = ".";              // collide.dat, collide.gp, collide.png
+  unsigned ticks_back_to_back = 20000;     // per trajectory
+  unsigned ticks_paced = 3000;             // per trajectory (3 s each)
+  double brute_force_max_millions = 0.15;  // brute force only on meshes up to this size
+  bool paced = true;
+  bool plot = true;
+};
+
+int run_collide_benchmark(const CollideBenchOptions& options);
+
+}  // namespace tangible::bench

@@ -1,0 +1,49 @@
+// The collision methods compared by `tangible-bench collide`, behind one small interface:
+// the hybrid detector, brute force over all faces, Embree (BVH), and a grid scan in the
+// manner of ActivePolygon. Each keeps a proxy and a contact flag the same way.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "tangible/core/types.h"
+#include "tangible/prep/haptic_model.h"
+
+namespace tangible::bench {
+
+struct MethodTick {
+  bool contact = false;
+  Vec3f proxy = Vec3f::Zero();
+};
+
+class CollisionMethod {
+ public:
+  virtual ~CollisionMethod() = default;
+  virtual const char* name() const = 0;
+  virtual void reset(const Vec3f& hip) = 0;
+  virtual MethodTick tick(const Vec3f& hip) = 0;
+};
+
+// `model` must outlive the method. `max_travel` (world units) is the device's largest motion
+// per tick, the search radius of the grid scan.
+std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model);
+std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model);
+std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
+std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel);
+
+// First front hit of segment p -> q by Embree, for making trajectories. kInvalidId if none.
+class EmbreeRayCaster {
+ public:
+  explicit EmbreeRayCaster(const HapticModel& model);
+  ~EmbreeRayCaster();
+  EmbreeRayCaster(const EmbreeRayCaster&) = delete;
+  EmbreeRayCaster& operator=(const EmbreeRayCaster&) = delete;
+  // Nearest hit along origin + t * direction for t in (0, max_t]; false when none.
+  bool cast(const Vec3f& origin, const Vec3f& direction, float max_t, float& t_hit, Vec3f& normal) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tangible::bench
