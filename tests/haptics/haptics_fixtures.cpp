@@ -2,9 +2,18 @@
 
 #include <algorithm>
 
+#include <tbb/global_control.h>
+
 #include "tangible/mesh/generate.h"
 
 namespace tangible::test {
+
+#if defined(__SANITIZE_THREAD__)
+// Debian's libtbb is not built with TSan: its task handoff is invisible to TSan, which then
+// reports every parallel preprocessing step of the fixtures. One TBB thread under TSan keeps
+// the reports to the threads these tests are about.
+static tbb::global_control g_one_tbb_thread(tbb::global_control::max_allowed_parallelism, 1);
+#endif
 
 HapticModel make_sheet_model(std::uint32_t n, float half, float z) {
   TriangleMesh m;

@@ -81,6 +81,9 @@ TEST(Replay, RefusesADeviceFrameTrajectory) {
 // each strike to the next); the oracle judges every tick.
 TEST(Replay, RealMeshStrikesDoNotPopThrough) {
   TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
+#if defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "single-threaded test on a 412k-face mesh: too slow under TSan, run in Release";
+#endif
   Expected<HapticModel> model =
       load_haptic_model((test::shared_data() / "monstree/surface-L3-clean.ply").string(), PrepOptions{});
   ASSERT_TRUE(model) << model.error().message();

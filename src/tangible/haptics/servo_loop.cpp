@@ -30,9 +30,11 @@ timespec to_timespec(std::int64_t ns) {
   return ts;
 }
 
+}  // namespace
+
 // Absolute-deadline sleep (clock_nanosleep TIMER_ABSTIME), then a short spin on the clock
 // to absorb the wake-up latency of the scheduler.
-void sleep_until(std::int64_t deadline_ns, std::int64_t spin_ns) noexcept {
+void sleep_until_deadline(std::int64_t deadline_ns, std::int64_t spin_ns) noexcept {
   const std::int64_t sleep_to = deadline_ns - spin_ns;
   if (monotonic_ns() < sleep_to) {
     const timespec ts = to_timespec(sleep_to);
@@ -42,8 +44,6 @@ void sleep_until(std::int64_t deadline_ns, std::int64_t spin_ns) noexcept {
   while (monotonic_ns() < deadline_ns) {
   }
 }
-
-}  // namespace
 
 std::int64_t monotonic_ns() noexcept {
   timespec ts{};
@@ -254,7 +254,7 @@ void ServoLoop::run() noexcept {
   DeviceState in;
   DeviceCommand out;
   while (!stop_requested_.load(std::memory_order_acquire)) {
-    sleep_until(deadline, config_.spin_ns);
+    sleep_until_deadline(deadline, config_.spin_ns);
     const std::int64_t wake = monotonic_ns();
     tick_time_ns_ = wake - start;
     device_.read(in);

@@ -192,5 +192,7 @@ class ServoLoop {
 
 // Monotonic clock in ns (CLOCK_MONOTONIC), the loop's time base.
 std::int64_t monotonic_ns() noexcept;
+// The loop's wait: clock_nanosleep(TIMER_ABSTIME) to spin_ns before the deadline, then a spin.
+void sleep_until_deadline(std::int64_t deadline_ns, std::int64_t spin_ns) noexcept;
 
 }  // namespace tangible

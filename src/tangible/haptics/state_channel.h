@@ -9,11 +9,13 @@
 
 namespace tangible {
 
-// Seqlock (Lameter 2005; the fence placement of Boehm, "Can seqlocks get along with
-// programming language memory models?", 2012). The payload is stored as relaxed atomic
-// 64-bit words, so a reader racing the writer copies a possibly mixed value, detects it by
-// the sequence number and retries: it never returns a torn value, and there is no data race
-// in the C++ memory model (TSan-clean). publish() is wait-free; try_read() fails only while a
+// Seqlock (Lameter 2005; memory orders after Boehm, "Can seqlocks get along with programming
+// language memory models?", 2012, without standalone fences, which TSan does not model). The
+// payload is stored as atomic 64-bit words (release stores, acquire loads: plain moves on
+// x86), so a reader racing the writer copies a possibly mixed value, detects it by the
+// sequence number and retries: it never returns a torn value, and there is no data race in
+// the C++ memory model (TSan-clean). A reader that sees any word of a new value also sees the
+// odd sequence number stored before it. publish() is wait-free; try_read() fails only while a
 // write is in flight. Single writer; readers may be many.
 template <typename T>
 class StateChannel {
@@ -32,8 +34,7 @@ class StateChannel {
     std::memcpy(buffer, &value, sizeof(T));
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buffer[i], std::memory_order_relaxed);
+    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buffer[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
 
@@ -42,9 +43,8 @@ class StateChannel {
     const std::uint64_t s0 = seq_.load(std::memory_order_acquire);
     if ((s0 & 1u) != 0) return false;
     std::uint64_t buffer[kWords];
-    for (std::size_t i = 0; i < kWords; ++i) buffer[i] = words_[i].load(std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_acquire);
-    if (seq_.load(std::memory_order_relaxed) != s0) return false;
+    for (std::size_t i = 0; i < kWords; ++i) buffer[i] = words_[i].load(std::memory_order_acquire);
+    if (seq_.load(std::memory_order_relaxed) != s0) return false;  // ordered after the acquires
     std::memcpy(&out, buffer, sizeof(T));
     return true;
   }

@@ -33,6 +33,7 @@ Status TraceWriter::finish() {
 void TraceWriter::judge(const TraceSample& s) {
   ++summary_.samples;
   if (s.row.contact) ++summary_.contact_ticks;
+  if (s.generation != 0) summary_.query_ns.record(s.row.query_ns);
   if (have_previous_ && s.row.tick != previous_.row.tick + 1) ++summary_.gaps;
   const bool comparable = have_previous_ && s.row.tick == previous_.row.tick + 1 && s.generation == previous_.generation &&
                           s.generation != 0;

@@ -11,6 +11,7 @@
 #include "tangible/core/expected.h"
 #include "tangible/core/file_io.h"
 #include "tangible/haptics/servo_loop.h"
+#include "tangible/haptics/tick_timing.h"
 #include "tangible/haptics/trace_ring.h"
 
 namespace tangible {
@@ -28,6 +29,7 @@ struct TraceSummary {
   std::uint64_t judged_ticks = 0;   // ticks with a previous tick of the same world to judge against
   std::uint64_t first_pop_through_tick = 0;  // valid when pop_throughs > 0
   std::uint64_t gaps = 0;           // places where tick numbers jump (lost samples)
+  LatencyHistogram query_ns;        // the collision query's cost per tick (trace rows)
 };
 
 // Thread: start() launches the drain thread; finish() (owner thread) waits until the ring is
