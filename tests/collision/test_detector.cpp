@@ -14,14 +14,20 @@
 #include "tangible/mesh/generate.h"
 
 // Counting allocator for the whole test binary: the real-time test reads it around its loop.
+// The out-of-line helpers keep GCC from pairing the inlined operators with malloc and free.
 static std::atomic<std::size_t> g_allocations{0};
-void* operator new(std::size_t n) {
+[[gnu::noinline]] static void* counted_alloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+[[gnu::noinline]] static void counted_free(void* p) noexcept { std::free(p); }
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
 
 namespace tangible {
 namespace {

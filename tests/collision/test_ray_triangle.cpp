@@ -42,6 +42,9 @@ TEST(SegmentTriangle, MissesOutsideTheParameterRange) {
   const SegmentQuery behind = make_segment_query(Vec3f(0.2f, 0.2f, -1e-7f), Vec3f(0.2f, 0.2f, -1));
   EXPECT_FALSE(intersect_segment_triangle(behind, a, b, c, h, 0.0));
   EXPECT_TRUE(intersect_segment_triangle(behind, a, b, c, h, -1e-6));
+  const SegmentQuery short_of = make_segment_query(Vec3f(0.2f, 0.2f, 1), Vec3f(0.2f, 0.2f, 1e-7f));
+  EXPECT_FALSE(intersect_segment_triangle(short_of, a, b, c, h));
+  EXPECT_TRUE(intersect_segment_triangle(short_of, a, b, c, h, 0.0, 1 + 1e-6));
 }
 
 TEST(SegmentTriangle, DegenerateSegmentNeverHits) {

@@ -41,8 +41,8 @@ Vec3d point_on(const HapticMesh& m, FaceId f, double b0, double b1) {
 }
 
 // A user sliding along the surface: each HIP is the last proxy pushed `depth` in along the
-// contact normal and moved `step` along a direction kept tangent; in free space it moves on
-// and sinks by `step`. Returns the ticks; counts pop-throughs by the oracle.
+// primitive's normal (smoothed over ticks) and moved `step` along a direction kept tangent;
+// in free space it moves on and sinks by `step`. Counts pop-throughs by the oracle.
 struct SlideStats {
   std::uint32_t ticks = 0, contact = 0, pop_throughs = 0;
   std::string first_failure;
@@ -69,7 +69,7 @@ SlideStats closed_loop_slide(HybridDetector& d, const PopThroughOracle* oracle, 
         s.first_failure = "tick " + std::to_string(k) + ": " + to_string(c.verdict) + ", path " + to_string(r.path);
     }
     contact = r.contact;
-    if (contact) n = r.normal;
+    if (contact && r.primitive_normal.dot(n) > 0) n = (n + r.primitive_normal.normalized()).normalized();
     last_proxy = r.proxy;
   }
   return s;
@@ -158,11 +158,12 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
       }
     }
     std::uint32_t loop_ticks = 0, loop_contact = 0;
-    for (int trial = 0; trial < 20; ++trial) {  // a user sliding along the surface, pressing 0.5 mm in
+    for (int trial = 0; trial < 40; ++trial) {  // a user sliding 80 mm along the surface, pressing 0.5 mm in
       const FaceId f = pick(rng);
       const Vec3f n = m.face_normal(f);
       const SlideStats r = closed_loop_slide(detector, s.oracle.get(), point_on(m, f, u(rng), u(rng)).cast<float>(),
-                                             n.unitOrthogonal(), n, 0.5f / scale, step, 100);
+                                             n.unitOrthogonal(), n, 0.5f / scale, step,
+                                             static_cast<int>(80.0f / mm_per_tick));
       EXPECT_EQ(r.pop_throughs, 0u) << mm_per_tick << " mm/tick, sliding trial " << trial << ": " << r.first_failure;
       pops += r.pop_throughs;
       loop_ticks += r.ticks;

@@ -19,6 +19,19 @@ bool better(double d, PrimitiveRef p, double best_d, PrimitiveRef best) {
   return p.id < best.id;
 }
 
+// The projection criterion for a polygon and its squared plane distance, with the same edge
+// functions as project_onto_triangle_plane (so the same inside decisions), stopping at the
+// first edge the projection is outside of.
+bool inside_projection(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, double& d2) {
+  const Vec3d n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (!(n2 > 0) || !std::isfinite(n2)) return false;
+  if ((c - b).cross(p - b).dot(n) < 0 || (a - c).cross(p - c).dot(n) < 0 || (b - a).cross(p - a).dot(n) < 0) return false;
+  const double s = (p - a).dot(n);
+  d2 = s * s / n2;
+  return true;
+}
+
 }  // namespace
 
 ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const TrackerOptions& options)
@@ -51,17 +64,17 @@ bool ActivePrimitiveTracker::allowed(PrimitiveRef p, const Vec3f* reference) con
   return n.dot(*reference) >= options_.min_normal_dot * len;
 }
 
+// Squared distance: the tracker compares squares (same order, no square roots per candidate).
 double ActivePrimitiveTracker::distance_to(PrimitiveRef p, const Vec3d& hip) const noexcept {
   const HapticMesh& m = *mesh_;
   switch (p.kind) {
     case PrimitiveKind::kFace:
-      return std::sqrt(closest_point_on_triangle(hip, pos(m, m.face_vertex(p.id, 0)), pos(m, m.face_vertex(p.id, 1)),
-                                                 pos(m, m.face_vertex(p.id, 2)))
-                           .distance_squared);
+      return closest_point_on_triangle(hip, pos(m, m.face_vertex(p.id, 0)), pos(m, m.face_vertex(p.id, 1)),
+                                       pos(m, m.face_vertex(p.id, 2)))
+          .distance_squared;
     case PrimitiveKind::kEdge:
-      return std::sqrt(
-          closest_point_on_segment(hip, pos(m, m.edge_vertex(p.id, 0)), pos(m, m.edge_vertex(p.id, 1))).distance_squared);
-    case PrimitiveKind::kVertex: return (hip - pos(m, p.id)).norm();
+      return closest_point_on_segment(hip, pos(m, m.edge_vertex(p.id, 0)), pos(m, m.edge_vertex(p.id, 1))).distance_squared;
+    case PrimitiveKind::kVertex: return (hip - pos(m, p.id)).squaredNorm();
     case PrimitiveKind::kNone: break;
   }
   return kInf;
@@ -76,10 +89,9 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
   auto consider_face = [&](FaceId f) {
     const PrimitiveRef p{PrimitiveKind::kFace, f};
     if (!allowed(p, reference)) return;
-    const PlaneProjection pp =
-        project_onto_triangle_plane(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)));
-    if (!pp.valid || !pp.inside) return;
-    const double d = std::abs(pp.signed_distance);
+    double d = 0;
+    if (!inside_projection(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)), d))
+      return;
     if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   std::span<const FaceId> around;
@@ -97,13 +109,13 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
     if (!allowed(p, reference)) return;
     const SegmentPoint sp = closest_point_on_segment(hip, pos(m, m.edge_vertex(e, 0)), pos(m, m.edge_vertex(e, 1)));
     if (!sp.inside) return;
-    const double d = std::sqrt(sp.distance_squared);
+    const double d = sp.distance_squared;
     if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   auto consider_vertex = [&](VertexId v) {
     const PrimitiveRef p{PrimitiveKind::kVertex, v};
     if (!allowed(p, reference)) return;
-    const double d = (hip - pos(m, v)).norm();
+    const double d = (hip - pos(m, v)).squaredNorm();
     if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   auto consider_face_parts = [&](FaceId f) {

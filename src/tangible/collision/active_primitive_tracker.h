@@ -65,7 +65,7 @@ class ActivePrimitiveTracker {
  private:
   struct Candidate {
     PrimitiveRef ref;
-    double distance;
+    double distance;  // squared
   };
   Candidate select(PrimitiveRef current, const Vec3d& hip, const Vec3f* reference) const noexcept;
   bool allowed(PrimitiveRef p, const Vec3f* reference) const noexcept;

@@ -58,7 +58,7 @@ void HybridDetector::reset(const Vec3f& hip) noexcept {
 }
 
 // Sec. 3.3.1: cells along P0 -> P1 in order; stop at the first cell with a hit inside it.
-bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, Entry& out,
+bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
                           ContactReport& report) const noexcept {
   const SegmentQuery q = make_segment_query(p0, p1);
   if (!q.valid || mesh_->face_count() == 0) return false;
@@ -75,7 +75,7 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
       ++tests;
       SegmentHit hit;
       if (!intersect_segment_triangle(q, m.position(m.face_vertex(f, 0)), m.position(m.face_vertex(f, 1)),
-                                      m.position(m.face_vertex(f, 2)), hit, t_min))
+                                      m.position(m.face_vertex(f, 2)), hit, t_min, t_max))
         continue;
       if ((side == Side::kFront && !hit.front) || (side == Side::kBack && hit.front)) continue;
       if (hit.t < lo || hit.t > hi) continue;
@@ -152,7 +152,8 @@ void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport
 // Guard step 1 and 3: the first front crossing of P0 -> HIP starts (or keeps) the contact.
 bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept {
   Entry e;
-  if (!walk(p0, hip, Side::kFront, -options_.start_t_tolerance, e, report)) return false;
+  if (!walk(p0, hip, Side::kFront, -options_.start_t_tolerance, 1 + options_.start_t_tolerance, e, report))
+    return false;
   const Vec3f face_normal = unit_or(mesh_->face_normal(e.face), Vec3f::UnitZ());
   if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report)) {
     report.path = in_contact_ ? DetectPath::kKept : DetectPath::kEntered;
@@ -184,7 +185,7 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
   if (!on_boundary(report.primitive) || !(report.depth > 0) || !side_normal_.allFinite()) return;
   const Vec3f up_end = hip + side_normal_ * report.depth;
   Entry above;
-  if (!walk(hip, up_end, Side::kBack, 0.0, above, report)) return;
+  if (!walk(hip, up_end, Side::kBack, 0.0, 1.0, above, report)) return;
   ContactReport candidate;
   const Vec3f side = side_normal_;
   if (!track_into({PrimitiveKind::kFace, above.face}, hip, &side, candidate) || !(candidate.depth < report.depth)) {
@@ -192,7 +193,7 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
     return;
   }
   Entry crossing;
-  const bool blocked = walk(proxy_, candidate.proxy, Side::kFront, 0.0, crossing, candidate);
+  const bool blocked = walk(proxy_, candidate.proxy, Side::kFront, 0.0, 1.0, crossing, candidate);
   candidate.cells_visited += report.cells_visited;
   candidate.faces_tested += report.faces_tested;
   candidate.iterations += report.iterations;
@@ -248,7 +249,7 @@ ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
     }
     Entry e;
     if (inside_box(hip, mesh_->bbox_min(), mesh_->bbox_max()) &&
-        walk(last_hip_, hip, Side::kAny, 0.0, e, report) &&
+        walk(last_hip_, hip, Side::kAny, 0.0, 1.0, e, report) &&
         track_into({PrimitiveKind::kFace, e.face}, hip, nullptr, report))
       report.path = DetectPath::kEntered;
     return finish(report);

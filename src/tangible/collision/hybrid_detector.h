@@ -55,8 +55,9 @@ struct DetectorOptions {
   // A hit this far (in segment parameter) outside the cell being walked still counts as in
   // it: the DDA's cell bounds and the triangle test round differently.
   double cell_t_tolerance = 1e-6;
-  // A front hit this far (segment parameter) before P0 counts: P0 is often a proxy lying on
-  // the surface, a rounding error either side of it.
+  // A front hit this far (segment parameter) before P0 or past P1 counts: P0 is often a
+  // proxy lying on the surface, a rounding error either side of it, and a HIP exactly on the
+  // surface counts as in (as the HIP criterion has it).
   double start_t_tolerance = 1e-9;
   // While the proxy is held on a crossed face (guard step 3, kConstrained), tracking gets
   // this many iterations per tick to find a colliding neighbour; the hold itself is kept
@@ -102,9 +103,11 @@ struct DetectorOptions {
 //     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
 //     over a hole carries on on its far side instead of hanging on the near rim.
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
-// Per tick: at most 3 tracker calls of max_iterations each, and walks bounded by the cells
-// the segment crosses, each with at most max_faces_per_cell tests. detect() is noexcept and
-// allocates nothing; no virtual calls. One detector per servo thread.
+// Per tick: at most 2 tracker calls of max_iterations each and 3 walks, each bounded by the
+// cells its segment crosses (dims summed at most) with at most max_faces_per_cell tests per
+// cell; nothing grows with the face count. detect() is noexcept and allocates nothing (the
+// tracker's visited list is sized at construction; neighbourhoods are read straight from the
+// CSR arrays); no virtual calls, no std::function. One detector per servo thread.
 class HybridDetector {
  public:
   // `mesh` and `grid` (built over the same positions and faces) must outlive the detector.
@@ -129,7 +132,7 @@ class HybridDetector {
     double t = 0;
   };
   enum class Side : std::uint8_t { kAny, kFront, kBack };
-  bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, Entry& out,
+  bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
             ContactReport& report) const noexcept;
   bool on_boundary(PrimitiveRef p) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;

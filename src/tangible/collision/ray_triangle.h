@@ -28,10 +28,10 @@ struct SegmentHit {
 // Tests the segment against triangle (a, b, c), whose front is where (b - a) x (c - a) points
 // (mesh/conventions.h). Edges and vertices count as inside. The edge functions of two
 // triangles that share an edge are the same numbers with opposite signs, which is what makes
-// the test watertight. Hits with t in [t_min, 1] count (t_min <= 0 lets a caller accept a hit
-// a hair before p0, e.g. when p0 is a proxy lying on the surface). No hit for a triangle
-// seen edge-on (zero determinant).
+// the test watertight. Hits with t in [t_min, t_max] count (t_min < 0 and t_max > 1 let a
+// caller accept a hit a hair before p0 or past p1, e.g. a proxy or a HIP lying on the
+// surface). No hit for a triangle seen edge-on (zero determinant).
 bool intersect_segment_triangle(const SegmentQuery& query, const Vec3f& a, const Vec3f& b,
-                                const Vec3f& c, SegmentHit& hit, double t_min = 0) noexcept;
+                                const Vec3f& c, SegmentHit& hit, double t_min = 0, double t_max = 1) noexcept;
 
 }  // namespace tangible
