@@ -131,6 +131,7 @@ int run_servo_benchmark(const ServoBenchOptions& o) {
   config.realtime = o.realtime;
   config.cpu = o.cpu;
   config.trace_capacity = 1u << 16;
+  config.lock_memory = true;
   ServoLoop loop(device, config);
   loop.publish(std::make_unique<ServoWorld>(model, mapping, ForceParams::paper()));
   const PopThroughOracle oracle(mesh);
@@ -177,10 +178,10 @@ int run_servo_benchmark(const ServoBenchOptions& o) {
 
   std::cout << fmt::format(
       "# servo benchmark: {} faces, {:.0f} s at 1 kHz, {} memory-streaming load threads ({} MiB each) on {} cores, "
-      "servo thread {}{}\n\n",
+      "servo thread {}{}, memory {}\n\n",
       mesh.face_count(), o.seconds, load_count, o.load_bytes >> 20, cores,
       sched.realtime ? fmt::format("SCHED_FIFO {}", sched.priority) : "normal scheduling",
-      sched.pinned ? fmt::format(", pinned to CPU {}", o.cpu) : "");
+      sched.pinned ? fmt::format(", pinned to CPU {}", o.cpu) : "", sched.memory_locked ? "locked (mlockall)" : "not locked");
   const std::uint64_t bare_ticks = bare.lateness_ns.count();
   const double bare_share =
       bare_ticks > 0 ? 100.0 * static_cast<double>(bare.late_100us) / static_cast<double>(bare_ticks) : 0.0;

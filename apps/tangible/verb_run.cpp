@@ -126,6 +126,7 @@ void register_run(CLI::App& app, int& exit_code) {
     ServoConfig config;
     config.realtime = !args->no_realtime;
     config.cpu = args->cpu;
+    config.lock_memory = true;
     ServoLoop loop(device, config);
     const ForceParams params = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
     loop.publish(std::make_unique<ServoWorld>(target->model, target->mapping, params));
@@ -196,6 +197,7 @@ void register_run(CLI::App& app, int& exit_code) {
           {"seconds", seconds},
           {"realtime", sched.realtime ? "SCHED_FIFO" : "normal"},
           {"pinned", sched.pinned},
+          {"memory_locked", sched.memory_locked},
           {"device",
            {{"name", device.name()},
             {"readings", ds.readings},

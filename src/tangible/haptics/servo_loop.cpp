@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -45,6 +46,24 @@ void sleep_until_deadline(std::int64_t deadline_ns, std::int64_t spin_ns) noexce
   }
 }
 
+namespace {
+template <typename T>
+std::uint64_t touch(std::span<const T> s) noexcept {
+  const auto* bytes = reinterpret_cast<const volatile unsigned char*>(s.data());
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < s.size_bytes(); i += 4096) sum += bytes[i];
+  return sum;
+}
+}  // namespace
+
+std::uint64_t prefault(const HapticModel& model) noexcept {
+  const HapticMesh::Arrays& m = model.mesh.arrays();
+  const UniformGrid::Arrays& g = model.grid.arrays();
+  return touch(m.positions) + touch(m.vertex_normals) + touch(m.faces) + touch(m.face_normals) + touch(m.face_edges) +
+         touch(m.edges) + touch(m.edge_normals) + touch(m.edge_flags) + touch(m.vertex_face_offsets) +
+         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(g.slots) + touch(g.cell_faces);
+}
+
 std::int64_t monotonic_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -57,7 +76,9 @@ ServoWorld::ServoWorld(std::shared_ptr<const HapticModel> model_in, const Device
       mapping(mapping_in),
       force_params(params_for_world(params, mapping_in)),
       detector(model->mesh, model->grid, detector_options),
-      force_model(model->mesh, params_for_model(params, mapping_in)) {}
+      force_model(model->mesh, params_for_model(params, mapping_in)) {
+  [[maybe_unused]] volatile std::uint64_t sink = prefault(*model);
+}
 
 ServoLoop::ServoLoop(Device& device, const ServoConfig& config) : device_(device), config_(config) {}
 
@@ -110,6 +131,7 @@ Status ServoLoop::start() {
   if (!opened) return opened;
   device_open_ = true;
   prepare(device_.limits());
+  memory_locked_ = config_.lock_memory && mlockall(MCL_CURRENT) == 0;  // silently without, as reported
   stop_requested_.store(false);
   running_.store(true, std::memory_order_release);
   thread_ = std::thread([this] { run(); });
@@ -125,6 +147,7 @@ void ServoLoop::stop() {
     device_.close();
     device_open_ = false;
   }
+  if (memory_locked_ && !running()) munlockall();  // memory_locked_ stays set for scheduling()
   collect_retired();
 }
 
@@ -281,7 +304,7 @@ double ServoLoop::measured_rate_hz() const noexcept {
 }
 
 SchedulingReport ServoLoop::scheduling() const noexcept {
-  return {sched_started_.load(), sched_realtime_.load(), sched_pinned_.load(), sched_priority_.load()};
+  return {sched_started_.load(), sched_realtime_.load(), sched_pinned_.load(), memory_locked_, sched_priority_.load()};
 }
 
 SafetyStats ServoLoop::safety() const noexcept {

@@ -27,7 +27,9 @@ namespace tangible {
 // and force model are the loop's per-world working state, constructed here so that adopting
 // a world allocates nothing, and touched only by the servo thread once it has taken it.
 struct ServoWorld {
-  // `model` is shared with whoever else reads it (the viewer); it must not change.
+  // `model` is shared with whoever else reads it (the viewer); it must not change. Every page
+  // of its arrays is touched here (a cache is memory-mapped: the servo thread must not take
+  // the page faults).
   ServoWorld(std::shared_ptr<const HapticModel> model, const DeviceMapping& mapping, const ForceParams& params,
              const DetectorOptions& detector_options = {});
 
@@ -75,6 +77,7 @@ struct ServoConfig {
   float contact_ramp_ms = 5.0f;     // at least this ramp when a contact begins
   std::size_t trace_capacity = 1u << 16;  // samples (65 s at 1 kHz)
   bool trace = true;                // push a TraceSample every tick
+  bool lock_memory = false;         // mlockall(MCL_CURRENT) at start(): no page is evicted meanwhile
 };
 
 // How the servo thread got scheduled.
@@ -82,6 +85,7 @@ struct SchedulingReport {
   bool started = false;
   bool realtime = false;  // SCHED_FIFO granted
   bool pinned = false;    // affinity set to ServoConfig::cpu
+  bool memory_locked = false;  // mlockall succeeded at the last start()
   int priority = 0;
 };
 
@@ -187,8 +191,12 @@ class ServoLoop {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> running_{false};
   std::atomic<bool> sched_started_{false}, sched_realtime_{false}, sched_pinned_{false};
+  bool memory_locked_ = false;
   std::atomic<int> sched_priority_{0};
 };
+
+// Reads one byte of every page of the model's arrays (returns a checksum, so it is not elided).
+std::uint64_t prefault(const HapticModel& model) noexcept;
 
 // Monotonic clock in ns (CLOCK_MONOTONIC), the loop's time base.
 std::int64_t monotonic_ns() noexcept;
