@@ -20,14 +20,15 @@ std::atomic<std::uint64_t> g_news{0}, g_deletes{0};
 
 bool counting() { return t_count_this_thread || g_count_all_threads.load(std::memory_order_relaxed); }
 
-void* counted_new(std::size_t size, std::size_t align = 0) {
+// Out of line, so GCC does not pair the inlined operators with malloc and free in its warnings.
+[[gnu::noinline]] void* counted_new(std::size_t size, std::size_t align = 0) {
   if (counting()) g_news.fetch_add(1, std::memory_order_relaxed);
   if (size == 0) size = 1;
   void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (size + align - 1) / align * align) : std::malloc(size);
   if (p == nullptr) throw std::bad_alloc();
   return p;
 }
-void counted_delete(void* p) noexcept {
+[[gnu::noinline]] void counted_delete(void* p) noexcept {
   if (p != nullptr && counting()) g_deletes.fetch_add(1, std::memory_order_relaxed);
   std::free(p);
 }
