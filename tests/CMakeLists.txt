@@ -49,3 +49,6 @@ target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json ${CMAKE_
 target_compile_definitions(test_haptics PRIVATE TANGIBLE_DEVICE_SIM_PATH="$<TARGET_FILE:tangible-device-sim>"
                                                 TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>")
 add_dependencies(test_haptics tangible-device-sim tangible_fake_hd)
+
+# fuzz regression tests (inputs the fuzz/ targets found crashing)
+tangible_add_test(test_fuzz_regressions fuzz_regressions/test_fuzz_regressions.cpp)
