@@ -12,6 +12,7 @@ add_executable(tangible-bench
   bench_inputs.cpp
   bench_prep.cpp
   bench_collide.cpp
+  bench_servo.cpp
   collide_methods.cpp
   trajectories.cpp
   assimp_baseline.cpp)

@@ -6,6 +6,7 @@
 
 #include "bench_collide.h"
 #include "bench_prep.h"
+#include "bench_servo.h"
 
 int main(int argc, char** argv) {
   using namespace tangible::bench;
@@ -35,6 +36,19 @@ int main(int argc, char** argv) {
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
+
+  ServoBenchOptions servo;
+  servo.base_mesh = prep.base_mesh;
+  CLI::App* servo_cmd = app.add_subcommand("servo", "1 kHz loop quality on a large mesh while other threads load both cores");
+  servo_cmd->add_option("--model", servo.model_path, "A .tgc or mesh (default: the subdivided shared mesh)");
+  servo_cmd->add_option("--base", servo.base_mesh, "Real mesh to subdivide");
+  servo_cmd->add_option("--millions", servo.millions, "Triangles of the subdivided mesh, in millions");
+  servo_cmd->add_option("--work-dir", servo.work_dir, "Where the generated inputs and caches go");
+  servo_cmd->add_option("--seconds", servo.seconds, "Length of the loop run");
+  servo_cmd->add_option("--baseline-seconds", servo.baseline_seconds, "Length of the bare timer run");
+  servo_cmd->add_option("--load-threads", servo.load_threads, "Memory-streaming threads (-1: one per core)");
+  servo_cmd->add_option("--trace", servo.trace_path, "Write the loop's TRACE.csv here");
+  servo_cmd->callback([&] { exit_code = run_servo_benchmark(servo); });
 
   std::string a, b;
   CLI::App* c1 = app.add_subcommand("child-prep")->group("");

@@ -7,5 +7,7 @@ add_executable(tangible
   verb_make_mesh.cpp
   verb_project.cpp
   verb_check_alignment.cpp
-  scene_info.cpp)
+  scene_info.cpp
+  verb_replay.cpp
+  verb_run.cpp)
 target_link_libraries(tangible PRIVATE tangible::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)

@@ -57,5 +57,7 @@ void register_prep(CLI::App& app, int& exit_code);
 void register_make_mesh(CLI::App& app, int& exit_code);
 void register_project(CLI::App& app, int& exit_code);
 void register_check_alignment(CLI::App& app, int& exit_code);
+void register_replay(CLI::App& app, int& exit_code);
+void register_run(CLI::App& app, int& exit_code);
 
 }  // namespace tangible::cli

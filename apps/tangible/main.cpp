@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   register_make_mesh(app, exit_code);
   register_project(app, exit_code);
   register_check_alignment(app, exit_code);
+  register_replay(app, exit_code);
+  register_run(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -98,7 +98,7 @@ TEST_F(Cli, MissingFileAndBadUsageExitTwo) {
 }
 
 TEST_F(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"info", "prep", "make-mesh", "project", "check-alignment"}) {
+  for (const char* verb : {"info", "prep", "make-mesh", "project", "check-alignment", "replay", "run"}) {
     const RunResult r = run_tangible(std::string(verb) + " --help", dir_);
     EXPECT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
@@ -109,6 +109,42 @@ TEST_F(Cli, FailedCacheWriteLeavesNoFile) {
   const RunResult r = run_tangible("prep " + mesh_path_ + " -o /nonexistent-dir/x.tgc --quiet", dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent-dir/x.tgc"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ReplayWritesTheTraceAndCountsNoPopThrough) {
+  // Press down into the sphere's north pole and come back out.
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,0.95\n200,0.05,0,0.95\n300,0,0,1.3\n");
+  const RunResult r = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("t.csv") + " --out " +
+                                       dir_.file("trace.csv") + " --preset smooth --json", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["ticks"].get<int>(), 301);
+  EXPECT_GT(j["contact_ticks"].get<int>(), 50);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+  for (const char* key : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["query_ns"].contains(key)) << key;
+  const std::string trace = test::read_text_file(dir_.file("trace.csv"));
+  EXPECT_EQ(trace.rfind("tick,t_ms,hip_x,hip_y,hip_z,proxy_x,proxy_y,proxy_z,fx,fy,fz,contact,primitive_kind,primitive_id,"
+                        "iterations,query_ns\n", 0), 0u);
+  EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 302);
+}
+
+TEST_F(Cli, RunHoldsTheRealTimeLoopForHalfASecond) {
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n200,0,0,0.95\n400,0,0,1.3\n");
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --seconds 0.5 --json", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"ticks", "rate_hz", "tick_ns", "late_100us", "late_1ms", "lost_trace_samples", "contact_ticks",
+                          "pop_throughs"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 1000.0, 5.0);
+  EXPECT_EQ(j["lost_trace_samples"].get<int>(), 0);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+}
+
+TEST_F(Cli, RunWithoutOpenHapticsExitsTwoAndSaysWhatToDo) {
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device openhaptics --seconds 0.1", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("udp"), std::string::npos) << r.err;
 }
 
 TEST(CliScene, CheckAlignmentOnTheRealMveSceneIsSubPixel) {
