@@ -286,6 +286,56 @@ TEST(HybridDetector, FastMotionIntoAndAlongANoisySphereNeverPopsThrough) {
   EXPECT_GT(contact, ticks / 3);
 }
 
+// A fast slide (6 median edges per tick) just under a smooth sphere: with the straight walk
+// Algorithm 1 starts next to the HIP and needs far fewer passes than from the last active
+// primitive; the result is still the closest feature (brute force) and nothing pops through.
+TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
+  Scene s(make_noisy_sphere(5, 0.0f, 1));
+  const float edge = s.model.mesh.median_edge_length();
+  const Vec3f dir = Vec3f(1, 0.3f, 0.2f).normalized();
+  const Vec3f side = dir.cross(Vec3f(0.1f, 0.2f, 1)).normalized();
+  const float depth = 0.02f, dphi = 6 * edge / (1 - depth);
+  std::vector<Vec3f> hips{1.3f * dir};
+  for (int k = 0; k < 300; ++k) {
+    const float phi = dphi * static_cast<float>(k);
+    hips.push_back((1 - depth) * (std::cos(phi) * dir + std::sin(phi) * side));
+  }
+  struct Totals {
+    std::uint64_t iterations = 0, walk_steps = 0;
+    std::uint32_t contact = 0, pop_throughs = 0, not_closest = 0;
+  };
+  auto run = [&](float trigger) {
+    DetectorOptions o;
+    o.walk_trigger_edges = trigger;
+    HybridDetector d(s.model.mesh, s.model.grid, o);
+    d.reset(hips[0]);
+    Totals t;
+    for (std::size_t i = 1; i < hips.size(); ++i) {
+      const Vec3f last = d.proxy();
+      const ContactReport r = d.detect(hips[i]);
+      t.iterations += r.iterations;
+      t.walk_steps += r.walk_steps;
+      t.contact += r.contact ? 1 : 0;
+      t.pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
+      const test::ReferenceFeature ref = test::brute_force_closest(s.model.mesh, hips[i].cast<double>());
+      if (r.contact && std::abs(static_cast<double>(r.depth) - ref.distance) > 1e-5) ++t.not_closest;
+    }
+    return t;
+  };
+  const Totals off = run(0), on = run(1.5f);
+  std::printf("[ detector ] fast slide, %.1f median edges/tick: %llu tracker passes without the walk, %llu with "
+              "(%llu face steps)\n", static_cast<double>(6), static_cast<unsigned long long>(off.iterations),
+              static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
+  EXPECT_EQ(off.walk_steps, 0u);
+  EXPECT_GT(on.walk_steps, 5u * 290u);
+  EXPECT_EQ(on.pop_throughs, 0u);
+  EXPECT_EQ(off.pop_throughs, 0u);
+  EXPECT_EQ(on.contact, off.contact);
+  EXPECT_GE(on.contact, 295u);
+  EXPECT_EQ(on.not_closest, 0u);
+  EXPECT_LT(on.iterations * 3, off.iterations);
+}
+
 TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {
   Scene s(test::make_sheet(4, 0, 0, 1, 0));
   HybridDetector d(s.model.mesh, s.model.grid);

@@ -2,6 +2,7 @@
 // ties, iteration bound, side preference) and against brute force on a noisy sphere.
 #include "tangible/collision/active_primitive_tracker.h"
 
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -44,6 +45,27 @@ TEST(ActivePrimitiveTracker, HipAboveTheSurfaceIsNoCollision) {
   const TrackResult r = tracker.track(f, Vec3f(0.3f, 0.4f, 0.05f));
   EXPECT_EQ(r.primitive, f);
   EXPECT_FALSE(r.collision);
+}
+
+// The straight walk alone (walk_toward) reaches the face the HIP projects into, crossing one
+// face per step, and stops at the sheet's boundary when the HIP lies beyond it.
+TEST(ActivePrimitiveTracker, StraightWalkReachesTheFaceUnderTheHip) {
+  const HapticModel model = test::make_model(test::make_sheet(8, 0, 0, 1, 0));
+  ActivePrimitiveTracker tracker(model.mesh);
+  const PrimitiveRef start = face_under(model.mesh, Vec3f(0.03f, 0.02f, 0));
+  std::uint32_t steps = 0;
+  const PrimitiveRef reached = tracker.walk_toward(start, Vec3f(0.91f, 0.83f, -0.01f), nullptr, &steps);
+  EXPECT_EQ(reached, face_under(model.mesh, Vec3f(0.91f, 0.83f, 0)));
+  EXPECT_GE(steps, 13u);  // 7 column and 6 row lines to cross at least
+  EXPECT_LE(steps, 40u);
+  const PrimitiveRef edge_end = tracker.walk_toward(start, Vec3f(1.5f, 0.55f, -0.01f), nullptr, &steps);
+  ASSERT_EQ(edge_end.kind, PrimitiveKind::kFace);
+  const HapticMesh& m = model.mesh;
+  float max_x = 0;
+  for (std::uint32_t i = 0; i < 3; ++i) max_x = std::max(max_x, m.position(m.face_vertex(edge_end.id, i)).x());
+  EXPECT_FLOAT_EQ(max_x, 1.0f);  // stopped on the rim column
+  EXPECT_EQ(tracker.walk_toward(start, Vec3f(0.03f, 0.02f, -0.01f), nullptr, &steps), start);
+  EXPECT_EQ(steps, 0u);
 }
 
 TEST(ActivePrimitiveTracker, WalksAcrossTheSheetToTheFaceUnderTheHip) {

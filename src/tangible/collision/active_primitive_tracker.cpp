@@ -38,6 +38,7 @@ ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const Tra
     : mesh_(&mesh), options_(options) {
   if (options_.max_iterations == 0) options_.max_iterations = 1;
   visited_.resize(options_.max_iterations + 1);
+  walked_.resize(options_.max_walk_steps + 1);
 }
 
 bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
@@ -224,6 +225,62 @@ TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f
   }
   finish(result, hip, r);
   return r;
+}
+
+// Straight (visibility) walk for point location in a triangulated surface, as in Devillers,
+// Pion and Teillaud, "Walking in a triangulation" (2002), on each face's own plane. The three
+// edge functions are the unnormalised barycentrics of the HIP's plane projection (one shared
+// denominator, so they compare as they are); they do not depend on the face's winding. Ties
+// go to the smaller corner index.
+PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f& hip_f, const Vec3f* reference,
+                                                 std::uint32_t* steps) noexcept {
+  if (steps != nullptr) *steps = 0;
+  if (!is_valid(start) || !hip_f.allFinite()) return {};
+  if (reference != nullptr && !reference->allFinite()) reference = nullptr;
+  const HapticMesh& m = *mesh_;
+  FaceId f = kInvalidId;
+  std::span<const FaceId> around;
+  switch (start.kind) {
+    case PrimitiveKind::kFace: f = start.id; break;
+    case PrimitiveKind::kEdge: around = m.faces_of_edge(start.id); break;
+    case PrimitiveKind::kVertex: around = m.faces_of_vertex(start.id); break;
+    case PrimitiveKind::kNone: return {};
+  }
+  for (std::size_t i = 0; i < around.size() && f == kInvalidId; ++i)
+    if (allowed({PrimitiveKind::kFace, around[i]}, reference)) f = around[i];
+  if (f == kInvalidId) return start;
+
+  const Vec3d hip = hip_f.cast<double>();
+  std::uint32_t taken = 0;
+  std::size_t walked = 0;
+  walked_[walked++] = f;
+  while (taken < options_.max_walk_steps) {
+    const Vec3d a = pos(m, m.face_vertex(f, 0)), b = pos(m, m.face_vertex(f, 1)), c = pos(m, m.face_vertex(f, 2));
+    const Vec3d n = (b - a).cross(c - a);
+    const double w[3] = {(c - b).cross(hip - b).dot(n), (a - c).cross(hip - c).dot(n), (b - a).cross(hip - a).dot(n)};
+    std::uint32_t corner = 3;
+    double most = 0;
+    for (std::uint32_t i = 0; i < 3; ++i)
+      if (w[i] < most) {
+        most = w[i];
+        corner = i;
+      }
+    if (corner == 3) break;  // inside, or a degenerate face (all zero or NaN)
+    // Edge i joins corners i and i + 1 (conventions.h): the edge opposite `corner`.
+    const std::span<const FaceId> sides = m.faces_of_edge(m.face_edge(f, (corner + 1) % 3));
+    if (sides.size() != 2) break;
+    const FaceId g = sides[0] == f ? sides[1] : sides[0];
+    if (g == f || !allowed({PrimitiveKind::kFace, g}, reference)) break;
+    bool seen = false;
+    for (std::size_t i = 0; i < walked && !seen; ++i) seen = walked_[i] == g;
+    if (seen) break;
+    f = g;
+    walked_[walked++] = g;
+    ++taken;
+  }
+  if (steps != nullptr) *steps = taken;
+  if (taken == 0) return start;
+  return {PrimitiveKind::kFace, f};
 }
 
 }  // namespace tangible

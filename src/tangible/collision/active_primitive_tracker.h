@@ -19,6 +19,8 @@ struct TrackerOptions {
   // n . reference < min_normal_dot * |n| are left out of A: the walk cannot turn onto the back
   // of a thin wall or the far flank of a sharp ridge within one tick (cos 120 degrees).
   float min_normal_dot = -0.5f;
+  // Bound on walk_toward's face steps.
+  std::uint32_t max_walk_steps = 256;
 };
 
 struct TrackResult {
@@ -59,6 +61,17 @@ class ActivePrimitiveTracker {
   TrackResult track(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference_normal = nullptr,
                     std::uint32_t max_iterations = 0) noexcept;
 
+  // A cheap start for track() after a fast slide: point location by a straight walk over the
+  // faces (as in triangulations): project the HIP onto the current face's plane; while the
+  // projection is outside, cross the edge with the most negative barycentric to the other face
+  // of that manifold edge. Stops inside, at a boundary or non-manifold edge, at a face turned
+  // past min_normal_dot from `reference`, at a face already walked, or after max_walk_steps.
+  // An edge or vertex start begins at its first allowed incident face. Returns the face
+  // reached, or `start` itself when no step was taken (kNone for an invalid start or HIP).
+  // `steps` (or null) gets the faces crossed. Allocation-free.
+  PrimitiveRef walk_toward(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference = nullptr,
+                           std::uint32_t* steps = nullptr) noexcept;
+
   const HapticMesh& mesh() const { return *mesh_; }
   const TrackerOptions& options() const { return options_; }
 
@@ -76,6 +89,7 @@ class ActivePrimitiveTracker {
   const HapticMesh* mesh_;
   TrackerOptions options_;
   std::vector<Candidate> visited_;  // sized max_iterations + 1 at construction
+  std::vector<FaceId> walked_;      // sized max_walk_steps + 1 at construction
 };
 
 }  // namespace tangible

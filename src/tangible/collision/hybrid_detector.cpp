@@ -115,6 +115,18 @@ bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3
   return true;
 }
 
+// The contact branch's tracking: from the previous active primitive, or after a fast move from
+// where the straight walk toward the HIP ends (falling back to the previous primitive when
+// Algorithm 1 finds no collision from there, so the walk never ends a contact by itself).
+bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {
+  const float trigger = options_.walk_trigger_edges * mesh_->median_edge_length();
+  PrimitiveRef start = active_;
+  if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger)
+    start = tracker_.walk_toward(active_, hip, &side_normal_, &report.walk_steps);
+  if (track_into(start, hip, &side_normal_, report, max_iterations)) return true;
+  return start != active_ && track_into(active_, hip, &side_normal_, report, max_iterations);
+}
+
 bool HybridDetector::behind_face(FaceId f, const Vec3f& p) const noexcept {
   const HapticMesh& m = *mesh_;
   const Vec3d a = m.position(m.face_vertex(f, 0)).cast<double>();
@@ -257,7 +269,8 @@ ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
 
   if (in_contact_) {
     const bool held = held_face_ != kInvalidId;
-    if (track_into(active_, hip, &side_normal_, report, held ? options_.constrained_iterations : 0)) {
+    if (held ? track_into(active_, hip, &side_normal_, report, options_.constrained_iterations)
+             : track_contact(hip, report, 0)) {
       report.path = DetectPath::kTracked;
       reseat_from_rim(hip, report);
       side_normal_ = unit_or(report.primitive_normal, report.normal);

@@ -39,6 +39,7 @@ struct ContactReport {
   std::array<VertexId, 3> support_vertices{kInvalidId, kInvalidId, kInvalidId};
   std::array<float, 3> support_weights{};
   std::uint32_t iterations = 0;      // tracker passes this tick (all calls together)
+  std::uint32_t walk_steps = 0;      // faces crossed by the straight walk before tracking
   std::uint32_t cells_visited = 0;   // grid cells walked this tick
   std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
   bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
@@ -64,6 +65,11 @@ struct DetectorOptions {
   // while the HIP stays behind that face's plane. Keeps a HIP pushed deep through a thin
   // part from costing two full tracker runs every tick.
   std::uint32_t constrained_iterations = 8;
+  // In contact, when the HIP is more than this many median edge lengths from the last proxy,
+  // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
+  // start toward the HIP first: a fast slide then costs a few face steps instead of many
+  // neighbourhood passes. <= 0 turns it off (Algorithm 1 from the active primitive, as Fig. 5).
+  float walk_trigger_edges = 1.5f;
 };
 
 // The hybrid detector of Fig. 5. State: previous HIP, previous proxy, contact flag, active
@@ -72,7 +78,10 @@ struct DetectorOptions {
 //   cell in order; the faces of each cell are tested (watertight, ray_triangle.h) and the
 //   walk stops at the first cell that has a hit lying inside that cell; the hit nearest P0
 //   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
-//   Contact before: Algorithm 1 from the previous active primitive.
+//   Contact before: Algorithm 1 from the previous active primitive, or, after a move of more
+//   than walk_trigger_edges, from the face a straight walk toward the HIP reaches (the walk
+//   only moves the start; Algorithm 1 still decides, and if it finds no collision from there
+//   it runs once more from the previous active primitive before the guard is asked).
 //
 // The pop-through guard (on by default), in the spirit of god-object / proxy methods (Zilles
 // and Salisbury 1995; Ruspini et al. 1997): the proxy, not the HIP, is what may never pass
@@ -103,9 +112,10 @@ struct DetectorOptions {
 //     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
 //     over a hole carries on on its far side instead of hanging on the near rim.
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
-// Per tick: at most 2 tracker calls of max_iterations each and 3 walks, each bounded by the
-// cells its segment crosses (dims summed at most) with at most max_faces_per_cell tests per
-// cell; nothing grows with the face count. detect() is noexcept and allocates nothing (the
+// Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
+// max_iterations each and 3 grid walks, each bounded by the cells its segment crosses (dims
+// summed at most) with at most max_faces_per_cell tests per cell; nothing grows with the
+// face count. detect() is noexcept and allocates nothing (the
 // tracker's visited list is sized at construction; neighbourhoods are read straight from the
 // CSR arrays); no virtual calls, no std::function. One detector per servo thread.
 class HybridDetector {
@@ -138,6 +148,7 @@ class HybridDetector {
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
   bool track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference, ContactReport& report,
                   std::uint32_t max_iterations = 0) noexcept;
+  bool track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool behind_face(FaceId f, const Vec3f& p) const noexcept;
   void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report) const noexcept;
   bool enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept;
