@@ -4,21 +4,6 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "TANGIBLE_FUZZ needs clang (CC=clang CXX=clang++)")
 endif()
 
-# clang 14 cannot capture a structured binding in a lambda (C++20 P1381, clang >= 16), which
-# io/colmap_model.cpp's write_colmap_binary does. Until that file names the capture
-# (`[&bytes = bytes]`), the fuzz build compiles a copy with exactly that change; once the file
-# no longer has the pattern, the original is built as is.
-set(_colmap_src ${PROJECT_SOURCE_DIR}/src/tangible/io/colmap_model.cpp)
-file(READ ${_colmap_src} _colmap_text)
-string(FIND "${_colmap_text}" "[&bytes](FileWriter& w)" _colmap_at)
-if(NOT _colmap_at EQUAL -1)
-  string(REPLACE "[&bytes](FileWriter& w)" "[&bytes = bytes](FileWriter& w)" _colmap_text "${_colmap_text}")
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/colmap_model_clang14.cpp "${_colmap_text}")
-  set_source_files_properties(${_colmap_src} DIRECTORY ${PROJECT_SOURCE_DIR}/src/tangible PROPERTIES HEADER_FILE_ONLY ON)
-  target_sources(tangible_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/colmap_model_clang14.cpp)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_colmap_src})
-endif()
-
 # The library gets coverage instrumentation too, so the fuzzer sees the parsers' branches.
 target_compile_options(tangible_core PRIVATE -fsanitize=fuzzer-no-link)
 

@@ -444,7 +444,7 @@ Status write_colmap_binary(const std::string& folder, const ColmapModel& model) 
       {"points3D.bin", encode_colmap_points_binary(model)},
   };
   for (const auto& [name, bytes] : files) {
-    Status s = write_file_atomic((fs::path(folder) / name).string(), [&bytes](FileWriter& w) {
+    Status s = write_file_atomic((fs::path(folder) / name).string(), [&bytes = bytes](FileWriter& w) {  // clang 14 cannot capture a structured binding
       w.write(bytes);
       return Status{};
     });

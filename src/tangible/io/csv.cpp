@@ -8,6 +8,10 @@
 #include "tangible/core/file_io.h"
 
 namespace tangible {
+
+namespace {
+constexpr double kMaxTrajectoryCoordinate = 1e30;
+}  // namespace
 namespace {
 
 constexpr std::string_view kWorldHeader = "t_ms,x,y,z";
@@ -168,6 +172,12 @@ Expected<Trajectory> parse_trajectory_csv(std::string_view text, const std::stri
       std::string why;
       if (!parse_double(fields[i], v[i], why)) {
         return line_error(path, number, "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) + ") " + why);
+      }
+      // Positions are floats: a finite double beyond float range would become infinite, and
+      // interpolating between two near the limit would overflow. 1e30 is far beyond any scene.
+      if (i > 0 && std::abs(v[i]) > kMaxTrajectoryCoordinate) {
+        return line_error(path, number, "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) +
+                                            ") is out of range (|value| > 1e30)");
       }
     }
     if (!out.t_ms.empty() && v[0] < out.t_ms.back()) {

@@ -211,7 +211,7 @@ Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, con
                                                " features, more than the file holds"};
     const std::size_t start = pre.positions.size();
     pre.positions.resize(start + 2 * static_cast<std::size_t>(n));
-    std::memcpy(pre.positions.data() + start, bytes.data() + pos, 8 * static_cast<std::size_t>(n));
+    if (n > 0) std::memcpy(pre.positions.data() + start, bytes.data() + pos, 8 * static_cast<std::size_t>(n));
     for (std::size_t i = start; i < pre.positions.size(); ++i)
       if (!std::isfinite(pre.positions[i]))
         return Error{path, byte_at(pos + 4 * (i - start)), "a feature position is not a finite number"};
