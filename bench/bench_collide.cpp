@@ -167,14 +167,14 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     std::ofstream script(gp);
     script << "set terminal pngcairo size 1000,640\n"
               "set output '" << (fs::path(options.out_dir) / "collide.png").string() << "'\n"
-              "set logscale xy\nset xlabel 'triangles'\nset ylabel 'ns per tick (paced at 1 kHz, all trajectories)'\n"
+              "set logscale xy\nset xlabel 'triangles'\nset ylabel 'ns per tick, slide-fast at 2.5 mm/tick, paced at 1 kHz'\n"
               "set key outside right\nset grid\n"
               "set title 'Collision query per tick, paced at 1 kHz with memory traffic: p50 (solid), p99.9 (dashed)'\n";
     script << "plot ";
     const char* names[] = {"hybrid", "brute-force", "embree", "grid-scan"};
     for (int i = 0; i < 4; ++i) {
       const std::string data = (fs::path(options.out_dir) / "collide.dat").string();
-      // Median over trajectories per size: the awk keeps the slide-fast rows, the hardest sliding.
+      // The slide-fast rows (the hardest sliding) of each method, paced.
       script << fmt::format("'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:5 "
                             "with linespoints lw 2 lc {2} title '{0} p50', "
                             "'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:7 "

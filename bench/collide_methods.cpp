@@ -16,6 +16,24 @@ namespace {
 
 Vec3f corner(const HapticMesh& m, FaceId f, std::uint32_t c) { return m.position(m.face_vertex(f, c)); }
 
+// The face closest to p among those `for_each_face(visit)` visits; kInvalidId if none.
+template <typename ForEachFace>
+FaceId closest_face_among(const HapticMesh& mesh, const Vec3f& p, Vec3d& point, ForEachFace&& for_each_face) {
+  double best = std::numeric_limits<double>::infinity();
+  FaceId best_face = kInvalidId;
+  const Vec3d pd = p.cast<double>();
+  for_each_face([&](FaceId f) {
+    const TrianglePoint tp = closest_point_on_triangle(pd, corner(mesh, f, 0).cast<double>(),
+                                                       corner(mesh, f, 1).cast<double>(), corner(mesh, f, 2).cast<double>());
+    if (tp.distance_squared < best) {
+      best = tp.distance_squared;
+      best_face = f;
+      point = tp.point;
+    }
+  });
+  return best_face;
+}
+
 // The contact rule every baseline uses (a god-object-like proxy without connectivity):
 // free space: a front face crossed by last proxy -> HIP starts contact; in contact: the
 // closest point of the mesh to the HIP is the proxy while the HIP is behind that face.
@@ -73,20 +91,9 @@ class BruteForceMethod final : public CollisionMethod {
           return false;
         },
         [&](const Vec3f& p, Vec3d& point) {
-          double best = std::numeric_limits<double>::infinity();
-          FaceId best_face = kInvalidId;
-          const Vec3d pd = p.cast<double>();
-          for (FaceId f = 0; f < F; ++f) {
-            const TrianglePoint tp = closest_point_on_triangle(pd, corner(mesh_, f, 0).cast<double>(),
-                                                               corner(mesh_, f, 1).cast<double>(),
-                                                               corner(mesh_, f, 2).cast<double>());
-            if (tp.distance_squared < best) {
-              best = tp.distance_squared;
-              best_face = f;
-              point = tp.point;
-            }
-          }
-          return best_face;
+          return closest_face_among(mesh_, p, point, [&](auto&& visit) {
+            for (FaceId f = 0; f < F; ++f) visit(f);
+          });
         });
   }
 
@@ -124,20 +131,7 @@ class GridScanMethod final : public CollisionMethod {
           return found;
         },
         [&](const Vec3f& p, Vec3d& point) {
-          double best = std::numeric_limits<double>::infinity();
-          FaceId best_face = kInvalidId;
-          const Vec3d pd = p.cast<double>();
-          for_each_face_near(center, [&](FaceId f) {
-            const TrianglePoint tp = closest_point_on_triangle(pd, corner(mesh_, f, 0).cast<double>(),
-                                                               corner(mesh_, f, 1).cast<double>(),
-                                                               corner(mesh_, f, 2).cast<double>());
-            if (tp.distance_squared < best) {
-              best = tp.distance_squared;
-              best_face = f;
-              point = tp.point;
-            }
-          });
-          return best_face;
+          return closest_face_among(mesh_, p, point, [&](auto&& visit) { for_each_face_near(center, visit); });
         });
   }
 
