@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <string_view>
 
 #include <fmt/format.h>
 
 #include "tangible/core/file_io.h"
 #include "tangible/io/mesh_file.h"
+#include "tangible/io/text_scan.h"
 #include "tangible/scene/walkthrough.h"
 
 namespace tangible::cli {
@@ -111,6 +113,14 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
     out << fmt::format("  mesh: {} ({} vertices, {} faces)\n", mesh["path"].get<std::string>(),
                        mesh.value("vertices", std::uint64_t{0}), mesh.value("faces", std::uint64_t{0}));
   for (const auto& w : info["warnings"]) out << "  warning: " << w.get<std::string>() << "\n";
+}
+
+Expected<Scene> load_scene_with_image_size(const std::string& folder, const std::string& image_size,
+                                           SceneLoadOptions options) {
+  if (!image_size.empty() &&
+      std::sscanf(image_size.c_str(), "%ux%u", &options.fallback_width, &options.fallback_height) != 2)
+    return make_error("--image-size " + io_detail::quoted(image_size) + ": expected WxH, e.g. 2016x1512");
+  return load_scene(folder, options);
 }
 
 }  // namespace tangible::cli

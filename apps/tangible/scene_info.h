@@ -3,10 +3,13 @@
 #pragma once
 
 #include <ostream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "tangible/core/expected.h"
 #include "tangible/io/scene_data.h"
+#include "tangible/scene/scene.h"
 
 namespace tangible::cli {
 
@@ -19,5 +22,10 @@ nlohmann::json scene_info_json(const Scene& scene);
 
 // The same, as a few lines of text (one per view).
 void print_scene_info(const nlohmann::json& info, std::ostream& out);
+
+// Loads a scene for a verb: `image_size` ("WxH", or empty) calibrates MVE views whose photo
+// is absent; a malformed one is an error like any bad input.
+Expected<Scene> load_scene_with_image_size(const std::string& folder, const std::string& image_size,
+                                           SceneLoadOptions options);
 
 }  // namespace tangible::cli

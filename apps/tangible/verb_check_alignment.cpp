@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "scene_info.h"
 #include "tangible/io/text_scan.h"
 #include "tangible/scene/alignment.h"
 #include "tangible/scene/scene.h"
@@ -38,12 +39,7 @@ void register_check_alignment(CLI::App& app, int& exit_code) {
     SceneLoadOptions options;
     options.require_images = false;
     options.find_mesh = false;
-    if (!args->image_size.empty() && std::sscanf(args->image_size.c_str(), "%ux%u", &options.fallback_width,
-                                                 &options.fallback_height) != 2) {
-      exit_code = fail(make_error("--image-size " + io_detail::quoted(args->image_size) + ": expected WxH, e.g. 2016x1512"));
-      return;
-    }
-    Expected<Scene> scene = load_scene(args->scene, options);
+    Expected<Scene> scene = load_scene_with_image_size(args->scene, args->image_size, options);
     if (!scene) {
       exit_code = fail(scene.error());
       return;
