@@ -16,6 +16,20 @@ namespace {
 
 Vec3f corner(const HapticMesh& m, FaceId f, std::uint32_t c) { return m.position(m.face_vertex(f, c)); }
 
+// True when segment p -> q enters the front of a face among those `for_each_face(visit)` visits.
+template <typename ForEachFace>
+bool front_hit_among(const HapticMesh& mesh, const Vec3f& p, const Vec3f& q, ForEachFace&& for_each_face) {
+  const SegmentQuery query = make_segment_query(p, q);
+  if (!query.valid) return false;
+  bool found = false;
+  for_each_face([&](FaceId f) {
+    SegmentHit hit;
+    if (!found && intersect_segment_triangle(query, corner(mesh, f, 0), corner(mesh, f, 1), corner(mesh, f, 2), hit))
+      found = hit.front;
+  });
+  return found;
+}
+
 // The face closest to p among those `for_each_face(visit)` visits; kInvalidId if none.
 template <typename ForEachFace>
 FaceId closest_face_among(const HapticMesh& mesh, const Vec3f& p, Vec3d& point, ForEachFace&& for_each_face) {
@@ -81,14 +95,9 @@ class BruteForceMethod final : public CollisionMethod {
     return proxy_tick(
         mesh_, contact_, proxy_, hip,
         [&](const Vec3f& p, const Vec3f& q) {
-          const SegmentQuery query = make_segment_query(p, q);
-          if (!query.valid) return false;
-          SegmentHit hit;
-          for (FaceId f = 0; f < F; ++f)
-            if (intersect_segment_triangle(query, corner(mesh_, f, 0), corner(mesh_, f, 1), corner(mesh_, f, 2), hit) &&
-                hit.front)
-              return true;
-          return false;
+          return front_hit_among(mesh_, p, q, [&](auto&& visit) {
+            for (FaceId f = 0; f < F; ++f) visit(f);
+          });
         },
         [&](const Vec3f& p, Vec3d& point) {
           return closest_face_among(mesh_, p, point, [&](auto&& visit) {
@@ -120,15 +129,7 @@ class GridScanMethod final : public CollisionMethod {
     return proxy_tick(
         mesh_, contact_, proxy_, hip,
         [&](const Vec3f& p, const Vec3f& q) {
-          const SegmentQuery query = make_segment_query(p, q);
-          if (!query.valid) return false;
-          SegmentHit hit;
-          bool found = false;
-          for_each_face_near(center, [&](FaceId f) {
-            if (!found && intersect_segment_triangle(query, corner(mesh_, f, 0), corner(mesh_, f, 1), corner(mesh_, f, 2), hit))
-              found = hit.front;
-          });
-          return found;
+          return front_hit_among(mesh_, p, q, [&](auto&& visit) { for_each_face_near(center, visit); });
         },
         [&](const Vec3f& p, Vec3d& point) {
           return closest_face_among(mesh_, p, point, [&](auto&& visit) { for_each_face_near(center, visit); });
