@@ -6,4 +6,5 @@ target_sources(tangible_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/workspace.cpp
   ${CMAKE_CURRENT_LIST_DIR}/view_setup.cpp
   ${CMAKE_CURRENT_LIST_DIR}/walkthrough.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/alignment.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/alignment.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/scene_session.cpp)

@@ -1,0 +1,192 @@
+#include "tangible/scene/scene_session.h"
+
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <utility>
+
+#include "tangible/prep/cache.h"
+#include "tangible/scene/scene.h"
+
+namespace tangible {
+
+const char* to_string(HapticsExtent extent) { return extent == HapticsExtent::kView ? "view" : "full"; }
+
+std::optional<HapticsExtent> parse_haptics_extent(std::string_view text) {
+  if (text == "full") return HapticsExtent::kFull;
+  if (text == "view") return HapticsExtent::kView;
+  return std::nullopt;
+}
+
+DeviceMapping device_mapping_of(const WorkspaceMap& map) {
+  // world_T_device = [s R^T D | R^T (c - s D b - t)]: the rotation is its left block over s.
+  const Eigen::Matrix4d world_T_device = map.world_T_device();
+  DeviceMapping m;
+  m.mm_per_world_unit = static_cast<float>(map.mm_per_world_unit());
+  m.world_R_device = (world_T_device.topLeftCorner<3, 3>() * map.mm_per_world_unit()).cast<float>();
+  m.world_t_device = world_T_device.topRightCorner<3, 1>().cast<float>();
+  return m;
+}
+
+HapticModel submodel_of_faces(const HapticModel& model, std::span<const FaceId> faces, const PrepOptions& options,
+                              std::vector<FaceId>* full_face_of) {
+  const HapticMesh::Arrays& a = model.mesh.arrays();
+  // Only the vertices the faces use, in first-use order.
+  std::vector<std::uint32_t> new_from_old(model.mesh.vertex_count(), kInvalidId);
+  TriangleMesh sub;
+  sub.faces.reserve(3 * faces.size());
+  for (const FaceId f : faces) {
+    for (std::uint32_t c = 0; c < 3; ++c) {
+      const std::uint32_t v = a.faces[3 * std::size_t{f} + c];
+      if (new_from_old[v] == kInvalidId) {
+        new_from_old[v] = sub.vertex_count();
+        sub.positions.insert(sub.positions.end(), a.positions.begin() + 3 * static_cast<std::ptrdiff_t>(v),
+                             a.positions.begin() + 3 * static_cast<std::ptrdiff_t>(v) + 3);
+      }
+      sub.faces.push_back(new_from_old[v]);
+    }
+  }
+  // Faces of a clean mesh stay clean, so preprocess keeps every one, in order; should a
+  // cleaning option still drop some, clean first here to know which survived.
+  HapticModel out = preprocess(sub, options);
+  if (out.mesh.face_count() == sub.face_count()) {
+    if (full_face_of != nullptr) full_face_of->assign(faces.begin(), faces.end());
+    return out;
+  }
+  CleanResult cleaned = clean_mesh(sub, options.clean);
+  if (full_face_of != nullptr) {
+    full_face_of->resize(cleaned.old_face_from_new.size());
+    for (std::size_t i = 0; i < cleaned.old_face_from_new.size(); ++i) (*full_face_of)[i] = faces[cleaned.old_face_from_new[i]];
+  }
+  const CleanReport report = cleaned.report;
+  out = preprocess(cleaned.mesh, options);
+  out.report.clean = report;
+  return out;
+}
+
+// Per view, built on first use: its setup and (kView) its own model.
+struct SceneSession::Cache {
+  struct ViewModel {
+    HapticModel model;
+    std::vector<FaceId> full_face_of;
+  };
+  struct Entry {
+    std::shared_ptr<const ViewSetup> setup;
+    std::shared_ptr<const ViewModel> view_model;
+  };
+  std::mutex mutex;
+  std::vector<Entry> entries;
+};
+
+SceneSession::~SceneSession() = default;
+SceneSession::SceneSession(SceneSession&&) noexcept = default;
+SceneSession& SceneSession::operator=(SceneSession&&) noexcept = default;
+
+Expected<SceneSession> SceneSession::open(const std::string& folder, const SceneSessionOptions& options) {
+  Expected<Scene> scene = load_scene(folder, options.scene);
+  if (!scene) return scene.error();
+  return open(std::move(*scene), options);
+}
+
+namespace {
+
+// The cache beside the mesh (same name, .tgc) when it is a cache no older than the mesh.
+std::string cache_beside(const std::string& mesh_path) {
+  namespace fs = std::filesystem;
+  fs::path cache = mesh_path;
+  if (cache.extension() == ".tgc") return {};
+  cache.replace_extension(".tgc");
+  std::error_code ec;
+  const auto cache_time = fs::last_write_time(cache, ec);
+  if (ec) return {};
+  const auto mesh_time = fs::last_write_time(mesh_path, ec);
+  if (ec || cache_time < mesh_time || !is_cache_file(cache.string())) return {};
+  return cache.string();
+}
+
+}  // namespace
+
+Expected<SceneSession> SceneSession::open(Scene scene, const SceneSessionOptions& options) {
+  SceneSession s;
+  s.options_ = options;
+  s.scene_ = std::move(scene);
+  const std::string& folder = s.scene_.folder;
+  if (s.scene_.registered_view_count() == 0) return Error{folder, {}, "the scene has no registered view"};
+
+  std::string path = options.model_path;
+  if (path.empty()) {
+    if (s.scene_.mesh_path.empty()) {
+      return Error{folder, {}, "the scene has no mesh to touch (give one with its mesh option, e.g. --mesh)"};
+    }
+    const std::string cache = cache_beside(s.scene_.mesh_path);
+    if (!cache.empty()) {
+      Expected<HapticModel> cached = load_cache(cache);
+      if (cached) {
+        s.model_ = std::make_shared<const HapticModel>(std::move(*cached));
+        s.model_path_ = cache;
+      } else {
+        s.warnings_.push_back(cached.error().message() + " (using the mesh instead)");
+      }
+    }
+    path = s.scene_.mesh_path;
+  }
+  if (!s.model_) {
+    Expected<HapticModel> model = load_haptic_model(path, options.prep);
+    if (!model) return model.error();
+    s.model_ = std::make_shared<const HapticModel>(std::move(*model));
+    s.model_path_ = path;
+  }
+  if (s.model_->mesh.face_count() == 0) return Error{s.model_path_, {}, "the mesh has no face left to touch"};
+
+  s.walkthrough_ = Walkthrough::build(s.scene_, options.walkthrough);
+  s.cache_ = std::make_unique<Cache>();
+  s.cache_->entries.resize(s.scene_.views.size());
+  return s;
+}
+
+Expected<ViewState> SceneSession::select_view(std::uint32_t view_index, double zoom,
+                                              std::optional<Eigen::Vector2d> zoom_pixel) {
+  if (view_index >= scene_.views.size()) {
+    return Error{scene_.folder, {},
+                 "no view with index " + std::to_string(view_index) + " (the scene has " +
+                     std::to_string(scene_.views.size()) + ")"};
+  }
+  if (!(zoom > 0) || !std::isfinite(zoom)) return make_error("the zoom must be a positive number");
+  const View& view = scene_.views[view_index];
+  const HapticsExtent extent = options_.haptics;
+
+  ViewState state;
+  state.view_index = view_index;
+  state.haptics = extent;
+  {
+    const std::lock_guard<std::mutex> lock(cache_->mutex);
+    Cache::Entry& entry = cache_->entries[view_index];
+    if (!entry.setup) {
+      const HapticMesh::Arrays& a = model_->mesh.arrays();
+      Expected<ViewSetup> setup = setup_view(view, a.positions, a.faces, model_->grid, options_.box);
+      if (!setup) return Error{scene_.folder, {}, setup.error().message()};
+      entry.setup = std::make_shared<const ViewSetup>(std::move(*setup));
+    }
+    state.setup = entry.setup;
+    if (extent == HapticsExtent::kView) {
+      if (!entry.view_model) {
+        auto vm = std::make_shared<Cache::ViewModel>();
+        vm->model = submodel_of_faces(*model_, entry.setup->faces, options_.prep, &vm->full_face_of);
+        entry.view_model = std::move(vm);
+      }
+      // Aliasing: the model and the face map live as long as any holder of either.
+      state.model = std::shared_ptr<const HapticModel>(entry.view_model, &entry.view_model->model);
+      state.full_face_of_model_face =
+          std::shared_ptr<const std::vector<FaceId>>(entry.view_model, &entry.view_model->full_face_of);
+    } else {
+      state.model = model_;
+    }
+  }
+  const Intrinsics& k = state.setup->camera.intrinsics();
+  const Eigen::Vector2d pixel = zoom_pixel.value_or(Eigen::Vector2d(0.5 * k.width, 0.5 * k.height));
+  state.workspace = zoom == 1 ? state.setup->workspace : state.setup->workspace.zoomed(zoom, pixel);
+  state.mapping = device_mapping_of(state.workspace);
+  return state;
+}
+
+}  // namespace tangible
