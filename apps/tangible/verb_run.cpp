@@ -17,6 +17,8 @@
 #include "tangible/haptics/servo_loop.h"
 #include "tangible/haptics/trace_writer.h"
 #include "tangible/io/csv.h"
+#include "tangible/scene/scene.h"
+#include "tangible/scene/scene_session.h"
 
 namespace tangible::cli {
 namespace {
@@ -24,22 +26,69 @@ namespace {
 volatile sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
-// What the loop drives: the model and the device mapping of one view.
+// What the loop drives: the model and the device mapping of one view, and for a scene which
+// view and which part of the mesh ("view" and "haptics" in the summary).
 struct RunTarget {
   std::shared_ptr<const HapticModel> model;
   DeviceMapping mapping;
+  std::optional<nlohmann::json> view;
+  std::optional<HapticsExtent> haptics;
+  std::vector<std::string> warnings;
 };
 
-// The hook for scenes: a folder will be a scene (view N gives the mapping, Fig. 3). A mesh or
-// a cache: device frame = world frame, 1 mm per mesh unit.
-Expected<RunTarget> load_run_target(const std::string& path, std::optional<int> view) {
+// A scene folder: the view's workspace map (Fig. 3) gives the mapping, and the model is the
+// whole mesh or the view's part of it (Fig. 9b). The view is checked before the mesh is
+// prepared, so a bad --view fails at once.
+Expected<RunTarget> load_scene_target(const std::string& folder, const std::optional<std::string>& view,
+                                      HapticsExtent haptics) {
+  SceneSessionOptions options;
+  options.scene.require_images = false;  // the loop needs cameras, not pixels
+  options.scene.load_points = false;
+  options.haptics = haptics;
+  Expected<Scene> scene = load_scene(folder, options.scene);
+  if (!scene) return scene.error();
+  std::uint32_t index = kInvalidId;
+  if (view) {
+    index = find_view(*scene, *view);
+    if (index == kInvalidId) {
+      return Error{folder, {},
+                   "--view " + *view + ": no view has this id or name (`tangible info " + folder +
+                       "` lists the views)"};
+    }
+    if (!scene->views[index].registered) {
+      return Error{folder, {}, "--view " + *view + ": this view has no camera (not registered); pick another"};
+    }
+  }
+  Expected<SceneSession> session = SceneSession::open(std::move(*scene), options);
+  if (!session) return session.error();
+  if (index == kInvalidId) index = session->first_view();
+  Expected<ViewState> state = session->select_view(index);
+  if (!state) return state.error();
+  const View& v = session->scene().views[index];
+  RunTarget t;
+  t.model = state->model;
+  t.mapping = state->mapping;
+  t.view = nlohmann::json{{"index", index}, {"id", v.id}, {"name", v.name}};
+  t.haptics = haptics;
+  t.warnings = session->scene().warnings;
+  t.warnings.insert(t.warnings.end(), session->warnings().begin(), session->warnings().end());
+  return t;
+}
+
+// A scene folder (above); a mesh or a cache: device frame = world frame, 1 mm per mesh unit.
+Expected<RunTarget> load_run_target(const std::string& path, const std::optional<std::string>& view,
+                                    const std::optional<std::string>& haptics) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    return Error{path, {},
-                 "is a folder: scenes are not supported by tangible run yet; pass the scene's mesh or its .tgc cache "
-                 "(the device frame is then the mesh frame, 1 mm per mesh unit)"};
+    if (!is_scene_folder(path)) {
+      return Error{path, {},
+                   "is a folder but not a scene (no MVE views/ folder, no COLMAP cameras.txt or cameras.bin); "
+                   "pass a scene folder, a mesh or a .tgc cache"};
+    }
+    return load_scene_target(path, view, parse_haptics_extent(haptics.value_or("full")).value_or(HapticsExtent::kFull));
   }
   if (view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
+  if (haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
   Expected<HapticModel> model = load_haptic_model(path, PrepOptions{});
   if (!model) return model.error();
   RunTarget t;
@@ -91,16 +140,18 @@ nlohmann::json summary_json(const LatencySummary& s) {
 void register_run(CLI::App& app, int& exit_code) {
   struct Args {
     std::string input, device, trace, preset = "paper";
-    std::optional<int> view;
+    std::optional<std::string> view, haptics;
     double seconds = 0;
     int cpu = -1;
     bool no_realtime = false, json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* verb = app.add_subcommand("run", "Run the 1 kHz haptic loop headless on a device (sim, udp or openhaptics)");
-  verb->add_option("SCENE_OR_MESH", args->input, "PLY/OBJ mesh or .tgc cache (scene folders: not yet)")->required();
+  verb->add_option("SCENE_OR_MESH", args->input, "Scene folder (MVE or COLMAP), PLY/OBJ mesh or .tgc cache")->required();
   verb->add_option("--device", args->device, "sim:TRAJECTORY.csv, udp:PORT (loopback) or openhaptics")->required();
-  verb->add_option("--view", args->view, "View of the scene whose mapping the device uses");
+  verb->add_option("--view", args->view, "View (id or name) whose workspace the device maps to (default: the first)");
+  verb->add_option("--haptics", args->haptics, "Scene: touch the full mesh or only the view's part of it (default full)")
+      ->check(CLI::IsMember({"full", "view"}));
   verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
@@ -109,11 +160,12 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    Expected<RunTarget> target = load_run_target(args->input, args->view);
+    Expected<RunTarget> target = load_run_target(args->input, args->view, args->haptics);
     if (!target) {
       exit_code = fail(target.error());
       return;
     }
+    for (const std::string& w : target->warnings) std::cerr << "tangible: warning: " << w << "\n";
     Expected<std::unique_ptr<Device>> made = make_device(args->device, target->mapping);
     if (!made) {
       exit_code = fail(made.error());
@@ -150,7 +202,15 @@ void register_run(CLI::App& app, int& exit_code) {
     const auto start = std::chrono::steady_clock::now();
     const double limit_s = args->seconds > 0 ? args->seconds : 0.0;
     bool reported_silent = false;
-    if (!args->json) std::cerr << "tangible: running " << device.name() << (limit_s > 0 || sim ? "" : " (Ctrl-C stops)") << "\n";
+    if (!args->json) {
+      std::cerr << "tangible: running " << device.name();
+      if (target->view) {
+        std::cerr << " in view " << (*target->view)["id"].get<std::uint32_t>() << " ("
+                  << (*target->view)["name"].get<std::string>() << "), " << to_string(*target->haptics) << " mesh, "
+                  << fmt::format("{:.4g}", target->mapping.mm_per_world_unit) << " mm per world unit";
+      }
+      std::cerr << (limit_s > 0 || sim ? "" : " (Ctrl-C stops)") << "\n";
+    }
     while (g_interrupted == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -208,6 +268,8 @@ void register_run(CLI::App& app, int& exit_code) {
             {"silent_episodes", ds.silent_episodes}}},
       };
       if (!args->trace.empty()) j["trace"] = args->trace;
+      if (target->view) j["view"] = *target->view;
+      if (target->haptics) j["haptics"] = to_string(*target->haptics);
       print_json(j);
     } else {
       std::cerr << fmt::format(

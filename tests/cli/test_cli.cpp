@@ -199,5 +199,74 @@ TEST(CliScene, MissingSceneExitsTwo) {
   EXPECT_EQ(run_tangible("check-alignment " + dir.file("no-such-scene"), dir).exit_code, 2);
 }
 
+// `tangible run SCENE`: a press straight in along device -z at the box centre of view 0, from
+// the box's near face (z = 34 mm) to 8 mm past the surface (which lies at z = 26 mm there,
+// SharedSceneSession.PressAlongDeviceZAtTheBoxCentreMeetsTheSurface), in device millimetres.
+void write_scene_press(const test::TempDir& dir) {
+  test::write_text_file(dir.file("press.csv"), "t_ms,dx_mm,dy_mm,dz_mm\n0,0,0,34\n400,0,0,18\n1000,0,0,18\n");
+}
+
+TEST(CliScene, RunOnTheRealSceneHoldsTheCursorOnTheSurface) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  write_scene_press(dir);
+  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
+                                       dir.file("press.csv") + " --view 0 --seconds 1 --json", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["ticks"].get<int>(), 500);
+  EXPECT_GT(j["contact_ticks"].get<int>(), 0);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+  ASSERT_TRUE(j.contains("view"));
+  EXPECT_EQ(j["view"]["index"].get<int>(), 0);
+  EXPECT_EQ(j["view"]["id"].get<int>(), 0);
+  EXPECT_EQ(j["view"]["name"], "IMG_1025");
+  EXPECT_EQ(j["haptics"], "full");
+}
+
+TEST(CliScene, RunWithViewHapticsTouchesTheViewByName) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  write_scene_press(dir);
+  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
+                                       dir.file("press.csv") + " --view IMG_1025 --haptics view --seconds 1 --json", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["view"]["id"].get<int>(), 0);
+  EXPECT_EQ(j["haptics"], "view");
+  EXPECT_GT(j["contact_ticks"].get<int>(), 0);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+}
+
+TEST(CliScene, RunWithAnUnknownViewExitsTwoWithOneLine) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views");
+  test::TempDir dir;
+  write_scene_press(dir);
+  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
+                                       dir.file("press.csv") + " --view 99 --seconds 1 --json", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("--view 99"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(Cli, RunOnAMeshRefusesViewAndHaptics) {
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,1.3\n");
+  const std::string base = "run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --seconds 0.1";
+  const RunResult view = run_tangible(base + " --view 0", dir_);
+  EXPECT_EQ(view.exit_code, 2);
+  EXPECT_NE(view.err.find("--view needs a scene folder"), std::string::npos) << view.err;
+  const RunResult haptics = run_tangible(base + " --haptics view", dir_);
+  EXPECT_EQ(haptics.exit_code, 2);
+  EXPECT_NE(haptics.err.find("--haptics needs a scene folder"), std::string::npos) << haptics.err;
+}
+
+TEST_F(Cli, RunOnAFolderThatIsNoSceneExitsTwo) {
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,1.3\n");
+  const RunResult r = run_tangible("run " + dir_.path().string() + " --device sim:" + dir_.file("t.csv"), dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a scene"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace tangible
