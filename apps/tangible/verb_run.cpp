@@ -40,8 +40,9 @@ struct RunTarget {
 // whole mesh or the view's part of it (Fig. 9b). The view is checked before the mesh is
 // prepared, so a bad --view fails at once.
 Expected<RunTarget> load_scene_target(const std::string& folder, const std::optional<std::string>& view,
-                                      HapticsExtent haptics) {
+                                      HapticsExtent haptics, const std::string& mesh) {
   SceneSessionOptions options;
+  options.scene.mesh_path = mesh;  // a mesh or its .tgc cache, in the scene's world frame
   options.scene.require_images = false;  // the loop needs cameras, not pixels
   options.scene.load_points = false;
   options.haptics = haptics;
@@ -77,7 +78,7 @@ Expected<RunTarget> load_scene_target(const std::string& folder, const std::opti
 
 // A scene folder (above); a mesh or a cache: device frame = world frame, 1 mm per mesh unit.
 Expected<RunTarget> load_run_target(const std::string& path, const std::optional<std::string>& view,
-                                    const std::optional<std::string>& haptics) {
+                                    const std::optional<std::string>& haptics, const std::string& mesh) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     if (!is_scene_folder(path)) {
@@ -85,10 +86,12 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
                    "is a folder but not a scene (no MVE views/ folder, no COLMAP cameras.txt or cameras.bin); "
                    "pass a scene folder, a mesh or a .tgc cache"};
     }
-    return load_scene_target(path, view, parse_haptics_extent(haptics.value_or("full")).value_or(HapticsExtent::kFull));
+    return load_scene_target(path, view, parse_haptics_extent(haptics.value_or("full")).value_or(HapticsExtent::kFull),
+                             mesh);
   }
   if (view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
   if (haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
+  if (!mesh.empty()) return Error{path, {}, "--mesh needs a scene folder; pass the mesh itself instead"};
   Expected<HapticModel> model = load_haptic_model(path, PrepOptions{});
   if (!model) return model.error();
   RunTarget t;
@@ -139,7 +142,7 @@ nlohmann::json summary_json(const LatencySummary& s) {
 
 void register_run(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string input, device, trace, preset = "paper";
+    std::string input, device, trace, mesh, preset = "paper";
     std::optional<std::string> view, haptics;
     double seconds = 0;
     int cpu = -1;
@@ -152,6 +155,7 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_option("--view", args->view, "View (id or name) whose workspace the device maps to (default: the first)");
   verb->add_option("--haptics", args->haptics, "Scene: touch the full mesh or only the view's part of it (default full)")
       ->check(CLI::IsMember({"full", "view"}));
+  verb->add_option("--mesh", args->mesh, "Scene: the mesh (or its .tgc cache) to touch instead of the one found in the folder");
   verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
@@ -160,7 +164,7 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    Expected<RunTarget> target = load_run_target(args->input, args->view, args->haptics);
+    Expected<RunTarget> target = load_run_target(args->input, args->view, args->haptics, args->mesh);
     if (!target) {
       exit_code = fail(target.error());
       return;

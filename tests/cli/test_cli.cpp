@@ -250,7 +250,7 @@ TEST(CliScene, RunWithAnUnknownViewExitsTwoWithOneLine) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
-TEST_F(Cli, RunOnAMeshRefusesViewAndHaptics) {
+TEST_F(Cli, RunOnAMeshRefusesSceneOptions) {
   test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,1.3\n");
   const std::string base = "run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --seconds 0.1";
   const RunResult view = run_tangible(base + " --view 0", dir_);
@@ -259,6 +259,9 @@ TEST_F(Cli, RunOnAMeshRefusesViewAndHaptics) {
   const RunResult haptics = run_tangible(base + " --haptics view", dir_);
   EXPECT_EQ(haptics.exit_code, 2);
   EXPECT_NE(haptics.err.find("--haptics needs a scene folder"), std::string::npos) << haptics.err;
+  const RunResult mesh = run_tangible(base + " --mesh " + mesh_path_, dir_);
+  EXPECT_EQ(mesh.exit_code, 2);
+  EXPECT_NE(mesh.err.find("--mesh needs a scene folder"), std::string::npos) << mesh.err;
 }
 
 TEST_F(Cli, RunOnAFolderThatIsNoSceneExitsTwo) {
