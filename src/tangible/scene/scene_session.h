@@ -63,8 +63,8 @@ struct ViewState {
   std::shared_ptr<const std::vector<FaceId>> full_face_of_model_face;
 };
 
-// Not thread-safe except select_view(), which may be called from any thread (a per-view
-// cache under a mutex: building a view's model takes a while the first time).
+// select_view() may run on several threads at once (a per-view cache under a mutex: building
+// a view's model takes a while the first time); nothing else may run beside it.
 class SceneSession {
  public:
   // load_scene, then the mesh through load_haptic_model (see model_path above), then the
