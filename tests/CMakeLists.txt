@@ -50,5 +50,8 @@ target_compile_definitions(test_haptics PRIVATE TANGIBLE_DEVICE_SIM_PATH="$<TARG
                                                 TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>")
 add_dependencies(test_haptics tangible-device-sim tangible_fake_hd)
 
+# sample tests (make-sample: geometry, defects, MVE writer)
+tangible_add_test(test_sample sample/test_sample.cpp)
+
 # fuzz regression tests (inputs the fuzz/ targets found crashing)
 tangible_add_test(test_fuzz_regressions fuzz_regressions/test_fuzz_regressions.cpp)

@@ -9,5 +9,6 @@ add_executable(tangible
   verb_check_alignment.cpp
   scene_info.cpp
   verb_replay.cpp
-  verb_run.cpp)
-target_link_libraries(tangible PRIVATE tangible::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)
+  verb_run.cpp
+  verb_render.cpp)
+target_link_libraries(tangible PRIVATE tangible::core tangible::render CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)

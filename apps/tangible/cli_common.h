@@ -59,5 +59,6 @@ void register_project(CLI::App& app, int& exit_code);
 void register_check_alignment(CLI::App& app, int& exit_code);
 void register_replay(CLI::App& app, int& exit_code);
 void register_run(CLI::App& app, int& exit_code);
+void register_render(CLI::App& app, int& exit_code);
 
 }  // namespace tangible::cli

@@ -19,6 +19,7 @@ include(haptics/servo_sources.cmake)
 include(devices/sources.cmake)
 include(prep/sources.cmake)
 include(scene/sources.cmake)
+include(sample/sources.cmake)
 
 # tangible::tangible: what other programs link.
 add_library(tangible_all INTERFACE)

@@ -7,6 +7,7 @@ target_sources(tangible_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/scene_data.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ini_file.cpp
   ${CMAKE_CURRENT_LIST_DIR}/image_info.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/image.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scene_checks.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mve_scene.cpp
   ${CMAKE_CURRENT_LIST_DIR}/colmap_model.cpp)

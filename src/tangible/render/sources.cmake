@@ -1,0 +1,15 @@
+# tangible::render: OpenGL through libepoxy (GL 3.3 core), headless through EGL on Mesa;
+# the viewer's window through GLFW and its panel through Dear ImGui (Debian's libimgui-dev).
+# Only what draws links it: the servo loop, the headless verbs and most tests do not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+add_library(tangible_render STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/gl_objects.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/gl_context.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/render_target.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/shapes.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/photo_view.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mesh_photo.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/scene_frame.cpp)
+add_library(tangible::render ALIAS tangible_render)
+target_link_libraries(tangible_render PUBLIC tangible_core PkgConfig::EPOXY PRIVATE tangible_warnings)
