@@ -10,5 +10,6 @@ add_executable(tangible
   scene_info.cpp
   verb_replay.cpp
   verb_run.cpp
-  verb_render.cpp)
+  verb_render.cpp
+  verb_make_sample.cpp)
 target_link_libraries(tangible PRIVATE tangible::core tangible::render CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tangible_warnings)

@@ -182,11 +182,6 @@ TEST(SampleScene, PreprocessReportsTheSameCounts) {
 TEST(SampleScene, EveryCameraSeesTheWholeObject) {
   const SampleScene& s = small_sample();
   ASSERT_EQ(s.views.size(), 36u);
-  Vec3d lo = Vec3d::Constant(1e30), hi = Vec3d::Constant(-1e30);
-  for (std::uint32_t v = 0; v < s.mesh.vertex_count(); ++v) {
-    lo = lo.cwiseMin(s.mesh.position(v).cast<double>());
-    hi = hi.cwiseMax(s.mesh.position(v).cast<double>());
-  }
   for (const View& view : s.views) {
     const ViewCamera camera = ViewCamera::of_photo(view);
     const Vec3d c = camera.camera_from_world(s.object_center);
@@ -194,12 +189,18 @@ TEST(SampleScene, EveryCameraSeesTheWholeObject) {
     const Eigen::Vector2d centre = camera.ideal_pixel_from_camera(c);
     EXPECT_NEAR(centre.x(), 512.0, 1e-6) << view.name;
     EXPECT_NEAR(centre.y(), 384.0, 1e-6) << view.name;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Vec3d p((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(), (corner & 4) ? hi.z() : lo.z());
-      const Vec3d q = camera.camera_from_world(p);
-      ASSERT_GT(q.z(), 0) << view.name;
-      EXPECT_TRUE(camera.in_image(camera.ideal_pixel_from_camera(q))) << view.name << " corner " << corner;
+    std::uint32_t outside = 0;
+    Eigen::Vector2d lo(1e30, 1e30), hi(-1e30, -1e30);
+    for (std::uint32_t v = 0; v < s.mesh.vertex_count(); ++v) {
+      const Vec3d q = camera.camera_from_world(s.mesh.position(v).cast<double>());
+      const Eigen::Vector2d pixel = camera.ideal_pixel_from_camera(q);
+      outside += q.z() > 0 && camera.in_image(pixel) ? 0u : 1u;
+      lo = lo.cwiseMin(pixel);
+      hi = hi.cwiseMax(pixel);
     }
+    EXPECT_EQ(outside, 0u) << view.name;
+    const double fill = std::max((hi.x() - lo.x()) / 1024, (hi.y() - lo.y()) / 768);
+    EXPECT_GT(fill, 0.4) << view.name << ": the object should fill a good part of the photo";
   }
 }
 

@@ -463,13 +463,12 @@ bool exact_midpoint(const float* a, const float* b, std::array<float, 3>& m) {
   return true;
 }
 
-// Cameras orbiting the object's centre at `rows` elevations, upright, framing its bounding sphere.
-std::vector<View> orbit_views(const SampleOptions& options, const Vec3d& center, double radius) {
+// Cameras orbiting the object's centre at `rows` elevations, upright, all with one focal length:
+// the longest that keeps every vertex in every photo, with a margin.
+std::vector<View> orbit_views(const SampleOptions& options, const Vec3d& center, double radius,
+                              const std::vector<float>& positions) {
   const double W = options.width, H = options.height;
-  const double distance = 2.8 * radius;
-  const double half_angle = std::asin(radius / distance);
-  const double fy = 0.96 * (0.5 * std::min(W, H)) / std::tan(half_angle);
-  const double focal = fy / std::max(W, H);  // MVE's normalised focal length
+  const double distance = 2.2 * radius;  // outside the bounding sphere: every vertex in front
   std::vector<View> views;
   const double deg = std::numbers::pi / 180.0;
   for (std::uint32_t r = 0; r < options.rows; ++r) {
@@ -489,19 +488,34 @@ std::vector<View> orbit_views(const SampleOptions& options, const Vec3d& center,
       std::snprintf(name, sizeof name, "sample_%04u", view.id);
       view.name = name;
       view.registered = true;
-      view.camera.width = options.width;
-      view.camera.height = options.height;
-      view.camera.fx = view.camera.fy = focal * std::max(W, H);  // as MVE calibrates it
-      view.camera.cx = 0.5 * W;
-      view.camera.cy = 0.5 * H;
-      view.camera.model = CameraModel::kPinhole;
-      view.features_camera = view.camera;
       view.camera_R_world.row(0) = x.transpose();
       view.camera_R_world.row(1) = y.transpose();
       view.camera_R_world.row(2) = z.transpose();
       view.camera_t_world = -(view.camera_R_world * eye);
       views.push_back(std::move(view));
     }
+  }
+  // The widest the object appears, as tangents of the angle off the optical axis.
+  double max_x = 1e-9, max_y = 1e-9;
+  for (const View& view : views) {
+    const Eigen::Matrix3d R = view.camera_R_world;
+    const Vec3d t = view.camera_t_world;
+    for (std::size_t v = 0; v < positions.size(); v += 3) {
+      const Vec3d c = R * Vec3d(positions[v], positions[v + 1], positions[v + 2]) + t;
+      max_x = std::max(max_x, std::abs(c.x() / c.z()));
+      max_y = std::max(max_y, std::abs(c.y() / c.z()));
+    }
+  }
+  const double f_px = 0.92 * std::min(0.5 * W / max_x, 0.5 * H / max_y);
+  const double focal = f_px / std::max(W, H);  // MVE's normalised focal length
+  for (View& view : views) {
+    view.camera.width = options.width;
+    view.camera.height = options.height;
+    view.camera.fx = view.camera.fy = focal * std::max(W, H);  // as MVE calibrates it
+    view.camera.cx = 0.5 * W;
+    view.camera.cy = 0.5 * H;
+    view.camera.model = CameraModel::kPinhole;
+    view.features_camera = view.camera;
   }
   return views;
 }
@@ -698,7 +712,7 @@ SampleScene make_sample_scene(const SampleOptions& options) {
   scene.object_center = 0.5 * (lo + hi);
   for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v)
     scene.object_radius = std::max(scene.object_radius, (mesh.position(v).cast<double>() - scene.object_center).norm());
-  scene.views = orbit_views(options, scene.object_center, scene.object_radius);
+  scene.views = orbit_views(options, scene.object_center, scene.object_radius, mesh.positions);
   return scene;
 }
 

@@ -1,0 +1,167 @@
+// `tangible make-sample DIR [--triangles N] [--seed S] [--size WxH] [--views-per-row K]
+// [--force] [--json]`: the sample scene (issue 7) as an MVE folder, its photos rendered headless
+// by tangible's own renderer (render/mesh_photo.h through EGL), with its ground truth.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "tangible/io/text_scan.h"
+#include "tangible/render/gl_context.h"
+#include "tangible/render/mesh_photo.h"
+#include "tangible/sample/make_sample.h"
+#include "tangible/scene/registration.h"
+
+namespace tangible::cli {
+namespace {
+namespace fs = std::filesystem;
+
+// "WxH", each 16..16384.
+Expected<std::pair<std::uint32_t, std::uint32_t>> parse_photo_size(const std::string& text) {
+  const std::size_t x = text.find('x');
+  double w = 0, h = 0;
+  if (x == std::string::npos || !io_detail::parse_number(std::string_view(text).substr(0, x), w) ||
+      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < 16 || h < 16 || w > 16384 ||
+      h > 16384 || w != std::floor(w) || h != std::floor(h)) {
+    return make_error("--size " + text + ": expected WxH, whole numbers from 16 to 16384");
+  }
+  return std::pair{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)};
+}
+
+// With --force, views/view_NNNN.mve folders of an earlier, larger sample would stay behind
+// and load as views of this one: those numbered `count` and up are removed.
+Status remove_stale_views(const fs::path& dir, std::uint32_t count) {
+  std::error_code ec;
+  const fs::path views = dir / "views";
+  if (!fs::is_directory(views, ec)) return {};
+  std::vector<fs::path> stale;
+  for (const fs::directory_entry& e : fs::directory_iterator(views, ec)) {
+    const std::string name = e.path().filename().string();
+    unsigned index = 0;
+    char tail[8] = {};
+    if (std::sscanf(name.c_str(), "view_%u.%7s", &index, tail) == 2 && std::string(tail) == "mve" && index >= count)
+      stale.push_back(e.path());
+  }
+  for (const fs::path& p : stale) {
+    fs::remove_all(p, ec);
+    if (ec) return Error{p.string(), {}, "cannot remove the stale view: " + ec.message()};
+  }
+  return {};
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+void register_make_sample(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string dir, size = "1024x768";
+    std::uint64_t triangles = 2'000'000, seed = 1;
+    std::uint32_t views_per_row = 12;
+    bool force = false, json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* verb = app.add_subcommand(
+      "make-sample", "Write the sample scene: a sculpture with known reconstruction defects, photographed from 3 rows");
+  verb->add_option("DIR", args->dir, "Output MVE scene folder (must not exist, unless --force)")->required();
+  verb->add_option("--triangles", args->triangles, "About this many faces in the mesh")
+      ->check(CLI::Range(std::uint64_t{2000}, std::uint64_t{50'000'000}));
+  verb->add_option("--seed", args->seed, "Random seed (the same seed gives the same files)");
+  verb->add_option("--size", args->size, "Photo size WxH");
+  verb->add_option("--views-per-row", args->views_per_row, "Cameras per elevation (3 elevations)")
+      ->check(CLI::Range(1u, 360u));
+  verb->add_flag("--force", args->force, "Write into DIR even if it exists (files of the same names are replaced)");
+  verb->add_flag("--json", args->json, "Print one JSON object on stdout");
+  verb->callback([args, &exit_code] {
+    auto size = parse_photo_size(args->size);
+    if (!size) {
+      exit_code = fail(size.error());
+      return;
+    }
+    std::error_code ec;
+    if (fs::exists(args->dir, ec) && !args->force) {
+      exit_code = fail(Error{args->dir, {}, "already exists; choose another folder or add --force to overwrite it"});
+      return;
+    }
+    SampleOptions options;
+    options.triangles = args->triangles;
+    options.seed = args->seed;
+    options.width = size->first;
+    options.height = size->second;
+    options.views_per_row = args->views_per_row;
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const SampleScene scene = make_sample_scene(options);
+    const double geometry_s = seconds_since(t0);
+    if (!args->json)
+      std::cerr << fmt::format("sample mesh: {} vertices, {} faces in {:.2f} s\n", scene.mesh.vertex_count(),
+                               scene.mesh.face_count(), geometry_s);
+
+    const auto t1 = std::chrono::steady_clock::now();
+    Expected<OffscreenContext> context = OffscreenContext::create();
+    if (!context) {
+      exit_code = fail(Error{{}, {}, "cannot render the photos: " + context.error().message()});
+      return;
+    }
+    Expected<MeshPhotoRenderer> renderer = MeshPhotoRenderer::create();
+    if (!renderer) {
+      exit_code = fail(renderer.error());
+      return;
+    }
+    if (Status s = renderer->set_mesh(scene.mesh.positions, scene.mesh.faces, scene.vertex_rgb); !s) {
+      exit_code = fail(s.error());
+      return;
+    }
+    std::vector<FaceId> all_faces(scene.mesh.face_count());
+    std::iota(all_faces.begin(), all_faces.end(), FaceId{0});
+    std::uint32_t rendered = 0;
+    const auto render_photo = [&](const View& view) -> Expected<Image> {
+      const ViewCamera camera = ViewCamera::of_photo(view);
+      const std::optional<DepthRange> depth =
+          fit_depth_range(camera, scene.mesh.positions, scene.mesh.faces, all_faces);
+      if (!depth) return make_error("view " + view.name + " sees no vertex in front of the camera");
+      Expected<Image> photo = renderer->render(camera, *depth);
+      if (photo && !args->json)
+        std::cerr << fmt::format("\rphotos: {}/{}", ++rendered, scene.views.size()) << std::flush;
+      return photo;
+    };
+    if (args->force) {
+      if (Status s = remove_stale_views(args->dir, static_cast<std::uint32_t>(scene.views.size())); !s) {
+        exit_code = fail(s.error());
+        return;
+      }
+    }
+    if (Status s = write_mve_scene(args->dir, scene, render_photo); !s) {
+      if (!args->json) std::cerr << "\n";
+      exit_code = fail(s.error());
+      return;
+    }
+    const double photos_s = seconds_since(t1);
+    if (args->json) {
+      nlohmann::json out = nlohmann::json::parse(sample_truth_json(scene));
+      out["folder"] = args->dir;
+      out["width"] = options.width;
+      out["height"] = options.height;
+      out["renderer"] = context->description();
+      out["seconds_geometry"] = geometry_s;
+      out["seconds_photos"] = photos_s;
+      print_json(out);
+    } else {
+      std::cerr << fmt::format(
+          "\nwrote {}: {} views ({}x{}, {}), {} in {:.1f} s\n"
+          "defects: {} duplicate vertices, {} zero-area faces, {} holes ({} faces), {} flipped faces, "
+          "{} dense-patch faces; see {}\n",
+          args->dir, scene.views.size(), options.width, options.height, context->description(), kSampleMeshFile,
+          geometry_s + photos_s, scene.truth.duplicate_vertices, scene.truth.zero_area_faces, scene.truth.holes,
+          scene.truth.hole_faces_removed, scene.truth.flipped_faces, scene.truth.dense_faces, kSampleTruthFile);
+    }
+  });
+}
+
+}  // namespace tangible::cli
