@@ -32,6 +32,10 @@ tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test
 # prep tests (pipeline, cache)
 tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
 
+# render tests (headless OpenGL through EGL: the composition, sample photos)
+tangible_add_test(test_render render/render_fixtures.cpp render/test_photo_view.cpp render/test_mesh_photo.cpp render/test_real_frame.cpp)
+target_link_libraries(test_render PRIVATE tangible::render)
+
 # cli tests (the tangible program as a user runs it)
 tangible_add_test(test_cli cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)

@@ -21,7 +21,10 @@ include(prep/sources.cmake)
 include(scene/sources.cmake)
 include(sample/sources.cmake)
 
-# tangible::tangible: what other programs link.
+# tangible::render: OpenGL (the viewer, headless rendering, sample photos).
+include(render/sources.cmake)
+
+# tangible::tangible: what other programs link (everything).
 add_library(tangible_all INTERFACE)
-target_link_libraries(tangible_all INTERFACE tangible_core)
+target_link_libraries(tangible_all INTERFACE tangible_core tangible_render)
 add_library(tangible::tangible ALIAS tangible_all)
