@@ -60,6 +60,7 @@ void register_check_alignment(CLI::App& app, int& exit_code);
 void register_replay(CLI::App& app, int& exit_code);
 void register_run(CLI::App& app, int& exit_code);
 void register_render(CLI::App& app, int& exit_code);
+void register_view(CLI::App& app, int& exit_code);
 void register_make_sample(CLI::App& app, int& exit_code);
 
 }  // namespace tangible::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   register_replay(app, exit_code);
   register_run(app, exit_code);
   register_render(app, exit_code);
+  register_view(app, exit_code);
   register_make_sample(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "device_spec.h"
 #include "tangible/collision/pop_through_oracle.h"
-#include "tangible/devices/openhaptics_device.h"
 #include "tangible/devices/sim_device.h"
 #include "tangible/devices/udp_device.h"
 #include "tangible/haptics/servo_loop.h"
@@ -100,40 +100,6 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
   return t;
 }
 
-// "sim:T.csv", "udp:PORT" or "openhaptics".
-Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const DeviceMapping& mapping) {
-  if (spec.rfind("sim:", 0) == 0) {
-    const std::string path = spec.substr(4);
-    Expected<Trajectory> t = read_trajectory_csv(path);
-    if (!t) return t.error();
-    SimDeviceOptions options;
-    options.script = std::move(*t);
-    if (options.script.frame == TrajectoryFrame::kWorld) {  // world units: through the view's mapping
-      for (Vec3f& p : options.script.points) p = mapping.device_from_world(p);
-      options.script.frame = TrajectoryFrame::kDevice;
-    }
-    return std::unique_ptr<Device>(std::make_unique<SimDevice>(std::move(options)));
-  }
-  if (spec.rfind("udp:", 0) == 0) {
-    const std::string port = spec.substr(4);
-    unsigned long value = 0;
-    std::size_t used = 0;
-    try {
-      value = std::stoul(port, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != port.size() || port.empty() || value == 0 || value > 65535) {
-      return make_error("--device " + spec + ": the port must be a number from 1 to 65535");
-    }
-    UdpDeviceOptions options;
-    options.port = static_cast<std::uint16_t>(value);
-    return std::unique_ptr<Device>(std::make_unique<UdpDevice>(options));
-  }
-  if (spec == "openhaptics") return std::unique_ptr<Device>(std::make_unique<OpenHapticsDevice>());
-  return make_error("--device " + spec + ": expected sim:TRAJECTORY.csv, udp:PORT or openhaptics");
-}
-
 nlohmann::json summary_json(const LatencySummary& s) {
   return {{"p50", s.p50}, {"p99", s.p99}, {"p999", s.p999}, {"max", s.max}};
 }
@@ -170,7 +136,7 @@ void register_run(CLI::App& app, int& exit_code) {
       return;
     }
     for (const std::string& w : target->warnings) std::cerr << "tangible: warning: " << w << "\n";
-    Expected<std::unique_ptr<Device>> made = make_device(args->device, target->mapping);
+    Expected<std::unique_ptr<Device>> made = make_device(args->device, target->mapping, DeviceUse::kHeadless);
     if (!made) {
       exit_code = fail(made.error());
       return;

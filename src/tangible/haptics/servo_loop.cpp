@@ -276,6 +276,9 @@ void ServoLoop::run() noexcept {
   first_tick_ns_ = start;
   DeviceState in;
   DeviceCommand out;
+  const auto window_ticks = static_cast<std::uint64_t>(std::max(1.0, config_.rate_hz));
+  std::int64_t window_start = start;
+  window_cost_.clear();
   while (!stop_requested_.load(std::memory_order_acquire)) {
     sleep_until_deadline(deadline, config_.spin_ns);
     const std::int64_t wake = monotonic_ns();
@@ -286,6 +289,19 @@ void ServoLoop::run() noexcept {
     const std::int64_t end = monotonic_ns();
     last_tick_ns_ = wake;
     timing_.record(static_cast<std::uint64_t>(end - wake), static_cast<std::uint64_t>(std::max<std::int64_t>(0, wake - deadline)));
+    window_cost_.record(static_cast<std::uint64_t>(end - wake));
+    if (window_cost_.count() == window_ticks) {  // once a second: a fixed-size scan, no allocation
+      LiveTiming live;
+      live.ticks = tick_index_;
+      live.rate_hz = 1e9 * static_cast<double>(window_ticks) / static_cast<double>(std::max<std::int64_t>(1, wake - window_start));
+      live.cost_p99_ns = window_cost_.quantile(0.99);
+      live.cost_max_ns = window_cost_.max();
+      live.late_100us = timing_.late_100us;
+      live.late_1ms = timing_.late_1ms;
+      live_.publish(live);
+      window_cost_.clear();
+      window_start = wake;
+    }
     deadline += period_ns_;
     if (end > deadline + period_ns_) {  // a whole period behind: give those deadlines up
       const std::int64_t behind = (end - deadline) / period_ns_;

@@ -89,6 +89,17 @@ struct SchedulingReport {
   int priority = 0;
 };
 
+// The loop's timing over its last full second, for a live display (published once a second
+// by the servo thread; readers take it through a seqlock).
+struct LiveTiming {
+  std::uint64_t ticks = 0;          // ticks so far
+  double rate_hz = 0;               // over the last window
+  std::uint64_t cost_p99_ns = 0;    // tick cost over the last window
+  std::uint64_t cost_max_ns = 0;
+  std::uint64_t late_100us = 0;     // since start
+  std::uint64_t late_1ms = 0;
+};
+
 // Counters of the safety stage (servo thread writes, any thread reads).
 struct SafetyStats {
   std::uint64_t invalid_forces = 0;   // NaN or Inf replaced by zero
@@ -135,6 +146,7 @@ class ServoLoop {
   void tick(const DeviceState& in, DeviceCommand& out) noexcept;
 
   const StateChannel<ServoSnapshot>& state() const noexcept { return state_; }
+  LiveTiming live_timing() const noexcept { return live_.read(); }
   // The trace ring (null before prepare() or with config.trace false); one consumer.
   SpscRing<TraceSample>* trace() noexcept { return trace_.get(); }
   std::uint64_t lost_trace_samples() const noexcept { return trace_ ? trace_->lost() : 0; }
@@ -182,6 +194,8 @@ class ServoLoop {
   std::int64_t first_tick_ns_ = 0, last_tick_ns_ = 0;
 
   StateChannel<ServoSnapshot> state_;
+  StateChannel<LiveTiming> live_;
+  LatencyHistogram window_cost_;  // servo thread: this second's tick costs
   std::unique_ptr<SpscRing<TraceSample>> trace_;
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<std::uint64_t> contact_ticks_{0};

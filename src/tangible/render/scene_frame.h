@@ -12,7 +12,7 @@
 namespace tangible {
 
 inline constexpr double kCursorRadiusMm = 2.5;
-inline constexpr double kForceLineMmPerN = 8.0;
+inline constexpr double kForceLineMmPerN = 4.0;
 inline constexpr double kTraceMarkerHz = 20.0;
 
 CursorDraw cursor_in_workspace(const WorkspaceMap& map, const Vec3f& proxy_world, const Vec3f& force_world_N,

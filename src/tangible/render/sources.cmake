@@ -13,3 +13,10 @@ add_library(tangible_render STATIC
   ${CMAKE_CURRENT_LIST_DIR}/scene_frame.cpp)
 add_library(tangible::render ALIAS tangible_render)
 target_link_libraries(tangible_render PUBLIC tangible_core PkgConfig::EPOXY PRIVATE tangible_warnings)
+
+# The viewer: the window (GLFW) and its panel (Dear ImGui, whose Debian library holds the
+# GLFW and OpenGL 3 backends).
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+target_sources(tangible_render PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../viewer/viewer.cpp)
+target_link_libraries(tangible_render PUBLIC PkgConfig::GLFW PRIVATE PkgConfig::IMGUI fmt::fmt)

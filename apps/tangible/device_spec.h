@@ -1,0 +1,19 @@
+// The --device option of `run` and `view`: "mouse" (the viewer only), "sim:TRAJECTORY.csv",
+// "udp:PORT" or "openhaptics", made into a Device.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "tangible/core/expected.h"
+#include "tangible/devices/device.h"
+#include "tangible/haptics/device_mapping.h"
+
+namespace tangible::cli {
+
+enum class DeviceUse { kHeadless, kWindow };
+
+// A world-frame trajectory (header t_ms,x,y,z) goes through `mapping` into device mm.
+Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const DeviceMapping& mapping, DeviceUse use);
+
+}  // namespace tangible::cli
