@@ -17,7 +17,7 @@ OffscreenContext& offscreen_context() {
 
 PlaneScene make_plane_scene(std::array<double, 4> distortion) {
   PlaneScene s;
-  s.positions = {-2, -1.5f, 5, 2, -1.5f, 5, 2, 1.5f, 5, -2, 1.5f, 5};
+  s.positions = {-2, -1.5f, 5, 2, -1.5f, 5, 2, 1.0f, 5, -2, 1.0f, 5};  // pixels u 40..280, v 30..180
   s.faces = {0, 1, 2, 0, 2, 3};
   s.view_faces = {0, 1};
   Intrinsics k;

@@ -19,7 +19,7 @@ TEST(MeshPhotoRenderer, DrawsTheMeshWhereItProjectsAndTheSkyElsewhere) {
   ASSERT_EQ(photo->width, 320u);
   ASSERT_EQ(photo->height, 240u);
   ASSERT_EQ(photo->channels, 3u);
-  // The plane covers u in [40, 280], v in [30, 210]; its albedo is red.
+  // The plane covers u in [40, 280], v in [30, 180]; its albedo is red.
   const std::uint8_t* on = photo->at(160, 120);
   EXPECT_GT(on[0], on[2] + 60);
   const std::uint8_t* off = photo->at(10, 10);

@@ -181,6 +181,8 @@ TEST_F(PhotoViewTest, MeshDepthAtAPixelIsTheSurfaceDepth) {
   ASSERT_TRUE(z);
   EXPECT_NEAR(*z, 5.0, 1e-3);
   EXPECT_FALSE(view_->mesh_depth_at({10, 10}));
+  EXPECT_TRUE(view_->mesh_depth_at({160, 40}));   // near the plane's top edge (v = 30)
+  EXPECT_FALSE(view_->mesh_depth_at({160, 200}));  // below its bottom edge (v = 180)
 }
 
 TEST_F(PhotoViewTest, DistortedPhotoIsShownUndistorted) {

@@ -219,7 +219,7 @@ Status Viewer::frame() {
   }
   CursorDraw cursor = cursor_in_workspace(m.state.workspace, Vec3f(s.proxy[0], s.proxy[1], s.proxy[2]),
                                           Vec3f(s.force_world_N[0], s.force_world_N[1], s.force_world_N[2]), s.contact);
-  cursor.visible = s.generation == m.loop->acknowledged_generation() && s.generation != 0;
+  cursor.visible = m.status.cursor_shown && s.generation == m.loop->acknowledged_generation() && s.generation != 0;
   int width = 0, height = 0;
   glfwGetFramebufferSize(m.window, &width, &height);
   if (width > 0 && height > 0) {
@@ -362,6 +362,7 @@ void Viewer::on_key(int key, int action, int mods) {
         m.status.recording = false;
       }
       break;
+    case GLFW_KEY_H: m.status.cursor_shown = !m.status.cursor_shown; break;
     case GLFW_KEY_P:
     case GLFW_KEY_F12:
       if (action == GLFW_PRESS) result = save_screenshot(m.next_name("screenshot", ".png", m.screenshot_count));
@@ -437,6 +438,10 @@ LiveTiming Viewer::live_timing() const { return impl_->loop->live_timing(); }
 std::optional<Eigen::Vector2d> Viewer::frame_pixel_of(const Vec3d& world) const {
   return impl_->photo_view->frame_pixel_of(world);
 }
+std::optional<double> Viewer::mesh_depth_at(const Eigen::Vector2d& frame_pixel) const {
+  return impl_->photo_view->mesh_depth_at(frame_pixel);
+}
+void Viewer::set_cursor_shown(bool shown) { impl_->status.cursor_shown = shown; }
 const SceneSession& Viewer::session() const { return impl_->session; }
 Device& Viewer::device() { return *impl_->device; }
 std::pair<std::uint32_t, std::uint32_t> Viewer::frame_size() const {

@@ -32,6 +32,7 @@ struct ViewerStatus {
   std::uint32_t view = kInvalidId;  // index into Scene::views
   double zoom = 1;
   bool tint = false;
+  bool cursor_shown = true;
   bool recording = false;
   std::uint64_t frames = 0;
   double frame_ms = 0;              // the last frame's CPU time, compose to swap
@@ -44,7 +45,7 @@ struct ViewerStatus {
 // Threads: the thread that calls open() owns the window and the GL context and must make
 // every other call; the servo thread runs inside. Keys: left/right previous/next photo, up/down
 // the row above/below, +/- (or Ctrl+wheel) zoom about the cursor, 0 zoom 1, T tint, R record a
-// trace, P or F12 screenshot, Esc/Q quit; with the mouse device the pointer moves the cursor
+// trace, P or F12 screenshot, H hide/show the cursor, Esc/Q quit; with the mouse device the pointer moves the cursor
 // across the photo and the wheel (or PageUp/PageDown) moves it in depth.
 class Viewer {
  public:
@@ -74,8 +75,12 @@ class Viewer {
   // The servo loop's latest state (world proxy, contact, ...) and its timing over the last second.
   ServoSnapshot servo_state() const;
   LiveTiming live_timing() const;
-  // The frame pixel (top-left origin) where a world point is drawn in the current frame.
+  // The frame pixel (top-left origin) where a world point is drawn in the current frame, and
+  // the camera depth of the view's mesh there (none where the mesh is not).
   std::optional<Eigen::Vector2d> frame_pixel_of(const Vec3d& world) const;
+  std::optional<double> mesh_depth_at(const Eigen::Vector2d& frame_pixel) const;
+  // H: hide or show the cursor (to see the photo alone).
+  void set_cursor_shown(bool shown);
   const SceneSession& session() const;
   Device& device();
   // The frame (framebuffer) size in pixels.
