@@ -4,12 +4,15 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "../support/test_support.h"
+#include "tangible/io/image.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/mesh/generate.h"
 
@@ -269,6 +272,152 @@ TEST_F(Cli, RunOnAFolderThatIsNoSceneExitsTwo) {
   const RunResult r = run_tangible("run " + dir_.path().string() + " --device sim:" + dir_.file("t.csv"), dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("not a scene"), std::string::npos) << r.err;
+}
+
+
+// A small sample scene (make-sample: 3 rows of 4 photos at 320x240), a trace of the sim device
+// on its first view (a press onto the plinth's top and a slide across it, as scripts/demo does),
+// and that trace rendered as a 6-frame sequence and as one plain frame: made once, shared.
+class CliSample : public ::testing::Test {
+ protected:
+  static constexpr int kFrames = 6;
+  static constexpr std::uint32_t kWidth = 320, kHeight = 240;
+
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<test::TempDir>();
+    scene_ = dir_->file("sample");
+    trace_ = dir_->file("trace.csv");
+    make_ = run_tangible("make-sample " + scene_ + " --triangles 50000 --views-per-row 4 --size 320x240 --json", *dir_);
+    if (make_.exit_code != 0) return;
+    test::write_text_file(dir_->file("t.csv"), "t_ms,dx_mm,dy_mm,dz_mm\n0,-8,-7,34\n400,-8,-7,10\n1200,8,-7,10\n");
+    run_ = run_tangible("run " + scene_ + " --device sim:" + dir_->file("t.csv") + " --trace " + trace_ + " --json", *dir_);
+    if (run_.exit_code != 0) return;
+    sequence_ = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence " + std::to_string(kFrames) +
+                                 " --out " + dir_->file("frames") + " --json", *dir_);
+    plain_ = run_tangible("render " + scene_ + " --trace " + trace_ + " --out " + dir_->file("plain.png"), *dir_);
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+
+  void SetUp() override {
+    ASSERT_EQ(make_.exit_code, 0) << make_.err;
+    ASSERT_EQ(run_.exit_code, 0) << run_.err;
+    ASSERT_GT(nlohmann::json::parse(run_.out)["contact_ticks"].get<int>(), 0) << "the trajectory misses the sample";
+    ASSERT_EQ(sequence_.exit_code, 0) << sequence_.err;
+    ASSERT_EQ(plain_.exit_code, 0) << plain_.err;
+  }
+
+  static std::string frame(int k) { return dir_->file("frames/frame-000" + std::to_string(k) + ".png"); }
+
+  static inline std::unique_ptr<test::TempDir> dir_;
+  static inline std::string scene_, trace_;
+  static inline RunResult make_, run_, sequence_, plain_;
+};
+
+TEST_F(CliSample, RenderSequenceWritesOnePngOfTheFrameSizePerFrame) {
+  const auto j = nlohmann::json::parse(sequence_.out);
+  ASSERT_EQ(j["files"].size(), static_cast<std::size_t>(kFrames));
+  for (int k = 0; k < kFrames; ++k) {
+    EXPECT_EQ(j["files"][static_cast<std::size_t>(k)].get<std::string>(), frame(k));
+    Expected<Image> image = read_image(frame(k));
+    ASSERT_TRUE(image.has_value()) << image.error().message();
+    EXPECT_EQ(image->width, kWidth);
+    EXPECT_EQ(image->height, kHeight);
+  }
+  EXPECT_FALSE(std::filesystem::exists(frame(kFrames)));
+  EXPECT_EQ(j["depth_passes"].get<int>(), 1);  // one view, one zoom: the depth pass is shared
+}
+
+TEST_F(CliSample, RenderSequenceFramesCoverTheTraceInEvenSteps) {
+  const auto j = nlohmann::json::parse(sequence_.out);
+  const std::string trace = test::read_text_file(trace_);
+  const auto rows = static_cast<std::size_t>(std::count(trace.begin(), trace.end(), '\n') - 1);
+  ASSERT_EQ(j["frames"].size(), static_cast<std::size_t>(kFrames));
+  EXPECT_EQ(j["frames"][0]["rows"].get<std::size_t>(), 1u);
+  EXPECT_EQ(j["frames"][kFrames - 1]["rows"].get<std::size_t>(), rows);
+  const double t0 = j["frames"][0]["t_ms"].get<double>(), t1 = j["frames"][kFrames - 1]["t_ms"].get<double>();
+  for (int k = 1; k < kFrames; ++k) {
+    const auto& f = j["frames"][static_cast<std::size_t>(k)];
+    EXPECT_NEAR(f["t_ms"].get<double>(), t0 + (t1 - t0) * k / (kFrames - 1), 1e-6) << k;
+    EXPECT_GT(f["rows"].get<std::size_t>(), j["frames"][static_cast<std::size_t>(k - 1)]["rows"].get<std::size_t>()) << k;
+  }
+}
+
+TEST_F(CliSample, RenderSequenceLastFrameIsThePlainRenderOfTheWholeTrace) {
+  Expected<Image> last = read_image(frame(kFrames - 1));
+  Expected<Image> plain = read_image(dir_->file("plain.png"));
+  ASSERT_TRUE(last.has_value() && plain.has_value());
+  ASSERT_EQ(last->width, plain->width);
+  ASSERT_EQ(last->height, plain->height);
+  EXPECT_TRUE(last->pixels == plain->pixels);
+}
+
+TEST_F(CliSample, RenderSequenceFirstFrameDiffersFromTheLast) {
+  Expected<Image> first = read_image(frame(0));
+  Expected<Image> last = read_image(frame(kFrames - 1));
+  ASSERT_TRUE(first.has_value() && last.has_value());
+  ASSERT_EQ(first->pixels.size(), last->pixels.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < first->pixels.size(); i += 4) differing += first->pixels[i] != last->pixels[i] ||
+                                                                          first->pixels[i + 1] != last->pixels[i + 1] ||
+                                                                          first->pixels[i + 2] != last->pixels[i + 2];
+  EXPECT_GT(differing, 20u);  // the cursor moved and the trace markers appeared
+}
+
+TEST_F(CliSample, RenderSequenceNamesFilesByAPrintfPattern) {
+  const std::string pattern = dir_->file("named/f-%03d.png");
+  const RunResult r = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence 2 --out " + pattern +
+                                       " --size 64x48 --json", *dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["files"].size(), 2u);
+  EXPECT_EQ(j["files"][1].get<std::string>(), dir_->file("named/f-001.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir_->file("named/f-000.png")));
+  EXPECT_TRUE(std::filesystem::exists(dir_->file("named/f-001.png")));
+}
+
+TEST_F(CliSample, RenderSequenceWithABadFrameCountExitsTwoWithOneLine) {
+  for (const char* n : {"0", "100001", "-3"}) {
+    const RunResult r = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence " + n + " --out " +
+                                         dir_->file("bad-frames"), *dir_);
+    EXPECT_EQ(r.exit_code, 2) << n;
+    EXPECT_TRUE(r.out.empty()) << n;
+    EXPECT_NE(r.err.find("--sequence"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_->file("bad-frames")));
+}
+
+TEST_F(CliSample, MakeSampleIntoAnExistingFolderExitsTwo) {
+  const RunResult r = run_tangible("make-sample " + scene_ + " --triangles 2000", *dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// The counts make-sample reports are those of the files it wrote and those prep then finds.
+TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {
+  const auto truth = nlohmann::json::parse(make_.out);
+  Expected<TriangleMesh> mesh = read_mesh(scene_ + "/" + truth["mesh"].get<std::string>());
+  ASSERT_TRUE(mesh.has_value()) << mesh.error().message();
+  EXPECT_EQ(truth["vertices"].get<std::uint32_t>(), mesh->vertex_count());
+  EXPECT_EQ(truth["faces"].get<std::uint32_t>(), mesh->face_count());
+  std::size_t view_folders = 0;
+  for (const auto& e : std::filesystem::directory_iterator(scene_ + "/views")) view_folders += e.is_directory();
+  EXPECT_EQ(truth["views"].get<std::size_t>(), 12u);
+  EXPECT_EQ(view_folders, 12u);
+  for (const char* key : {"duplicate_vertices", "zero_area_faces", "holes", "flipped_faces", "dense_faces"})
+    EXPECT_GT(truth[key].get<std::uint32_t>(), 0u) << key;  // every defect is there
+
+  const RunResult prep = run_tangible("prep " + scene_ + "/" + truth["mesh"].get<std::string>() + " -o " +
+                                          dir_->file("sample.tgc") + " --json --quiet", *dir_);
+  ASSERT_EQ(prep.exit_code, 0) << prep.err;
+  const auto p = nlohmann::json::parse(prep.out);
+  EXPECT_EQ(p["duplicate_vertices"], truth["duplicate_vertices"]);
+  EXPECT_EQ(p["faces_removed_zero_area"], truth["zero_area_faces"]);
+  EXPECT_EQ(p["vertices"], truth["clean_vertices"]);
+  EXPECT_EQ(p["faces"], truth["clean_faces"]);
+  EXPECT_EQ(p["boundary_edges"], truth["boundary_edges"]);
+  EXPECT_EQ(p["inconsistent_orientation_edges"], truth["inconsistent_edges"]);
 }
 
 }  // namespace
