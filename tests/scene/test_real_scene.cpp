@@ -209,7 +209,7 @@ TEST(SharedMveScene, MeshDepthIsDefinedWhereThePhotoShowsTheObject) {
   EXPECT_GT(static_cast<double>(agree), 0.8 * static_cast<double>(seen.size()));
 }
 
-TEST(SharedMveScene, ViewSubsetThroughTheGridEqualsBruteForce) {
+TEST(SharedMveScene, ViewSubsetEqualsBruteForce) {
   TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
   const Scene& s = mve_scene();
   const MeshAndGrid& m = mesh_and_grid();
@@ -217,7 +217,7 @@ TEST(SharedMveScene, ViewSubsetThroughTheGridEqualsBruteForce) {
     const ViewCamera cam = ViewCamera::of_photo(s.views[view]);
     const Frustum fr = view_frustum(cam, 1e-6);
     ViewSubsetStats stats;
-    const std::vector<FaceId> got = faces_in_frustum(m.grid, m.mesh.positions, m.mesh.faces, fr, &stats);
+    const std::vector<FaceId> got = faces_in_frustum(m.mesh.positions, m.mesh.faces, fr, &stats);
     std::vector<FaceId> want;
     for (std::uint32_t f = 0; f < m.mesh.face_count(); ++f) {
       const auto v = [&](int c) -> Vec3d { return m.mesh.position(m.mesh.faces[3 * f + c]).cast<double>(); };
@@ -225,10 +225,10 @@ TEST(SharedMveScene, ViewSubsetThroughTheGridEqualsBruteForce) {
     }
     EXPECT_EQ(got, want) << "view " << view;
     EXPECT_GT(want.size(), 1000u);
-    EXPECT_LT(stats.faces_tested, m.mesh.face_count());  // no full scan
+    EXPECT_LT(stats.faces_tested, m.mesh.face_count() / 100);  // exact clipping only near the borders
     std::cout << "[ clipping ] view " << view << ": " << got.size() << " of " << m.mesh.face_count() << " faces, "
-              << stats.cells_inside << " cells inside, " << stats.cells_crossing << " crossing, " << stats.faces_tested
-              << " faces tested\n";
+              << stats.faces_accepted << " by a vertex inside, " << stats.faces_rejected << " dropped by a plane, "
+              << stats.faces_tested << " clipped\n";
   }
 }
 

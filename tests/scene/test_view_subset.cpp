@@ -1,4 +1,4 @@
-// Per-view clipping through the grid against a brute-force face-by-face frustum test.
+// Per-view clipping by vertex outcodes against a brute-force face-by-face frustum test.
 #include <limits>
 #include <random>
 
@@ -87,11 +87,11 @@ TEST(FacesInFrustum, EqualsBruteForceOnRandomSoups) {
       const ViewCamera cam = camera_looking_at_origin(angle, distance);
       const Frustum fr = view_frustum(cam, 0.05, z_far);
       ViewSubsetStats stats;
-      const std::vector<FaceId> got = faces_in_frustum(grid, positions, faces, fr, &stats);
+      const std::vector<FaceId> got = faces_in_frustum(positions, faces, fr, &stats);
       const std::vector<FaceId> want = brute_force(fr, positions, faces);
       EXPECT_EQ(got, want) << "seed " << seed << " angle " << angle;
       EXPECT_GT(want.size(), 0u);
-      EXPECT_LT(stats.faces_tested, faces.size() / 3);  // fewer tests than a full scan
+      EXPECT_LT(stats.faces_tested, faces.size() / 3);  // exact clipping only for some
     }
   }
 }

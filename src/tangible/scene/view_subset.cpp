@@ -1,6 +1,9 @@
 #include "tangible/scene/view_subset.h"
 
 #include <algorithm>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <cmath>
 
 namespace tangible {
@@ -68,42 +71,60 @@ BoxSide classify_box(const Frustum& frustum, const Vec3d& lo, const Vec3d& hi) {
   return inside ? BoxSide::kInside : BoxSide::kCrossing;
 }
 
-std::vector<FaceId> faces_in_frustum(const UniformGrid& grid, std::span<const float> positions,
-                                     std::span<const std::uint32_t> faces, const Frustum& frustum,
-                                     ViewSubsetStats* stats) {
-  ViewSubsetStats local;
-  std::vector<FaceId> out;
-  const auto& a = grid.arrays();
-  const std::uint64_t dx = a.dims[0], dy = a.dims[1];
+std::vector<FaceId> faces_in_frustum(std::span<const float> positions, std::span<const std::uint32_t> faces,
+                                     const Frustum& frustum, ViewSubsetStats* stats) {
+  // Which planes each vertex is outside of, once per vertex.
+  const std::size_t vertex_count = positions.size() / 3;
+  std::vector<std::uint8_t> outcode(vertex_count);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_count, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      const Vec3d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+      std::uint8_t code = 0;
+      for (std::uint32_t i = 0; i < frustum.count; ++i)
+        if (frustum.planes[i].head<3>().dot(p) + frustum.planes[i].w() < 0) code |= static_cast<std::uint8_t>(1u << i);
+      outcode[v] = code;
+    }
+  });
+  // Per face: a vertex inside takes it, a plane all three are outside of drops it, the rest are
+  // clipped exactly. Blocks of faces in order, so the ids come out sorted.
+  const std::size_t face_count = faces.size() / 3;
   const auto vertex = [&](std::uint32_t v) {
     return Vec3d(positions[3 * std::size_t{v}], positions[3 * std::size_t{v} + 1], positions[3 * std::size_t{v} + 2]);
   };
-  for (const GridSlot& slot : a.slots) {
-    if (slot.key == kEmptyCellKey) continue;
-    ++local.cells_visited;
-    const CellCoord cell{static_cast<std::uint32_t>(slot.key % dx), static_cast<std::uint32_t>((slot.key / dx) % dy),
-                         static_cast<std::uint32_t>(slot.key / (dx * dy))};
-    Vec3d lo, hi;
-    grid.cell_bounds(cell, lo, hi);
-    const BoxSide side = classify_box(frustum, lo, hi);
-    if (side == BoxSide::kOutside) continue;
-    const std::span<const std::uint32_t> cell_faces = a.cell_faces.subspan(slot.begin, slot.count);
-    if (side == BoxSide::kInside) {
-      ++local.cells_inside;
-      out.insert(out.end(), cell_faces.begin(), cell_faces.end());
-      continue;
+  constexpr std::size_t kBlock = 1 << 16;
+  const std::size_t blocks = (face_count + kBlock - 1) / kBlock;
+  std::vector<std::vector<FaceId>> taken(blocks);
+  std::vector<ViewSubsetStats> block_stats(blocks);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    ViewSubsetStats& st = block_stats[b];
+    std::vector<FaceId>& out = taken[b];
+    const std::size_t end = std::min(face_count, (b + 1) * kBlock);
+    for (std::size_t f = b * kBlock; f < end; ++f) {
+      const std::uint32_t i0 = faces[3 * f], i1 = faces[3 * f + 1], i2 = faces[3 * f + 2];
+      const std::uint8_t c0 = outcode[i0], c1 = outcode[i1], c2 = outcode[i2];
+      if (c0 == 0 || c1 == 0 || c2 == 0) {
+        ++st.faces_accepted;
+        out.push_back(static_cast<FaceId>(f));
+      } else if ((c0 & c1 & c2) != 0) {
+        ++st.faces_rejected;
+      } else {
+        ++st.faces_tested;
+        if (triangle_intersects_frustum(frustum, vertex(i0), vertex(i1), vertex(i2))) out.push_back(static_cast<FaceId>(f));
+      }
     }
-    ++local.cells_crossing;
-    for (const FaceId f : cell_faces) {
-      ++local.faces_tested;
-      if (triangle_intersects_frustum(frustum, vertex(faces[3 * std::size_t{f}]), vertex(faces[3 * std::size_t{f} + 1]),
-                                      vertex(faces[3 * std::size_t{f} + 2])))
-        out.push_back(f);
-    }
+  });
+  ViewSubsetStats total;
+  std::size_t count = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    total.faces_accepted += block_stats[b].faces_accepted;
+    total.faces_rejected += block_stats[b].faces_rejected;
+    total.faces_tested += block_stats[b].faces_tested;
+    count += taken[b].size();
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  if (stats != nullptr) *stats = local;
+  std::vector<FaceId> out;
+  out.reserve(count);
+  for (const std::vector<FaceId>& block : taken) out.insert(out.end(), block.begin(), block.end());
+  if (stats != nullptr) *stats = total;
   return out;
 }
 

@@ -1,5 +1,5 @@
-// Per-view clipping (paper Fig. 9b): the faces of the mesh inside a view's frustum, found
-// through the uniform grid (cells first, then the faces of crossing cells), never by a full scan.
+// Per-view clipping (paper Fig. 9b): the faces of the mesh inside a view's frustum, from one
+// classification of each vertex against the frustum's planes; exact clipping only where needed.
 #pragma once
 
 #include <array>
@@ -43,19 +43,18 @@ enum class BoxSide : std::uint8_t { kOutside, kCrossing, kInside };
 BoxSide classify_box(const Frustum& frustum, const Vec3d& lo, const Vec3d& hi);
 
 struct ViewSubsetStats {
-  std::uint64_t cells_visited = 0;   // non-empty cells
-  std::uint64_t cells_inside = 0;    // all their faces taken without a test
-  std::uint64_t cells_crossing = 0;  // their faces tested one by one
-  std::uint64_t faces_tested = 0;
+  std::uint64_t faces_accepted = 0;  // a vertex inside the frustum: taken without a test
+  std::uint64_t faces_rejected = 0;  // all three vertices outside one plane: dropped without a test
+  std::uint64_t faces_tested = 0;    // clipped exactly (triangle_intersects_frustum)
 };
 
 // The faces (ids into `faces`: 3 vertex ids each; `positions`: 3 floats per vertex) that meet
-// the frustum, sorted and unique. Only the grid's non-empty cells are visited; a cell wholly
-// inside gives all its faces, a crossing cell has its faces tested with
-// triangle_intersects_frustum. Equal to testing every face with it (the grid holds a face in
-// every cell its triangle touches). The grid must have been built over the same arrays.
-std::vector<FaceId> faces_in_frustum(const UniformGrid& grid, std::span<const float> positions,
-                                     std::span<const std::uint32_t> faces, const Frustum& frustum,
-                                     ViewSubsetStats* stats = nullptr);
+// the frustum, sorted. Each vertex is classified once against the planes (an outcode); a face
+// with a vertex inside is taken, one whose three vertices are outside a common plane is
+// dropped, and only the rest are clipped exactly, so the result equals testing every face with
+// triangle_intersects_frustum. Linear in V + F and parallel: on a 10M-face mesh this beats
+// visiting the uniform grid's cells (its hash table has 67M slots and 68M face entries there).
+std::vector<FaceId> faces_in_frustum(std::span<const float> positions, std::span<const std::uint32_t> faces,
+                                     const Frustum& frustum, ViewSubsetStats* stats = nullptr);
 
 }  // namespace tangible
