@@ -33,15 +33,19 @@ tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test
 tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
 
 # render tests (headless OpenGL through EGL: the composition, sample photos)
-tangible_add_test(test_render render/render_fixtures.cpp render/test_photo_view.cpp render/test_mesh_photo.cpp render/test_real_frame.cpp)
-target_link_libraries(test_render PRIVATE tangible::render)
+# Label "gl": scripts/test runs these under ASan without leak detection, since Mesa's
+# llvmpipe leaves two small blocks per context in a driver it unloads, which LSan cannot name.
+add_executable(test_render render/render_fixtures.cpp render/test_photo_view.cpp render/test_mesh_photo.cpp
+               render/test_real_frame.cpp)
+target_link_libraries(test_render PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
+gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
 
 # viewer tests (a real GLFW window, in a virtual X display through xvfb-run where no display is
 # set; without either they skip with a message)
 add_executable(test_viewer viewer/test_viewer.cpp)
 target_link_libraries(test_viewer PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
 set_target_properties(test_viewer PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_CURRENT_SOURCE_DIR}/viewer/under-xvfb")
-gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
 
 # cli tests (the tangible program as a user runs it)
 tangible_add_test(test_cli cli/test_cli.cpp)

@@ -116,13 +116,18 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
   const bool new_view = view != status.view;
   Expected<ViewState> next = session.select_view(view, zoom, pixel);
   if (!next) return next.error();
+  status.setup_ms = elapsed_ms(start);
   if (new_view) {
     const View& v = session.scene().views[view];
     if (v.image_path.empty()) return Error{session.scene().folder, {}, "view " + v.name + " has no photo"};
+    const auto decode_start = std::chrono::steady_clock::now();
     Expected<Image> photo = read_image(v.image_path);
     if (!photo) return photo.error();
+    status.decode_ms = elapsed_ms(decode_start);
+    const auto upload_start = std::chrono::steady_clock::now();
     const ViewSetup& setup = *next->setup;
     if (Status s = photo_view->set_view(*photo, setup.camera, setup.depth, setup.faces); !s) return s;
+    status.upload_ms = elapsed_ms(upload_start);
     markers.clear();
     ++status.view_switches;
   }
@@ -131,7 +136,9 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
   state = std::move(*next);
   status.view = view;
   status.zoom = zoom;
+  const auto world_start = std::chrono::steady_clock::now();
   publish_world();
+  status.world_ms = elapsed_ms(world_start);
   pending_switch_ms = elapsed_ms(start);
   return {};
 }

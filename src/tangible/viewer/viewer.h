@@ -38,6 +38,9 @@ struct ViewerStatus {
   double frame_ms = 0;              // the last frame's CPU time, compose to swap
   double view_switch_ms = 0;        // the last view change: select, decode, upload, depth pass
   double depth_pass_ms = 0;
+  // The parts of the last view change: the view's setup (clipping, first visit only), decoding
+  // the photo, uploading it and the view's faces, and building the servo loop's world.
+  double setup_ms = 0, decode_ms = 0, upload_ms = 0, world_ms = 0;
   std::uint64_t view_switches = 0;
   std::string last_screenshot, last_trace;
 };
