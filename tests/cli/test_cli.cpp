@@ -27,7 +27,12 @@ struct RunResult {
 // Runs the tangible binary with `args` (shell-quoted by the caller), capturing both streams.
 RunResult run_tangible(const std::string& args, const test::TempDir& dir) {
   const std::string err_path = dir.file("stderr.txt");
-  const std::string command = std::string(TANGIBLE_CLI_PATH) + " " + args + " 2>" + err_path;
+  // The verbs that open OpenGL run without LSan's leak check under ASan: Mesa's driver leaves
+  // small blocks in a library it unloads, which LSan cannot name (scripts/test does the same
+  // for the tests labelled gl). Every other ASan check stays on.
+  const bool opengl = args.rfind("render", 0) == 0 || args.rfind("make-sample", 0) == 0 || args.rfind("view", 0) == 0;
+  const std::string command = std::string(opengl ? "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " : "") +
+                              TANGIBLE_CLI_PATH + " " + args + " 2>" + err_path;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
