@@ -185,6 +185,16 @@ TEST_F(PhotoViewTest, MeshDepthAtAPixelIsTheSurfaceDepth) {
   EXPECT_FALSE(view_->mesh_depth_at({160, 200}));  // below its bottom edge (v = 180)
 }
 
+TEST_F(PhotoViewTest, OnlyTheViewsFacesHideTheCursor) {
+  // Face 0 of the plane is its upper-right half (corners (-2,-1.5), (2,-1.5), (2,1) at z = 5).
+  PlaneScene s = make_plane_scene();
+  s.view_faces = {0};
+  load(std::move(s));
+  draw(hidden());
+  EXPECT_TRUE(view_->mesh_depth_at({250, 60}));    // inside face 0
+  EXPECT_FALSE(view_->mesh_depth_at({70, 160}));  // inside face 1, which this view leaves out
+}
+
 TEST_F(PhotoViewTest, DistortedPhotoIsShownUndistorted) {
   const std::array<double, 4> lens{-0.25, 0.02, 0.001, -0.002};
   PlaneScene s = make_plane_scene(lens);

@@ -161,8 +161,9 @@ struct PhotoView::Impl {
   gl::Program photo_program, depth_program, shape_program;
   gl::VertexArray empty_vao;
   gl::VertexArray mesh_vao;
-  gl::Buffer mesh_positions, view_indices;
+  gl::Buffer mesh_positions, view_indices, all_indices;
   GLsizei view_index_count = 0;
+  bool draw_all_faces = false;  // the view's faces are most of the mesh: draw all_indices
   std::span<const std::uint32_t> faces;  // set_mesh's, for building a view's index buffer
   std::uint32_t vertex_count = 0;
   gl::Texture photo;
@@ -237,6 +238,12 @@ Status PhotoView::set_mesh(std::span<const float> positions, std::span<const std
   m.view_indices = gl::make_buffer();
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.view_indices.get());
   glBindVertexArray(0);
+  // All faces, once: a view that sees most of the mesh draws these (the rasterizer's clipping
+  // leaves exactly the view's faces), so switching to it uploads nothing.
+  m.all_indices = gl::make_buffer();
+  glBindBuffer(GL_COPY_WRITE_BUFFER, m.all_indices.get());
+  glBufferData(GL_COPY_WRITE_BUFFER, static_cast<GLsizeiptr>(faces.size_bytes()), faces.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_COPY_WRITE_BUFFER, 0);
   m.faces = faces;
   m.vertex_count = static_cast<std::uint32_t>(positions.size() / 3);
   m.view_index_count = 0;
@@ -249,21 +256,29 @@ Status PhotoView::set_view(const Image& photo, const ViewCamera& camera, const D
                            std::span<const FaceId> view_faces) {
   Impl& m = *impl_;
   if (photo.empty() || (photo.channels != 3 && photo.channels != 4)) return make_error("the view's photo is empty");
-  // The view's clipped mesh as one index buffer (Sec. 3.1: only what the view sees).
-  std::vector<std::uint32_t> indices(view_faces.size() * 3);
-  for (std::size_t i = 0; i < view_faces.size(); ++i) {
-    const std::size_t f = view_faces[i];
-    if (3 * f + 2 >= m.faces.size()) return make_error("a view face id is outside the mesh");
-    indices[3 * i] = m.faces[3 * f];
-    indices[3 * i + 1] = m.faces[3 * f + 1];
-    indices[3 * i + 2] = m.faces[3 * f + 2];
+  // The view's clipped mesh (Sec. 3.1: only what the view sees). When it is most of the mesh,
+  // the whole index buffer is drawn instead: clipping to the frustum leaves the same pixels.
+  for (const FaceId f : view_faces) {
+    if (std::size_t{f} * 3 + 2 >= m.faces.size()) return make_error("a view face id is outside the mesh");
   }
-  glBindVertexArray(m.mesh_vao.get());
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.view_indices.get());
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(),
-               GL_STATIC_DRAW);
-  glBindVertexArray(0);
-  m.view_index_count = static_cast<GLsizei>(indices.size());
+  m.draw_all_faces = 2 * view_faces.size() > m.faces.size() / 3;
+  if (m.draw_all_faces) {
+    m.view_index_count = static_cast<GLsizei>(m.faces.size() / 3 * 3);
+  } else {
+    std::vector<std::uint32_t> indices(view_faces.size() * 3);
+    for (std::size_t i = 0; i < view_faces.size(); ++i) {
+      const std::size_t f = view_faces[i];
+      indices[3 * i] = m.faces[3 * f];
+      indices[3 * i + 1] = m.faces[3 * f + 1];
+      indices[3 * i + 2] = m.faces[3 * f + 2];
+    }
+    glBindVertexArray(m.mesh_vao.get());
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.view_indices.get());
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)),
+                 indices.data(), GL_STATIC_DRAW);
+    glBindVertexArray(0);
+    m.view_index_count = static_cast<GLsizei>(indices.size());
+  }
 
   if (!m.photo.get()) m.photo = gl::make_texture();
   glBindTexture(GL_TEXTURE_2D, m.photo.get());
@@ -335,6 +350,7 @@ Status PhotoView::Impl::render_depth() {
   const Eigen::Matrix4f vp = to_float(view_projection());
   glUniformMatrix4fv(gl::uniform(depth_program, "view_projection"), 1, GL_FALSE, vp.data());
   glBindVertexArray(mesh_vao.get());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, draw_all_faces ? all_indices.get() : view_indices.get());
   if (view_index_count > 0) glDrawElements(GL_TRIANGLES, view_index_count, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
