@@ -36,7 +36,7 @@ tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
 # Label "gl": scripts/test runs these under ASan without leak detection, since Mesa's
 # llvmpipe leaves two small blocks per context in a driver it unloads, which LSan cannot name.
 add_executable(test_render render/render_fixtures.cpp render/test_photo_view.cpp render/test_mesh_photo.cpp
-               render/test_real_frame.cpp)
+               render/test_real_frame.cpp render/test_sample_alignment.cpp)
 target_link_libraries(test_render PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
 gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
 
