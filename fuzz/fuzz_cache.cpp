@@ -1,26 +1,20 @@
-// libFuzzer target: the .tgc cache loader. load_cache only reads from a path (it maps the
-// file), so each input is written to one temporary file per process in /tmp first.
-#include <unistd.h>
-
+// libFuzzer target: the .tgc cache parser, fed from memory (parse_cache runs the checks
+// load_cache runs on a mapped file).
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <string>
+#include <span>
 
 #include "fuzz_check.h"
 #include "tangible/prep/cache.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace tangible;
-  static const std::string path = "/tmp/tangible-fuzz-cache-" + std::to_string(getpid()) + ".tgc";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  TANGIBLE_FUZZ_CHECK(f != nullptr);
-  TANGIBLE_FUZZ_CHECK(size == 0 || std::fwrite(data, 1, size, f) == size);
-  TANGIBLE_FUZZ_CHECK(std::fclose(f) == 0);
-  const auto model = load_cache(path);
+  const auto model = parse_cache(std::as_bytes(std::span(data, size)), "fuzz.tgc");
   if (model) {
     const HapticModel& m = *model;
     for (const std::uint32_t v : m.mesh.arrays().faces) TANGIBLE_FUZZ_CHECK(v < m.mesh.vertex_count());
+  } else {
+    TANGIBLE_FUZZ_CHECK(model.error().message().rfind("fuzz.tgc: ", 0) == 0);
   }
   return 0;
 }

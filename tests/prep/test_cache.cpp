@@ -1,8 +1,12 @@
 #include "tangible/prep/cache.h"
 
 #include <cstring>
+#include <algorithm>
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <span>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -129,6 +133,85 @@ TEST(Cache, LoadHapticModelTakesMeshesAndCaches) {
   Expected<HapticModel> via_cache = load_haptic_model(dir.file("m.tgc"), {});
   ASSERT_TRUE(via_cache.has_value());
   EXPECT_EQ(via_cache->mesh.face_count(), model.mesh.face_count());
+}
+
+std::vector<std::byte> file_bytes(const std::string& path) {
+  const std::string text = read_bytes(path);
+  std::vector<std::byte> out(text.size());
+  std::memcpy(out.data(), text.data(), text.size());
+  return out;
+}
+
+TEST(ParseCache, EqualsLoadCacheOfTheSameFile) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
+  Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  Expected<HapticModel> parsed = parse_cache(file_bytes(dir.file("m.tgc")), "m.tgc");
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message();
+  const auto& a = loaded->mesh.arrays();
+  const auto& b = parsed->mesh.arrays();
+  EXPECT_TRUE(same(a.positions, b.positions));
+  EXPECT_TRUE(same(a.vertex_normals, b.vertex_normals));
+  EXPECT_TRUE(same(a.faces, b.faces));
+  EXPECT_TRUE(same(a.face_normals, b.face_normals));
+  EXPECT_TRUE(same(a.face_edges, b.face_edges));
+  EXPECT_TRUE(same(a.edges, b.edges));
+  EXPECT_TRUE(same(a.edge_normals, b.edge_normals));
+  EXPECT_TRUE(same(a.edge_flags, b.edge_flags));
+  EXPECT_TRUE(same(a.vertex_face_offsets, b.vertex_face_offsets));
+  EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
+  EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
+  EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
+  EXPECT_EQ(a.bbox_max, b.bbox_max);
+  EXPECT_EQ(a.max_edge_valence, b.max_edge_valence);
+  EXPECT_TRUE(same(loaded->grid.arrays().cell_faces, parsed->grid.arrays().cell_faces));
+  EXPECT_EQ(loaded->grid.arrays().slots.size(), parsed->grid.arrays().slots.size());
+  EXPECT_EQ(loaded->grid.arrays().dims, parsed->grid.arrays().dims);
+  EXPECT_EQ(loaded->report.topology.boundary_edges, parsed->report.topology.boundary_edges);
+  EXPECT_EQ(loaded->report.bytes_total, parsed->report.bytes_total);
+}
+
+TEST(ParseCache, ModelOutlivesTheCallersBytes) {
+  test::TempDir dir;
+  const HapticModel model = small_model();
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
+  std::vector<std::byte> bytes = file_bytes(dir.file("m.tgc"));
+  Expected<HapticModel> parsed = parse_cache(bytes, "m.tgc");
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message();
+  std::fill(bytes.begin(), bytes.end(), std::byte{0xEE});
+  bytes.clear();
+  bytes.shrink_to_fit();
+  EXPECT_TRUE(same(model.mesh.arrays().positions, parsed->mesh.arrays().positions));
+  EXPECT_TRUE(same(model.mesh.arrays().faces, parsed->mesh.arrays().faces));
+  EXPECT_TRUE(same(model.grid.arrays().cell_faces, parsed->grid.arrays().cell_faces));
+}
+
+TEST(ParseCache, EveryTruncatedPrefixIsAnErrorNamingTheFile) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("tiny.tgc"), preprocess(make_noisy_sphere(0, 0.05f, 5), {})).ok());
+  const std::vector<std::byte> bytes = file_bytes(dir.file("tiny.tgc"));
+  ASSERT_GT(bytes.size(), 512u);
+  ASSERT_TRUE(parse_cache(bytes, "tiny.tgc").has_value());
+  for (std::size_t len = 0; len < bytes.size(); ++len) {
+    Expected<HapticModel> parsed = parse_cache(std::span(bytes).first(len), "tiny.tgc");
+    ASSERT_FALSE(parsed.has_value()) << "prefix of " << len << " bytes";
+    ASSERT_EQ(parsed.error().message().rfind("tiny.tgc: ", 0), 0u) << parsed.error().message();
+  }
+}
+
+TEST(ParseCache, RefusesAFlippedSectionByteLikeLoadCache) {
+  test::TempDir dir;
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
+  std::vector<std::byte> bytes = file_bytes(dir.file("m.tgc"));
+  bytes[bytes.size() / 2] ^= std::byte{0x5A};
+  write_bytes(dir.file("c.tgc"), std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  Expected<HapticModel> parsed = parse_cache(bytes, "c.tgc");
+  Expected<HapticModel> loaded = load_cache(dir.file("c.tgc"));
+  ASSERT_FALSE(parsed.has_value());
+  ASSERT_FALSE(loaded.has_value());
+  EXPECT_EQ(parsed.error().reason, loaded.error().reason);
+  EXPECT_EQ(parsed.error().location, loaded.error().location);
 }
 
 }  // namespace

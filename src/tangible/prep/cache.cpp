@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <vector>
 
 #include "tangible/core/file_io.h"
@@ -200,11 +201,12 @@ bool is_cache_file(const std::string& path) {
   return file && file->bytes().size() >= sizeof kMagic && std::memcmp(file->bytes().data(), kMagic, sizeof kMagic) == 0;
 }
 
-Expected<HapticModel> load_cache(const std::string& path) {
-  Expected<MappedFile> mapped = MappedFile::open(path);
-  if (!mapped) return mapped.error();
-  auto file = std::make_shared<MappedFile>(std::move(*mapped));
-  const std::span<const std::byte> bytes = file->bytes();
+namespace {
+
+// Validates `bytes` (kept alive by `owner`, which the model then holds) and builds the model
+// on them without copying.
+Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::shared_ptr<const void> owner,
+                                       const std::string& path) {
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     return Error{path, "byte 0", "not a tangible cache (bad magic)"};
   if (bytes.size() < sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry))
@@ -327,8 +329,8 @@ Expected<HapticModel> load_cache(const std::string& path) {
   if (!all_below(g.cell_faces, F)) return corrupt(path, grid_at, "grid face id out of range");
 
   HapticModel model;
-  model.mesh = HapticMesh(a, file);
-  model.grid = UniformGrid(g, file);
+  model.mesh = HapticMesh(a, owner);
+  model.grid = UniformGrid(g, std::move(owner));
   PrepReport& r = model.report;
   std::uint32_t* clean_fields[10] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
                                      &r.clean.duplicate_vertices, &r.clean.faces_removed_duplicate_vertices,
@@ -349,6 +351,33 @@ Expected<HapticModel> load_cache(const std::string& path) {
   r.grid.bytes = model.grid.bytes();
   r.bytes_total = model.mesh.bytes() + r.grid.bytes;
   return model;
+}
+
+// A heap copy with the alignment the sections were written at (mmap gives page alignment).
+struct AlignedBuffer {
+  explicit AlignedBuffer(std::size_t n) : size(n), data(static_cast<std::byte*>(::operator new(n == 0 ? 1 : n, std::align_val_t{kAlignment}))) {}
+  ~AlignedBuffer() { ::operator delete(data, std::align_val_t{kAlignment}); }
+  AlignedBuffer(const AlignedBuffer&) = delete;
+  AlignedBuffer& operator=(const AlignedBuffer&) = delete;
+  std::size_t size;
+  std::byte* data;
+};
+
+}  // namespace
+
+Expected<HapticModel> load_cache(const std::string& path) {
+  Expected<MappedFile> mapped = MappedFile::open(path);
+  if (!mapped) return mapped.error();
+  auto file = std::make_shared<const MappedFile>(std::move(*mapped));
+  const std::span<const std::byte> bytes = file->bytes();
+  return model_from_bytes(bytes, std::move(file), path);
+}
+
+Expected<HapticModel> parse_cache(std::span<const std::byte> bytes, const std::string& path) {
+  auto copy = std::make_shared<const AlignedBuffer>(bytes.size());
+  if (!bytes.empty()) std::memcpy(copy->data, bytes.data(), bytes.size());
+  const std::span<const std::byte> owned(copy->data, copy->size);
+  return model_from_bytes(owned, std::move(copy), path);
 }
 
 }  // namespace tangible
