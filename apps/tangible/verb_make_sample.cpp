@@ -1,6 +1,7 @@
 // `tangible make-sample DIR [--triangles N] [--seed S] [--size WxH] [--views-per-row K]
 // [--force] [--json]`: the sample scene (issue 7) as an MVE folder, its photos rendered headless
-// by tangible's own renderer (render/mesh_photo.h through EGL), with its ground truth.
+// by tangible's own renderer (render/mesh_photo.h through EGL), with its ground truth. The
+// folder appears only when complete (write_mve_scene writes DIR.tmp-PID and swaps it in).
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -32,25 +33,16 @@ Expected<std::pair<std::uint32_t, std::uint32_t>> parse_photo_size(const std::st
   return std::pair{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)};
 }
 
-// With --force, views/view_NNNN.mve folders of an earlier, larger sample would stay behind
-// and load as views of this one: those numbered `count` and up are removed.
-Status remove_stale_views(const fs::path& dir, std::uint32_t count) {
+// --force replaces DIR as a whole (write_mve_scene swaps the finished folder in), so it is
+// refused for anything but an empty folder or an earlier sample (one with ground_truth.json).
+Status check_replaceable(const fs::path& dir) {
   std::error_code ec;
-  const fs::path views = dir / "views";
-  if (!fs::is_directory(views, ec)) return {};
-  std::vector<fs::path> stale;
-  for (const fs::directory_entry& e : fs::directory_iterator(views, ec)) {
-    const std::string name = e.path().filename().string();
-    unsigned index = 0;
-    char tail[8] = {};
-    if (std::sscanf(name.c_str(), "view_%u.%7s", &index, tail) == 2 && std::string(tail) == "mve" && index >= count)
-      stale.push_back(e.path());
-  }
-  for (const fs::path& p : stale) {
-    fs::remove_all(p, ec);
-    if (ec) return Error{p.string(), {}, "cannot remove the stale view: " + ec.message()};
-  }
-  return {};
+  if (!fs::is_directory(dir, ec))
+    return Error{dir.string(), {}, "exists and is not a folder; --force replaces only an earlier sample scene"};
+  if (fs::is_empty(dir, ec) || fs::exists(dir / kSampleTruthFile, ec)) return {};
+  return Error{dir.string(), {},
+               std::string("is not a sample scene (no ") + kSampleTruthFile +
+                   "); --force replaces only an earlier sample: choose another folder"};
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -76,7 +68,8 @@ void register_make_sample(CLI::App& app, int& exit_code) {
   verb->add_option("--size", args->size, "Photo size WxH");
   verb->add_option("--views-per-row", args->views_per_row, "Cameras per elevation (3 elevations)")
       ->check(CLI::Range(1u, 360u));
-  verb->add_flag("--force", args->force, "Write into DIR even if it exists (files of the same names are replaced)");
+  verb->add_flag("--force", args->force,
+                 "Replace DIR if it holds an earlier sample (removed only once the new one is complete)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
     auto size = parse_photo_size(args->size);
@@ -85,9 +78,15 @@ void register_make_sample(CLI::App& app, int& exit_code) {
       return;
     }
     std::error_code ec;
-    if (fs::exists(args->dir, ec) && !args->force) {
-      exit_code = fail(Error{args->dir, {}, "already exists; choose another folder or add --force to overwrite it"});
-      return;
+    if (fs::exists(args->dir, ec)) {
+      if (!args->force) {
+        exit_code = fail(Error{args->dir, {}, "already exists; choose another folder or add --force to overwrite it"});
+        return;
+      }
+      if (Status s = check_replaceable(args->dir); !s) {
+        exit_code = fail(s.error());
+        return;
+      }
     }
     SampleOptions options;
     options.triangles = args->triangles;
@@ -131,12 +130,6 @@ void register_make_sample(CLI::App& app, int& exit_code) {
         std::cerr << fmt::format("\rphotos: {}/{}", ++rendered, scene.views.size()) << std::flush;
       return photo;
     };
-    if (args->force) {
-      if (Status s = remove_stale_views(args->dir, static_cast<std::uint32_t>(scene.views.size())); !s) {
-        exit_code = fail(s.error());
-        return;
-      }
-    }
     if (Status s = write_mve_scene(args->dir, scene, render_photo); !s) {
       if (!args->json) std::cerr << "\n";
       exit_code = fail(s.error());

@@ -1,5 +1,9 @@
 // The sample scene (issue 7): determinism, the injected defects against tangible's own cleaning
 // and topology, the cameras, and the MVE folder read back by load_scene.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -335,6 +339,92 @@ TEST(MveWriter, PhotoOfTheWrongSizeIsAnError) {
   });
   ASSERT_FALSE(status);
   EXPECT_NE(status.error().reason.find("calibrated for 160x120"), std::string::npos) << status.error().message();
+}
+
+// Runs write_mve_scene(dir) in a child process that SIGKILLs itself while the fourth photo
+// is rendered; returns the child's pid once it is gone, or -1 if it was not killed so.
+pid_t killed_writer(const std::string& dir, const SampleScene& s) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int photos = 0;
+    (void)write_mve_scene(dir, s, [&](const View& view) -> Expected<Image> {
+      if (++photos == 4) raise(SIGKILL);
+      return grey_photo(view);
+    });
+    _exit(0);
+  }
+  int status = 0;
+  if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFSIGNALED(status) || WTERMSIG(status) != SIGKILL) return -1;
+  return pid;
+}
+
+std::size_t photos_under(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir, ec))
+    n += e.path().filename() == "undistorted.png" ? 1 : 0;
+  return n;
+}
+
+TEST(MveWriter, KilledWriteLeavesNoFolder) {
+  const SampleScene s = make_sample_scene(writer_options());
+  test::TempDir dir;
+  const std::string folder = dir.file("sample");
+  const pid_t child = killed_writer(folder, s);
+  ASSERT_GT(child, 0);
+  EXPECT_FALSE(std::filesystem::exists(folder));
+  EXPECT_FALSE(load_scene(folder).has_value());
+  // It was killed midway: three photos are in its temporary folder, beside DIR.
+  EXPECT_EQ(photos_under(folder + ".tmp-" + std::to_string(child)), 3u);
+}
+
+TEST(MveWriter, KilledRewriteLeavesTheOldSceneWhole) {
+  const SampleScene old_scene = make_sample_scene(writer_options());
+  SampleOptions other = writer_options();
+  other.seed = 4;
+  const SampleScene new_scene = make_sample_scene(other);
+  test::TempDir dir;
+  const std::string folder = dir.file("sample");
+  ASSERT_TRUE(write_mve_scene(folder, old_scene, grey_photo));
+  const std::string truth = test::read_text_file(folder + "/" + kSampleTruthFile);
+  const std::string mesh = test::read_text_file(folder + "/" + kSampleMeshFile);
+  ASSERT_GT(killed_writer(folder, new_scene), 0);
+  EXPECT_EQ(test::read_text_file(folder + "/" + kSampleTruthFile), truth);
+  EXPECT_EQ(test::read_text_file(folder + "/" + kSampleMeshFile), mesh);
+  EXPECT_EQ(photos_under(folder), 36u);
+  Expected<Scene> loaded = load_scene(folder);
+  ASSERT_TRUE(loaded) << loaded.error().message();
+  EXPECT_EQ(loaded->views.size(), 36u);
+}
+
+TEST(MveWriter, RewriteReplacesTheWholeFolderAndLeavesNoTemporary) {
+  SampleOptions fewer = writer_options();
+  fewer.views_per_row = 2;
+  test::TempDir dir;
+  const std::string folder = dir.file("sample");
+  ASSERT_TRUE(write_mve_scene(folder, make_sample_scene(writer_options()), grey_photo));
+  test::write_text_file(folder + "/stale.txt", "from before");
+  ASSERT_TRUE(write_mve_scene(folder, make_sample_scene(fewer), grey_photo));
+  EXPECT_FALSE(std::filesystem::exists(folder + "/stale.txt"));
+  EXPECT_EQ(photos_under(folder), 6u);  // no views of the larger sample stay behind
+  std::size_t entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "sample");
+  }
+  EXPECT_EQ(entries, 1u);
+}
+
+TEST(MveWriter, NextWriteRemovesTheTemporaryOfAKilledRun) {
+  const SampleScene s = make_sample_scene(writer_options());
+  test::TempDir dir;
+  const std::string folder = dir.file("sample");
+  const pid_t child = killed_writer(folder, s);
+  ASSERT_GT(child, 0);
+  ASSERT_TRUE(std::filesystem::exists(folder + ".tmp-" + std::to_string(child)));
+  ASSERT_TRUE(write_mve_scene(folder, s, grey_photo));
+  EXPECT_FALSE(std::filesystem::exists(folder + ".tmp-" + std::to_string(child)));
+  EXPECT_EQ(photos_under(folder), 36u);
 }
 
 }  // namespace

@@ -1,8 +1,16 @@
 // Writing the sample as an MVE scene folder (the layout of makescene and sfmrecon, read by
 // io/mve_scene.cpp and by MVE's own tools): per view meta.ini + undistorted.png, a binary PLY.
+// The folder is written whole beside DIR (DIR.tmp-PID) and then put in DIR's place, so a run
+// killed midway never leaves a DIR that load_scene would take for a complete scene.
 #include "tangible/sample/make_sample.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <bit>
 #include <cstdio>
 #include <cstdlib>
@@ -134,10 +142,11 @@ std::string sample_truth_json(const SampleScene& scene) {
   return json;
 }
 
-Status write_mve_scene(const std::string& dir, const SampleScene& scene,
-                       const std::function<Expected<Image>(const View&)>& render_photo) {
+namespace {
+
+Status write_scene_files(const fs::path& root, const SampleScene& scene,
+                         const std::function<Expected<Image>(const View&)>& render_photo) {
   std::error_code ec;
-  const fs::path root(dir);
   fs::create_directories(root / "views", ec);
   if (ec) return Error{(root / "views").string(), {}, "cannot create the folder: " + ec.message()};
   for (const View& view : scene.views) {
@@ -158,6 +167,69 @@ Status write_mve_scene(const std::string& dir, const SampleScene& scene,
   }
   if (Status s = write_colored_ply((root / kSampleMeshFile).string(), scene); !s) return s;
   return write_text((root / kSampleTruthFile).string(), sample_truth_json(scene));
+}
+
+// Removes DIR.tmp-PID siblings whose process is gone (runs that were killed).
+void remove_dead_temporaries(const fs::path& root) {
+  std::error_code ec;
+  const fs::path parent = root.parent_path().empty() ? fs::path(".") : root.parent_path();
+  const std::string prefix = root.filename().string() + ".tmp-";
+  std::vector<fs::path> dead;
+  for (const fs::directory_entry& e : fs::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size()) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) || digits.size() > 9) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid > 0 && pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) dead.push_back(e.path());
+  }
+  for (const fs::path& p : dead) fs::remove_all(p, ec);
+}
+
+// Puts the finished folder `tmp` in `root`'s place: a rename, or, when root exists, an atomic
+// exchange (renameat2 RENAME_EXCHANGE) after which the old folder is removed. Where the file
+// system cannot exchange, the old folder is moved aside first (root is then missing for the
+// moment between two renames, never half-written).
+Status publish_folder(const fs::path& tmp, const fs::path& root) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(root, ec))) {
+    fs::rename(tmp, root, ec);
+    if (ec) return Error{root.string(), {}, "cannot move the finished scene into place: " + ec.message()};
+    return {};
+  }
+  if (renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, root.c_str(), RENAME_EXCHANGE) == 0) {
+    fs::remove_all(tmp, ec);  // now the old folder
+    return {};
+  }
+  const fs::path old = root.string() + ".old-" + std::to_string(getpid());
+  fs::rename(root, old, ec);
+  if (ec) return Error{root.string(), {}, "cannot move the old folder aside: " + ec.message()};
+  fs::rename(tmp, root, ec);
+  if (ec) {
+    std::error_code back;
+    fs::rename(old, root, back);
+    return Error{root.string(), {}, "cannot move the finished scene into place: " + ec.message()};
+  }
+  fs::remove_all(old, ec);
+  return {};
+}
+
+}  // namespace
+
+Status write_mve_scene(const std::string& dir, const SampleScene& scene,
+                       const std::function<Expected<Image>(const View&)>& render_photo) {
+  fs::path root = fs::path(dir).lexically_normal();
+  if (root.filename().empty()) root = root.parent_path();  // "out/" names the folder "out"
+  if (root.empty()) return Error{dir, {}, "not a folder name"};
+  remove_dead_temporaries(root);
+  const fs::path tmp = root.string() + ".tmp-" + std::to_string(getpid());
+  std::error_code ec;
+  fs::remove_all(tmp, ec);  // left by an earlier call of this process
+  if (Status s = write_scene_files(tmp, scene, render_photo); !s) {
+    fs::remove_all(tmp, ec);
+    return s;
+  }
+  return publish_folder(tmp, root);
 }
 
 }  // namespace tangible
