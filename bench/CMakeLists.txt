@@ -13,6 +13,7 @@ add_executable(tangible-bench
   bench_prep.cpp
   bench_collide.cpp
   bench_servo.cpp
+  bench_stress.cpp
   collide_methods.cpp
   trajectories.cpp
   assimp_baseline.cpp)
@@ -28,4 +29,7 @@ if(TANGIBLE_BUILD_TESTS)
   else()
     message(STATUS "bench_prep_smoke skipped: ${TANGIBLE_SHARED_DATA_FOR_BENCH} is absent")
   endif()
+  # Pop-through stress on a small budget: fails on a pop-through, a NaN force or a force step
+  # above its bound (the monstree part skips itself without ../shared).
+  add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000)
 endif()

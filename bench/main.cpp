@@ -7,6 +7,7 @@
 #include "bench_collide.h"
 #include "bench_prep.h"
 #include "bench_servo.h"
+#include "bench_stress.h"
 
 int main(int argc, char** argv) {
   using namespace tangible::bench;
@@ -49,6 +50,18 @@ int main(int argc, char** argv) {
   servo_cmd->add_option("--load-threads", servo.load_threads, "Memory-streaming threads (-1: one per core)");
   servo_cmd->add_option("--trace", servo.trace_path, "Write the loop's TRACE.csv here");
   servo_cmd->callback([&] { exit_code = run_servo_benchmark(servo); });
+
+  StressBenchOptions stress;
+  stress.monstree_path = prep.base_mesh;
+  CLI::App* stress_cmd = app.add_subcommand("stress", "Pop-through stress: random trajectories judged by the oracle every tick");
+  stress_cmd->add_option("--ticks", stress.ticks, "Ticks per mesh")->check(CLI::Range(std::uint64_t{100}, std::uint64_t{1'000'000'000}));
+  stress_cmd->add_option("--seed", stress.seed, "Random seed of the trajectories and the sample");
+  stress_cmd->add_option("--meshes", stress.meshes, "monstree, sample or both")->delimiter(',');
+  stress_cmd->add_option("--monstree", stress.monstree_path, "The shared MVE mesh");
+  stress_cmd->add_option("--sample-triangles", stress.sample_triangles, "Faces of the sample")
+      ->check(CLI::Range(std::uint64_t{2000}, std::uint64_t{50'000'000}));
+  stress_cmd->add_flag("--check-force-step", stress.check_force_step, "Fail on a force step above the bound too");
+  stress_cmd->callback([&] { exit_code = run_stress_benchmark(stress); });
 
   std::string a, b;
   CLI::App* c1 = app.add_subcommand("child-prep")->group("");

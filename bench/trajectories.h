@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,33 @@ double touch_scale_mm_per_unit(const HapticMesh& mesh);
 // mean normal.
 std::vector<Trajectory> make_trajectories(const HapticModel& model, const EmbreeRayCaster& caster,
                                           const TrajectoryOptions& options);
+
+// The pop-through stress trajectories (issue 8), in world units, continuous (no step longer
+// than max_mm_per_tick at the device), reproducible for a seed.
+struct StressTrajectoryOptions {
+  double mm_per_world_unit = 1;     // device scale
+  std::uint32_t ticks = 100000;     // per kind
+  double max_mm_per_tick = 10;      // fastest HIP step
+  double slow_mm_per_tick = 1;      // slides are drawn mostly below this, the rest up to the maximum
+  std::uint64_t seed = 1;
+  // True when the straight move from -> to enters the surface (crosses a front face). Moves
+  // between segments go around such crossings (through points outside the mesh), so that a
+  // slide starts from outside and not behind another part; empty: moves go straight.
+  std::function<bool(const Vec3f& from, const Vec3f& to)> enters_surface;
+};
+
+// One trajectory per kind, each `ticks` long:
+//  "sweep"     straight moves between random points of the (enlarged) bounding box, 2-10 mm/tick,
+//              through the mesh wherever they go;
+//  "strikes"   from 5-20 mm outside along a face normal, fast into the surface (0.5-5 mm deep),
+//              held a few ticks, out again;
+//  "slide"     pushed 0.2-3 mm under the surface and dragged along it (a straight walk over the
+//              faces, unfolded across edges; the HIP follows the interpolated vertex normal);
+//  "boundary"  along chains of kEdgeBoundary edges, under the face and swaying over the rim;
+//  "holes"     across boundary edges, from over the face to over the hole or past the border;
+//  "ridges"    across, along and into kEdgeConvex edges with the largest dihedral angles;
+//  "dense"     slides and strikes on the smallest faces.
+// Kinds that the mesh lacks (no boundary edges, no convex edges) are left out.
+std::vector<Trajectory> make_stress_trajectories(const HapticMesh& mesh, const StressTrajectoryOptions& options);
 
 }  // namespace tangible::bench
