@@ -42,7 +42,7 @@ gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LAB
 
 # viewer tests (a real GLFW window, in a virtual X display through xvfb-run where no display is
 # set; without either they skip with a message)
-add_executable(test_viewer viewer/test_viewer.cpp)
+add_executable(test_viewer viewer/test_viewer.cpp viewer/test_viewer_sample.cpp)
 target_link_libraries(test_viewer PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
 set_target_properties(test_viewer PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_CURRENT_SOURCE_DIR}/viewer/under-xvfb")
 gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
