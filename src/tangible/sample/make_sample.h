@@ -64,8 +64,9 @@ inline constexpr const char* kSampleTruthFile = "ground_truth.json";
 
 // Writes an MVE scene folder: DIR/views/view_NNNN.mve/{meta.ini, undistorted.png}, the mesh
 // as binary little-endian PLY with colours (DIR/surface-sample.ply) and DIR/ground_truth.json.
-// `render_photo` makes each view's photo (its size must be the view's). Every file is written
-// atomically; folders are created; existing files of the same names are replaced.
+// `render_photo` makes each view's photo (its size must be the view's). The folder is built
+// whole under a temporary name beside DIR and renamed to DIR at the end; an earlier DIR is
+// replaced only once the new one is complete, so a killed run leaves no partial scene.
 Status write_mve_scene(const std::string& dir, const SampleScene& scene,
                        const std::function<Expected<Image>(const View&)>& render_photo);
 
