@@ -1,5 +1,6 @@
 #include "tangible/collision/hybrid_detector.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -134,10 +135,10 @@ bool HybridDetector::behind_face(FaceId f, const Vec3f& p) const noexcept {
   return (p.cast<double>() - a).dot(n) <= 0;
 }
 
-void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport& report) const noexcept {
+void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport& report, const Vec3f* at) const noexcept {
   const HapticMesh& m = *mesh_;
   const Vec3d h = hip.cast<double>();
-  const TrianglePoint tp = closest_point_on_triangle(h, m.position(m.face_vertex(f, 0)).cast<double>(),
+  const TrianglePoint tp = closest_point_on_triangle(at != nullptr ? at->cast<double>() : h, m.position(m.face_vertex(f, 0)).cast<double>(),
                                                      m.position(m.face_vertex(f, 1)).cast<double>(),
                                                      m.position(m.face_vertex(f, 2)).cast<double>());
   report.contact = true;
@@ -147,18 +148,36 @@ void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport
     case TriangleRegion::kVertex: report.primitive = {PrimitiveKind::kVertex, m.face_vertex(f, tp.index)}; break;
   }
   report.proxy = tp.point.cast<float>();
-  report.depth = static_cast<float>(std::sqrt(tp.distance_squared));
   report.primitive_normal = primitive_normal_of(m, report.primitive);
   const Vec3f fn = unit_or(m.face_normal(f), Vec3f::UnitZ());
-  if (tp.region == TriangleRegion::kInterior || !(tp.distance_squared > 0)) {
+  const double distance = (tp.point - h).norm();
+  report.depth = static_cast<float>(distance);
+  if (tp.region == TriangleRegion::kInterior || !(distance > 0)) {
     report.normal = fn;
+    // On a face the depth is the plane distance (the same as |proxy - HIP| for the closest point).
+    if (at != nullptr) report.depth = std::max(0.0f, (report.proxy - hip).dot(fn));
   } else {
-    report.normal = ((tp.point - h) / std::sqrt(tp.distance_squared)).cast<float>();
+    report.normal = ((tp.point - h) / distance).cast<float>();
   }
   for (int i = 0; i < 3; ++i) {
     report.support_vertices[i] = m.face_vertex(f, static_cast<std::uint32_t>(i));
     report.support_weights[i] = static_cast<float>(tp.barycentric[i]);
   }
+}
+
+// Guard step 5: whether the straight path from -> to crosses a front face before it ends. A
+// crossing within end_tolerance_edges median edges of `to` is where it ends on the surface;
+// one as close before `from` still counts: `from` is a proxy rounded to float, often a hair
+// behind the face it lies on, and a path that starts there into that face goes behind it.
+bool HybridDetector::path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept {
+  const float length = (to - from).norm();
+  if (!(length > 0)) return false;
+  const float rounding = 8 * std::numeric_limits<float>::epsilon() * from.cwiseAbs().maxCoeff();
+  const float near_end = std::max(options_.end_tolerance_edges * mesh_->median_edge_length(), rounding);
+  const double end = static_cast<double>(near_end / length);
+  if (!(end < 1)) return false;
+  Entry crossing;
+  return walk(from, to, Side::kFront, -end, 1 - end, crossing, report);
 }
 
 // Guard step 1 and 3: the first front crossing of P0 -> HIP starts (or keeps) the contact.
@@ -167,11 +186,17 @@ bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& rep
   if (!walk(p0, hip, Side::kFront, -options_.start_t_tolerance, 1 + options_.start_t_tolerance, e, report))
     return false;
   const Vec3f face_normal = unit_or(mesh_->face_normal(e.face), Vec3f::UnitZ());
-  if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report)) {
+  if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report) && !path_blocked(p0, report.proxy, report)) {
     report.path = in_contact_ ? DetectPath::kKept : DetectPath::kEntered;
     side_normal_ = unit_or(report.primitive_normal, face_normal);
-  } else {
+  } else {  // tracking found no collision, or one behind a surface: held on the crossed face
     constrain_to_face(e.face, hip, report);
+    if (path_blocked(p0, report.proxy, report)) {
+      // Even the face's point closest to the HIP lies behind a surface seen from P0: hold the
+      // proxy where P0 -> HIP crosses the face, which nothing lies in front of.
+      const Vec3f crossing = p0 + static_cast<float>(std::clamp(e.t, 0.0, 1.0)) * (hip - p0);
+      constrain_to_face(e.face, hip, report, &crossing);
+    }
     report.path = DetectPath::kConstrained;
     side_normal_ = face_normal;  // the side we crossed from
     held_face_ = e.face;

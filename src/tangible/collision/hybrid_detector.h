@@ -70,6 +70,10 @@ struct DetectorOptions {
   // start toward the HIP first: a fast slide then costs a few face steps instead of many
   // neighbourhood passes. <= 0 turns it off (Algorithm 1 from the active primitive, as Fig. 5).
   float walk_trigger_edges = 1.5f;
+  // Guard step 5: a front face crossed this many median edge lengths or less before the end of
+  // the path P0 -> new proxy is the surface the proxy lies on, not one it went behind (and
+  // one as close before P0 is the surface P0 lies on).
+  float end_tolerance_edges = 1e-4f;
 };
 
 // The hybrid detector of Fig. 5. State: previous HIP, previous proxy, contact flag, active
@@ -111,6 +115,14 @@ struct DetectorOptions {
 //     behind. If tracking from that face finds a closer collision and the straight path
 //     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
 //     over a hole carries on on its far side instead of hanging on the near rim.
+//  5. The contact that step 1 or 3 starts from a crossed face is kept only if the straight
+//     path from P0 (the last proxy) to the proxy tracking found crosses no front face before
+//     it ends there; otherwise the proxy is held on the crossed face (as in step 3), at its
+//     point closest to the HIP, or, if the path to that point is blocked too, where P0 -> HIP
+//     crosses it (the first front crossing: nothing lies in front of it). Tracking
+//     from the crossed face can reach, through the vertices and edges that thin parts and
+//     knife ridges share, a primitive behind another sheet (or behind the surface the proxy
+//     was on), whose spring would push the HIP on through it.
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
 // Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
 // max_iterations each and 3 grid walks, each bounded by the cells its segment crosses (dims
@@ -145,12 +157,14 @@ class HybridDetector {
   bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
             ContactReport& report) const noexcept;
   bool on_boundary(PrimitiveRef p) const noexcept;
+  bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
   bool track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference, ContactReport& report,
                   std::uint32_t max_iterations = 0) noexcept;
   bool track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool behind_face(FaceId f, const Vec3f& p) const noexcept;
-  void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report) const noexcept;
+  // The proxy on `face` closest to the HIP, or to `at` (a point on the face) when given.
+  void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report, const Vec3f* at = nullptr) const noexcept;
   bool enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept;
   ContactReport finish(ContactReport report) noexcept;
 
