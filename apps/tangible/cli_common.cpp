@@ -2,10 +2,25 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
+#include "tangible/io/text_scan.h"
+
 namespace tangible::cli {
+
+Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side) {
+  const std::size_t x = text.find('x');
+  double w = 0, h = 0;
+  if (x == std::string::npos || !io_detail::parse_number(std::string_view(text).substr(0, x), w) ||
+      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < min_side || h < min_side ||
+      w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h)) {
+    return make_error("--size " + text + ": expected WxH, whole numbers from " + std::to_string(min_side) +
+                      " to 16384");
+  }
+  return std::pair{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)};
+}
 
 int fail(const Error& error) {
   std::cerr << "tangible: " << error.message() << "\n";

@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +24,9 @@ inline constexpr int kExitBadInput = 2;
 
 // Prints "tangible: <message>" on stderr and returns kExitBadInput.
 int fail(const Error& error);
+
+// `--size WxH`: whole numbers from `min_side` to 16384 (photos, frames, windows).
+Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side);
 
 // Prints exactly one JSON object on stdout.
 void print_json(const nlohmann::json& object);

@@ -21,18 +21,6 @@ namespace tangible::cli {
 namespace {
 namespace fs = std::filesystem;
 
-// "WxH", each 16..16384.
-Expected<std::pair<std::uint32_t, std::uint32_t>> parse_photo_size(const std::string& text) {
-  const std::size_t x = text.find('x');
-  double w = 0, h = 0;
-  if (x == std::string::npos || !io_detail::parse_number(std::string_view(text).substr(0, x), w) ||
-      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < 16 || h < 16 || w > 16384 ||
-      h > 16384 || w != std::floor(w) || h != std::floor(h)) {
-    return make_error("--size " + text + ": expected WxH, whole numbers from 16 to 16384");
-  }
-  return std::pair{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)};
-}
-
 // --force replaces DIR as a whole (write_mve_scene swaps the finished folder in), so it is
 // refused for anything but an empty folder or an earlier sample (one with ground_truth.json).
 Status check_replaceable(const fs::path& dir) {
@@ -72,7 +60,7 @@ void register_make_sample(CLI::App& app, int& exit_code) {
                  "Replace DIR if it holds an earlier sample (removed only once the new one is complete)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    auto size = parse_photo_size(args->size);
+    auto size = parse_frame_size(args->size, 16);
     if (!size) {
       exit_code = fail(size.error());
       return;

@@ -40,18 +40,6 @@ Expected<Vec3d> parse_point(const std::string& option, const std::string& text) 
   return p;
 }
 
-// "WxH", each 1..16384.
-Expected<std::pair<std::uint32_t, std::uint32_t>> parse_size(const std::string& text) {
-  const std::size_t x = text.find('x');
-  double w = 0, h = 0;
-  if (x == std::string::npos || !io_detail::parse_number(std::string_view(text).substr(0, x), w) ||
-      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < 1 || h < 1 || w > 16384 || h > 16384 ||
-      w != std::floor(w) || h != std::floor(h)) {
-    return make_error("--size " + text + ": expected WxH, whole numbers from 1 to 16384");
-  }
-  return std::pair{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)};
-}
-
 inline constexpr std::int64_t kMaxSequenceFrames = 100'000;
 
 // The files of a sequence: `out` is a printf pattern with one %d (flags 0 and a width allowed,
@@ -184,7 +172,7 @@ void register_render(CLI::App& app, int& exit_code) {
     }
     std::optional<std::pair<std::uint32_t, std::uint32_t>> size;
     if (!args->size.empty()) {
-      auto s = parse_size(args->size);
+      auto s = parse_frame_size(args->size, 1);
       if (!s) {
         exit_code = fail(s.error());
         return;
