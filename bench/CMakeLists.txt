@@ -31,5 +31,5 @@ if(TANGIBLE_BUILD_TESTS)
   endif()
   # Pop-through stress on a small budget: fails on a pop-through, a NaN force or a force step
   # above its bound (the monstree part skips itself without ../shared).
-  add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000)
+  add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000 --check-force-step)
 endif()

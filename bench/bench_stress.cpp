@@ -52,6 +52,10 @@ struct KindStats {
   double max_hip_mm_per_tick = 0, max_depth_mm = 0;
   double max_unclamped_step_N = 0;  // sliding steps where neither force reached the clamp
   std::uint64_t unclamped_over_bound = 0;
+  // The same steps of the force before the force-rate limit (what the spring and friction
+  // alone would send), and the contact ticks the limit cut.
+  double max_unlimited_step_N = 0;
+  std::uint64_t unlimited_over_bound = 0, rate_limited_ticks = 0;
   StepRecord worst_step;
   std::vector<double> ns;
 };
@@ -72,7 +76,8 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
   ForceModel force(model.mesh, params);
   detector.reset(t.hip.front());
   const double scale = params.mm_per_world_unit;
-  Vec3f last_proxy = t.hip.front(), last_hip = t.hip.front(), last_force = Vec3f::Zero();
+  Vec3f last_proxy = t.hip.front(), last_hip = t.hip.front(), last_force = Vec3f::Zero(),
+        last_unlimited = Vec3f::Zero();
   bool last_contact = false;
   ContactReport last_report;
   for (std::size_t i = 1; i < t.hip.size(); ++i) {
@@ -91,12 +96,16 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
       if (pops.size() < 20) pops.push_back({t.name, i, check, report});
     }
     if (fs.invalid || !fs.force_N.allFinite()) ++s.nan_forces;
+    s.rate_limited_ticks += fs.rate_limited ? 1 : 0;
     const double hip_mm = static_cast<double>((hip - last_hip).norm()) * scale;
     s.max_hip_mm_per_tick = std::max(s.max_hip_mm_per_tick, hip_mm);
     if (report.contact && last_contact && hip_mm < bound.sliding_mm) {
       ++s.sliding_ticks;
       const double step = static_cast<double>((fs.force_N - last_force).norm());
       if (step > bound.value()) ++s.over_bound;
+      const double unlimited_step = static_cast<double>((fs.unlimited_force_N - last_unlimited).norm());
+      s.max_unlimited_step_N = std::max(s.max_unlimited_step_N, unlimited_step);
+      if (unlimited_step > bound.value()) ++s.unlimited_over_bound;
       if (!fs.clamped && last_force.norm() < 0.999f * params.max_force_N) {
         s.max_unclamped_step_N = std::max(s.max_unclamped_step_N, step);
         if (step > bound.value()) ++s.unclamped_over_bound;
@@ -122,6 +131,7 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
     last_proxy = report.proxy;
     last_hip = hip;
     last_force = fs.force_N.allFinite() ? fs.force_N : Vec3f::Zero();
+    last_unlimited = fs.unlimited_force_N.allFinite() ? fs.unlimited_force_N : Vec3f::Zero();
     last_contact = report.contact;
     last_report = report;
   }
@@ -163,8 +173,9 @@ int run_stress_benchmark(const StressBenchOptions& options) {
       "# pop-through stress: {} ticks per mesh, seed {}, HybridDetector (default options) + ForceModel (smooth, "
       "1 ms ticks), every tick judged by PopThroughOracle\n"
       "# force-step bound while sliding (both ticks in contact, HIP < {} mm/tick): k (1 + mu_s) x {} mm + "
-      "(mu_s - mu_d) x F_max = {:.3f} N\n\n",
-      options.ticks, options.seed, options.sliding_mm_per_tick, options.sliding_mm_per_tick, bound.value());
+      "(mu_s - mu_d) x F_max = {:.3f} N; the preset's force-rate limit: {:.2f} N per 1 ms tick\n\n",
+      options.ticks, options.seed, options.sliding_mm_per_tick, options.sliding_mm_per_tick, bound.value(),
+      smooth.max_force_rate_N_per_ms);
   std::vector<std::string> rows;
   std::vector<PopRecord> pops;
   std::vector<std::string> worst;
@@ -213,9 +224,10 @@ int run_stress_benchmark(const StressBenchOptions& options) {
       const std::size_t before = pops.size();
       KindStats s = run_one(*model, oracle, t, params, bound, pops);
       for (std::size_t i = before; i < pops.size(); ++i) pops[i].kind = label + " " + pops[i].kind;
-      rows.push_back(fmt::format("| {} | {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.0f} | {:.0f} |",
+      rows.push_back(fmt::format("| {} | {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.3f} | {} | {} | {:.0f} | {:.0f} |",
                                  label, s.kind, s.ticks, s.contact_ticks, s.pop_throughs, s.nan_forces,
                                  s.max_hip_mm_per_tick, s.max_depth_mm, s.sliding_ticks, s.worst_step.step_N, s.over_bound, s.max_unclamped_step_N, s.unclamped_over_bound,
+                                 s.max_unlimited_step_N, s.unlimited_over_bound, s.rate_limited_ticks,
                                  percentile(s.ns, 0.5),
                                  percentile(s.ns, 0.99)));
       const StepRecord& w = s.worst_step;
@@ -237,14 +249,18 @@ int run_stress_benchmark(const StressBenchOptions& options) {
       total.max_depth_mm = std::max(total.max_depth_mm, s.max_depth_mm);
       total.max_unclamped_step_N = std::max(total.max_unclamped_step_N, s.max_unclamped_step_N);
       total.unclamped_over_bound += s.unclamped_over_bound;
+      total.max_unlimited_step_N = std::max(total.max_unlimited_step_N, s.max_unlimited_step_N);
+      total.unlimited_over_bound += s.unlimited_over_bound;
+      total.rate_limited_ticks += s.rate_limited_ticks;
       if (s.worst_step.step_N > total.worst_step.step_N) total.worst_step = s.worst_step;
       all_ns.insert(all_ns.end(), s.ns.begin(), s.ns.end());
     }
     std::sort(all_ns.begin(), all_ns.end());
-    rows.push_back(fmt::format("| **{}** | **all** | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.0f} | {:.0f} |",
+    rows.push_back(fmt::format("| **{}** | **all** | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.3f} | {} | {} | {:.0f} | {:.0f} |",
                                label, total.ticks, total.contact_ticks, total.pop_throughs, total.nan_forces,
                                total.max_hip_mm_per_tick, total.max_depth_mm, total.sliding_ticks, total.worst_step.step_N, total.over_bound,
-                               total.max_unclamped_step_N, total.unclamped_over_bound,
+                               total.max_unclamped_step_N, total.unclamped_over_bound, total.max_unlimited_step_N,
+                               total.unlimited_over_bound, total.rate_limited_ticks,
                                percentile(all_ns, 0.5), percentile(all_ns, 0.99)));
     if (total.pop_throughs > 0 || total.nan_forces > 0) exit_code = 1;
     if (total.over_bound > 0) {
@@ -254,8 +270,9 @@ int run_stress_benchmark(const StressBenchOptions& options) {
   }
   std::cout << "\n| mesh | trajectory | ticks | contact ticks | pop-throughs | NaN forces | max HIP mm/tick | max depth mm "
                "| sliding ticks | max force step sliding (N) | steps over bound | max step below the clamp (N) | over bound "
-               "below the clamp | p50 ns | p99 ns |\n"
-               "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+               "below the clamp | max step before the rate limit (N) | over bound before the rate limit | rate-limited "
+               "ticks | p50 ns | p99 ns |\n"
+               "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& r : rows) std::cout << r << "\n";
   std::cout << "\nTick cost: HybridDetector::detect + ForceModel::compute, steady_clock around both (the oracle is not "
                "counted). Sliding: both ticks in contact and the HIP moved less than "

@@ -219,5 +219,78 @@ TEST(ForceModel, ShadingIsNotUsedOnABoundaryEdge) {
   EXPECT_GT(f.compute(c, 0.001f).force_N.normalized().dot(c.normal), 0.9999f);
 }
 
+// The contact direction turns away from the vertex normals by 50 to 95 degrees in half-degree
+// steps: the shaded force direction turns with it in small steps, with no switch at 90.
+TEST(ForceModel, ShadedDirectionBlendsOutContinuouslyTowardNinetyDegrees) {
+  Sheet s;
+  const HapticMesh& m = s.model.mesh;
+  ForceParams p = scaled(ForceParams::paper());
+  p.force_shading = true;
+  ForceModel model(m, p);
+  ContactReport c = face_contact(Vec3f(0.3f, 0.3f, -0.01f), 0.01f);
+  c.support_vertices = {m.face_vertex(0, 0), m.face_vertex(0, 1), m.face_vertex(0, 2)};
+  c.support_weights = {0.2f, 0.3f, 0.5f};
+  Vec3f last = Vec3f::Zero();
+  float max_turn_deg = 0;
+  for (int k = 0; k <= 90; ++k) {
+    const float angle = (50.0f + 0.5f * static_cast<float>(k)) * 3.14159265f / 180.0f;
+    c.normal = Vec3f(std::sin(angle), 0, std::cos(angle));  // the vertex normals are +z
+    const Vec3f dir = model.compute(c, 0.001f).force_N.normalized();
+    if (k <= 20) {
+      EXPECT_GT(dir.z(), 0.9999f) << k;  // within 60 degrees: shading whole
+    }
+    if (k >= 80) {
+      EXPECT_GT(dir.dot(c.normal), 0.9999f) << k;  // 90 degrees or more: not used
+    }
+    if (k > 0) max_turn_deg = std::max(max_turn_deg, std::acos(std::min(1.0f, dir.dot(last))) * 180.0f / 3.14159265f);
+    last = dir;
+  }
+  EXPECT_LT(max_turn_deg, 3.0f);  // 90 degrees of turn spread over 60 half-degree steps
+}
+
+// A spring that turns by 90 degrees in one tick (a proxy that jumped): the force moves to the
+// new spring in steps of the rate limit, then follows it exactly; before the limit it is the
+// spring each tick.
+TEST(ForceModel, RateLimitSpreadsAJumpOverTicks) {
+  Sheet s;
+  ForceParams p = scaled(ForceParams::paper());
+  p.max_force_rate_N_per_ms = 0.9f;
+  ForceModel model(s.model.mesh, p);
+  ContactReport c = face_contact(Vec3f(0.3f, 0.3f, -0.05f), 0.05f);  // 5 mm: 2.5 N
+  for (int k = 0; k < 5; ++k) model.compute(c, 0.001f);
+  Vec3f last = model.compute(c, 0.001f).force_N;
+  ASSERT_NEAR(last.z(), 2.5f, 1e-4f);
+  c.normal = Vec3f::UnitX();  // the same depth, turned by 90 degrees: a 3.54 N step
+  int limited = 0;
+  for (int k = 0; k < 8; ++k) {
+    const ForceSample f = model.compute(c, 0.001f);
+    EXPECT_LE((f.force_N - last).norm(), 0.9f + 1e-4f) << k;
+    EXPECT_NEAR((f.unlimited_force_N - Vec3f(2.5f, 0, 0)).norm(), 0.0f, 1e-4f) << k;
+    limited += f.rate_limited ? 1 : 0;
+    last = f.force_N;
+  }
+  EXPECT_EQ(limited, 3);  // 3.54 N: three steps of 0.9 N, the fourth (0.84 N) arrives
+  EXPECT_NEAR((last - Vec3f(2.5f, 0, 0)).norm(), 0.0f, 1e-4f);
+}
+
+// Pressing in at 1 mm per tick (0.5 N per tick) stays under 0.9 N/ms: the limit never cuts an
+// honest spring; leaving contact drops the force at once.
+TEST(ForceModel, RateLimitLeavesAnHonestPressAlone) {
+  Sheet s;
+  ForceParams p = scaled(ForceParams::smooth());
+  p.ramp_ms = 0;
+  ForceModel model(s.model.mesh, p);
+  ASSERT_GT(p.max_force_rate_N_per_ms, 0.0f);
+  for (int k = 1; k <= 6; ++k) {
+    const float depth = 0.01f * static_cast<float>(k);
+    const ForceSample f = model.compute(face_contact(Vec3f(0.3f, 0.3f, -depth), depth), 0.001f);
+    EXPECT_FALSE(f.rate_limited) << k;
+    EXPECT_NEAR(f.force_N.norm(), std::min(p.max_force_N, 0.5f * static_cast<float>(k)), 1e-4f) << k;
+  }
+  ContactReport off;
+  off.hip = Vec3f(0.3f, 0.3f, 0.1f);
+  EXPECT_EQ(model.compute(off, 0.001f).force_N, Vec3f::Zero());
+}
+
 }  // namespace
 }  // namespace tangible

@@ -13,6 +13,7 @@ ForceParams ForceParams::smooth() {
   p.static_friction = 0.3f;
   p.dynamic_friction = 0.2f;
   p.ramp_ms = 5.0f;
+  p.max_force_rate_N_per_ms = 0.9f;
   return p;
 }
 
@@ -23,6 +24,7 @@ void ForceModel::reset() noexcept {
   sliding_ = false;
   contact_time_s_ = 0;
   anchor_ = Vec3f::Zero();
+  last_force_ = Vec3f::Zero();
 }
 
 bool ForceModel::vertex_on_boundary(VertexId v) const noexcept {
@@ -61,8 +63,14 @@ bool ForceModel::shaded_direction(const ContactReport& c, const Vec3f& contact_d
   const float len = n.norm();
   if (!(len > 1e-6f) || !std::isfinite(len)) return false;
   n /= len;
-  if (!(n.dot(contact_dir) > 0)) return false;
-  out = n;
+  // Whole within 60 degrees of the contact direction, faded out linearly in the cosine to 90.
+  constexpr float kFullShadingCosine = 0.5f;
+  const float weight = std::min(1.0f, n.dot(contact_dir) / kFullShadingCosine);
+  if (!(weight > 0)) return false;
+  const Vec3f blended = weight * n + (1.0f - weight) * contact_dir;
+  const float blended_len = blended.norm();
+  if (!(blended_len > 1e-6f)) return false;
+  out = blended / blended_len;
   return true;
 }
 
@@ -72,6 +80,7 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
   if (!c.contact) {
     was_in_contact_ = false;
     contact_time_s_ = 0;
+    last_force_.setZero();
     if (!c.hip.allFinite()) s.invalid = true;
     return s;
   }
@@ -79,7 +88,7 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
   const bool params_ok = std::isfinite(p.stiffness_N_per_mm) && p.stiffness_N_per_mm >= 0 &&
                          std::isfinite(p.max_force_N) && p.max_force_N >= 0 && std::isfinite(p.mm_per_world_unit) &&
                          std::isfinite(p.ramp_ms) && std::isfinite(p.static_friction) &&
-                         std::isfinite(p.dynamic_friction);
+                         std::isfinite(p.dynamic_friction) && std::isfinite(p.max_force_rate_N_per_ms);
   if (!params_ok || !c.hip.allFinite() || !c.proxy.allFinite() || !c.normal.allFinite() || !std::isfinite(c.depth) ||
       !std::isfinite(dt_s)) {
     reset();
@@ -152,6 +161,17 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
     force *= p.max_force_N / mag;
     s.clamped = true;
   }
+  s.unlimited_force_N = force;
+  if (p.max_force_rate_N_per_ms > 0) {
+    const float max_step = p.max_force_rate_N_per_ms * std::max(0.0f, dt_s) * 1000.0f;
+    const Vec3f change = force - last_force_;
+    const float step = change.norm();
+    if (step > max_step) {
+      force = last_force_ + change * (max_step / step);
+      s.rate_limited = true;
+    }
+  }
+  last_force_ = force;
   s.force_N = force;
   s.proxy = c.proxy + offset;
   s.contact = true;

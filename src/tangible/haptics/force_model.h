@@ -20,11 +20,18 @@ struct ForceParams {
   // slides. 0 and 0: no friction.
   float static_friction = 0.0f;
   float dynamic_friction = 0.0f;
+  // Force-rate limit: the force sent changes by at most this much per millisecond (0: none).
+  // Where the proxy jumps (a deep HIP whose nearest feature changes sides, a held proxy let
+  // go), the spring's direction can turn by 90 degrees in one tick; the limit spreads that over
+  // a few ticks instead of kicking the hand. An honest spring reaches it only when the HIP
+  // moves into the surface faster than rate / k (1.8 m/s at 0.9 N/ms and 0.5 N/mm).
+  float max_force_rate_N_per_ms = 0.0f;
 
   // The paper: spring along the face normal on a polygon, along proxy - HIP on an edge or a
   // vertex; no shading, no friction, no ramp.
   static ForceParams paper();
-  // Paper plus force shading, friction (mu_s 0.3, mu_d 0.2) and a 5 ms ramp.
+  // Paper plus force shading, friction (mu_s 0.3, mu_d 0.2), a 5 ms ramp and a force-rate
+  // limit of 0.9 N/ms.
   static ForceParams smooth();
 };
 
@@ -34,9 +41,11 @@ struct ForceSample {
   float normal_N = 0;             // magnitude of the spring part along the contact direction
   float tangential_N = 0;         // magnitude of the friction part
   float ramp = 1;                 // 0..1, the ramp factor applied
+  Vec3f unlimited_force_N = Vec3f::Zero();  // the force before the rate limit (after the clamp)
   bool contact = false;
   bool sticking = false;          // friction holds the proxy
   bool clamped = false;           // |force| was cut to max_force_N
+  bool rate_limited = false;      // the force-rate limit cut this tick's change
   bool invalid = false;           // NaN or Inf in the input or the result: zero force
 };
 
@@ -44,8 +53,10 @@ struct ForceSample {
 // Direction of the spring part: on a face, the face normal (shading: the interpolated vertex
 // normal at the proxy); on an edge or a vertex, proxy - HIP, so that at the rim of a hole
 // the cursor is pulled back, never in (shading on an interior edge or vertex: interpolated
-// normal, which keeps the force continuous across the face boundaries). A shaded direction
-// that points away from the contact direction by 90 degrees or more is not used.
+// normal, which keeps the force continuous across the face boundaries). The shaded direction
+// is used whole within 60 degrees of the contact direction and blended out linearly in its
+// cosine to 90 degrees, where it is not used: a switch there would turn the force by 90
+// degrees in one tick.
 // Magnitude: stiffness x penetration depth (Sec. 3.4: the distmin of Algorithm 1) in mm.
 // Friction: the anchor is where the proxy stuck. The tangential spring is the part of
 // anchor - HIP across the spring direction; while k |tangential| <= mu_s x normal force the
@@ -53,6 +64,8 @@ struct ForceSample {
 // force is mu_d x normal force, and it sticks again once inside mu_d (two cones, so that a
 // slow slide does not stick and slip every few ticks). The force is the normal part plus k x tangential. Measuring
 // from the HIP keeps the friction force continuous where the frictionless proxy steps.
+// Then the clamp to max_force_N, then the force-rate limit (from the last tick's force, zero
+// out of contact; leaving contact drops the force at once).
 class ForceModel {
  public:
   // `mesh` (for vertex normals and edge flags) must outlive the model.
@@ -73,6 +86,7 @@ class ForceModel {
   bool sliding_ = false;
   float contact_time_s_ = 0;
   Vec3f anchor_ = Vec3f::Zero();
+  Vec3f last_force_ = Vec3f::Zero();  // the force sent last tick (zero out of contact)
 };
 
 }  // namespace tangible

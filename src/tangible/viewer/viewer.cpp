@@ -307,6 +307,7 @@ void Viewer::Impl::draw_panel() {
   changed |= ImGui::SliderFloat("stiffness N/mm", &force.stiffness_N_per_mm, 0.05f, 1.0f);
   changed |= ImGui::SliderFloat("static friction", &force.static_friction, 0.0f, 1.0f);
   changed |= ImGui::SliderFloat("dynamic friction", &force.dynamic_friction, 0.0f, 1.0f);
+  changed |= ImGui::SliderFloat("force rate limit N/ms", &force.max_force_rate_N_per_ms, 0.0f, 3.3f, "%.2f (0: off)");
   if (ImGui::Button("paper")) {
     force = ForceParams::paper();
     changed = true;
