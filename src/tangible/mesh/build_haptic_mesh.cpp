@@ -1,15 +1,20 @@
 #include "tangible/mesh/build_haptic_mesh.h"
 
 #include <algorithm>
-#include <cassert>
+#include <array>
+#include <atomic>
+#include <bit>
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <span>
 #include <vector>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "tangible/core/huge_pages.h"
+#include "tangible/mesh/parallel_steps.h"
 
 namespace tangible {
 
@@ -23,13 +28,35 @@ struct HapticMeshStorage {
   std::vector<std::uint8_t> edge_flags;
 };
 
-// One corner's outgoing edge, grouped under its smaller vertex.
-struct HalfEdge {
-  std::uint32_t other;  // the larger vertex
+std::span<const std::uint32_t> vertex_face_list(const HapticMeshStorage& s, std::uint32_t v) {
+  return {s.vertex_faces.data() + s.vertex_face_offsets[v], s.vertex_faces.data() + s.vertex_face_offsets[v + 1]};
+}
+
+// One face's side v-other of a vertex v < other: the edge is face_edge `corner` of `face`.
+struct SideOfVertex {
+  std::uint32_t other;
   std::uint32_t face;
-  std::uint32_t corner;  // the edge is face_edge `corner` of `face`
-  bool operator<(const HalfEdge& h) const { return other != h.other ? other < h.other : face < h.face; }
+  std::uint32_t corner;
+  bool operator<(const SideOfVertex& h) const { return other != h.other ? other < h.other : face < h.face; }
 };
+
+// (other, face) pairs are unique, so any sort gives the same order.
+void sort_sides(std::vector<SideOfVertex>& sides) { std::sort(sides.begin(), sides.end()); }
+
+// The sides of the faces around v whose other end is larger than v, sorted by (other, face):
+// one per (edge, face) incidence of the edges grouped under their smaller vertex v.
+void sides_above(const std::vector<std::uint32_t>& faces, std::span<const std::uint32_t> around, std::uint32_t v,
+                 std::vector<SideOfVertex>& out) {
+  out.clear();
+  for (std::uint32_t f : around) {
+    const std::uint32_t* t = &faces[3 * std::size_t{f}];
+    const std::uint32_t c = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+    const std::uint32_t next = t[(c + 1) % 3], prev = t[(c + 2) % 3];
+    if (next > v) out.push_back({next, f, c});
+    if (prev > v) out.push_back({prev, f, (c + 2) % 3});
+  }
+  sort_sides(out);
+}
 
 template <typename Body>
 void parallel_range(std::uint32_t n, Body&& body) {
@@ -60,6 +87,96 @@ void build_vertex_faces(const std::vector<std::uint32_t>& faces, std::uint32_t v
     for (int c = 0; c < 3; ++c) incident[cursor[faces[3 * std::size_t{f} + c]]++] = f;
 }
 
+struct Bounds {
+  Vec3f lo, hi;
+};
+
+// The k-th smallest of n nonnegative floats value(i), exactly what std::nth_element finds:
+// their bit patterns order like the values, so a histogram of the top 16 bits (per fixed
+// chunk, in parallel) names the bucket, and only that bucket is selected from.
+template <typename Value>
+float kth_smallest(std::uint32_t n, std::uint32_t k, Value&& value) {
+  constexpr std::uint32_t kChunk = 1u << 20, kBuckets = 1u << 16;
+  const std::uint32_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::uint32_t> histograms(std::size_t{chunks} * kBuckets, 0);
+  parallel_blocks(chunks, 1, [&](std::uint32_t c0, std::uint32_t c1) {
+    for (std::uint32_t c = c0; c < c1; ++c) {
+      std::uint32_t* h = &histograms[std::size_t{c} * kBuckets];
+      for (std::uint32_t i = c * kChunk, end = std::min(n, (c + 1) * kChunk); i < end; ++i)
+        ++h[std::bit_cast<std::uint32_t>(value(i)) >> 16];
+    }
+  });
+  std::uint32_t bucket = 0, below = 0;
+  for (;; ++bucket) {
+    std::uint32_t count = 0;
+    for (std::uint32_t c = 0; c < chunks; ++c) count += histograms[std::size_t{c} * kBuckets + bucket];
+    if (below + count > k) break;
+    below += count;
+  }
+  const std::vector<std::uint32_t> in_bucket =
+      parallel_compact(n, [&](std::uint32_t i) { return std::bit_cast<std::uint32_t>(value(i)) >> 16 == bucket; });
+  std::vector<float> values(in_bucket.size());
+  for (std::size_t i = 0; i < in_bucket.size(); ++i) values[i] = value(in_bucket[i]);
+  std::nth_element(values.begin(), values.begin() + (k - below), values.end());
+  return values[k - below];
+}
+
+// The longest list of a CSR offsets array.
+std::uint32_t max_run(const std::vector<std::uint32_t>& offsets) {
+  const auto n = static_cast<std::uint32_t>(offsets.size() - 1);
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::uint32_t>(0, n, 1u << 14), std::uint32_t{0},
+      [&](const tbb::blocked_range<std::uint32_t>& r, std::uint32_t m) {
+        for (std::uint32_t i = r.begin(); i != r.end(); ++i) m = std::max(m, offsets[i + 1] - offsets[i]);
+        return m;
+      },
+      [](std::uint32_t x, std::uint32_t y) { return std::max(x, y); });
+}
+
+// Edge-connected components of faces: concurrent union-find that links the larger root under
+// the smaller one by compare-and-swap (parent[x] <= x always, so path halving only shortcuts
+// to ancestors); the count of roots does not depend on the order of the unions.
+std::uint32_t count_components(std::uint32_t F, const std::vector<std::uint32_t>& edge_face_offsets,
+                               const std::vector<std::uint32_t>& edge_faces) {
+  std::vector<std::uint32_t> parent;
+  resize_with_huge_pages(parent, F);
+  parallel_blocks(F, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t f = begin; f < end; ++f) parent[f] = f;
+  });
+  auto at = [&](std::uint32_t x) { return std::atomic_ref<std::uint32_t>(parent[x]); };
+  auto root = [&](std::uint32_t x) {
+    while (true) {
+      const std::uint32_t p = at(x).load(std::memory_order_relaxed);
+      if (p == x) return x;
+      const std::uint32_t g = at(p).load(std::memory_order_relaxed);
+      if (g != p) at(x).store(g, std::memory_order_relaxed);
+      x = g;
+    }
+  };
+  const auto E = static_cast<std::uint32_t>(edge_face_offsets.size() - 1);
+  parallel_blocks(E, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t e = begin; e < end; ++e)
+      for (std::uint32_t i = edge_face_offsets[e] + 1; i < edge_face_offsets[e + 1]; ++i) {
+        std::uint32_t x = edge_faces[i - 1], y = edge_faces[i];
+        while (true) {
+          x = root(x);
+          y = root(y);
+          if (x == y) break;
+          if (x < y) std::swap(x, y);
+          std::uint32_t expected = x;
+          if (at(x).compare_exchange_strong(expected, y, std::memory_order_acq_rel)) break;
+        }
+      }
+  });
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::uint32_t>(0, F, 1u << 14), std::uint32_t{0},
+      [&](const tbb::blocked_range<std::uint32_t>& r, std::uint32_t count) {
+        for (std::uint32_t f = r.begin(); f != r.end(); ++f) count += parent[f] == f ? 1 : 0;
+        return count;
+      },
+      [](std::uint32_t x, std::uint32_t y) { return x + y; });
+}
+
 }  // namespace
 
 HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
@@ -67,64 +184,19 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   const std::uint32_t V = mesh.vertex_count();
   const std::uint32_t F = mesh.face_count();
   resize_with_huge_pages(s->positions, mesh.positions.size());
-  std::copy(mesh.positions.begin(), mesh.positions.end(), s->positions.begin());
   resize_with_huge_pages(s->faces, mesh.faces.size());
-  std::copy(mesh.faces.begin(), mesh.faces.end(), s->faces.begin());
+  parallel_blocks(F, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    std::copy(mesh.faces.begin() + 3 * std::ptrdiff_t{begin}, mesh.faces.begin() + 3 * std::ptrdiff_t{end},
+              s->faces.begin() + 3 * std::ptrdiff_t{begin});
+  });
+  parallel_blocks(V, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    std::copy(mesh.positions.begin() + 3 * std::ptrdiff_t{begin}, mesh.positions.begin() + 3 * std::ptrdiff_t{end},
+              s->positions.begin() + 3 * std::ptrdiff_t{begin});
+  });
   const auto& faces = s->faces;
   const auto& pos = s->positions;
 
   build_vertex_faces(faces, V, s->vertex_face_offsets, s->vertex_faces);
-
-  // Unique edges: half-edges grouped by their smaller vertex (CSR), each group sorted;
-  // edge ids follow (v0, v1) order (conventions.h). Two passes so the ids are the same
-  // whatever the number of threads.
-  std::vector<std::uint32_t> group_offsets(std::size_t{V} + 1, 0);
-  for (std::uint32_t f = 0; f < F; ++f)
-    for (std::uint32_t c = 0; c < 3; ++c) {
-      const std::uint32_t a = faces[3 * f + c], b = faces[3 * f + (c + 1) % 3];
-      ++group_offsets[std::min(a, b) + 1];
-    }
-  std::partial_sum(group_offsets.begin(), group_offsets.end(), group_offsets.begin());
-  std::vector<HalfEdge> half;
-  resize_with_huge_pages(half, faces.size());
-  {
-    std::vector<std::uint32_t> cursor(group_offsets.begin(), group_offsets.end() - 1);
-    for (std::uint32_t f = 0; f < F; ++f)
-      for (std::uint32_t c = 0; c < 3; ++c) {
-        const std::uint32_t a = faces[3 * f + c], b = faces[3 * f + (c + 1) % 3];
-        half[cursor[std::min(a, b)]++] = HalfEdge{std::max(a, b), f, c};
-      }
-  }
-  std::vector<std::uint32_t> unique_per_vertex(std::size_t{V} + 1, 0);
-  parallel_range(V, [&](std::uint32_t v) {
-    auto first = half.begin() + group_offsets[v], last = half.begin() + group_offsets[v + 1];
-    std::sort(first, last);
-    std::uint32_t unique = 0;
-    for (auto it = first; it != last; ++it)
-      if (it == first || it->other != (it - 1)->other) ++unique;
-    unique_per_vertex[v + 1] = unique;
-  });
-  std::partial_sum(unique_per_vertex.begin(), unique_per_vertex.end(), unique_per_vertex.begin());
-  const std::uint32_t E = unique_per_vertex[V];
-  resize_with_huge_pages(s->edges, 2 * std::size_t{E});
-  assign_with_huge_pages(s->edge_face_offsets, std::size_t{E} + 1, std::uint32_t{0});
-  resize_with_huge_pages(s->face_edges, faces.size());
-  resize_with_huge_pages(s->edge_faces, faces.size());  // every half-edge is one (edge, face) incidence
-  parallel_range(V, [&](std::uint32_t v) {
-    std::uint32_t e = unique_per_vertex[v] - 1;
-    for (std::uint32_t h = group_offsets[v]; h < group_offsets[v + 1]; ++h) {
-      if (h == group_offsets[v] || half[h].other != half[h - 1].other) {
-        ++e;
-        s->edges[2 * std::size_t{e}] = v;
-        s->edges[2 * std::size_t{e} + 1] = half[h].other;
-      }
-      ++s->edge_face_offsets[e + 1];
-      s->face_edges[3 * std::size_t{half[h].face} + half[h].corner] = e;
-      s->edge_faces[h] = half[h].face;  // groups are in edge order, faces sorted within
-    }
-  });
-  std::partial_sum(s->edge_face_offsets.begin(), s->edge_face_offsets.end(), s->edge_face_offsets.begin());
-  half = {};
 
   // Face normals.
   resize_with_huge_pages(s->face_normals, 3 * std::size_t{F});
@@ -135,63 +207,99 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
     store(s->face_normals, f, len > 0 ? Vec3d(n / len) : Vec3d(0, 0, 1));
   });
 
-  // Vertex normals, angle-weighted (eq. 1, Thürmer and Wüthrich).
+  // Unique edges: the sides of faces grouped by their smaller vertex, each group sorted;
+  // edge ids follow (v0, v1) order (conventions.h). A counting pass and an emitting pass
+  // over the vertex-face lists, so the ids are the same whatever the number of threads.
+  // The counting pass also sums the vertex normals, angle-weighted (eq. 1, Thürmer and
+  // Wüthrich), over the same faces.
   resize_with_huge_pages(s->vertex_normals, 3 * std::size_t{V});
-  parallel_range(V, [&](std::uint32_t v) {
-    Vec3d sum = Vec3d::Zero();
-    const Vec3d p = load(pos, v);
-    for (std::uint32_t i = s->vertex_face_offsets[v]; i < s->vertex_face_offsets[v + 1]; ++i) {
-      const std::uint32_t f = s->vertex_faces[i];
-      std::uint32_t c = 0;
-      while (faces[3 * f + c] != v) ++c;
-      const Vec3d e1 = load(pos, faces[3 * f + (c + 1) % 3]) - p;
-      const Vec3d e2 = load(pos, faces[3 * f + (c + 2) % 3]) - p;
-      const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
-      sum += angle * load(s->face_normals, f);
+  std::vector<std::uint32_t> edge_begin(std::size_t{V} + 1, 0), side_begin(std::size_t{V} + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, V, 2048), [&](const auto& r) {
+    std::vector<SideOfVertex> sides;
+    for (std::uint32_t v = r.begin(); v != r.end(); ++v) {
+      const std::span<const std::uint32_t> around = vertex_face_list(*s, v);
+      Vec3d sum = Vec3d::Zero();
+      const Vec3d p = load(pos, v);
+      sides.clear();
+      for (std::uint32_t f : around) {
+        const std::uint32_t* t = &faces[3 * std::size_t{f}];
+        const std::uint32_t c = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+        const std::uint32_t next = t[(c + 1) % 3], prev = t[(c + 2) % 3];
+        const Vec3d e1 = load(pos, next) - p;
+        const Vec3d e2 = load(pos, prev) - p;
+        const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+        sum += angle * load(s->face_normals, f);
+        if (next > v) sides.push_back({next, f, c});
+        if (prev > v) sides.push_back({prev, f, (c + 2) % 3});
+      }
+      const double len = sum.norm();
+      store(s->vertex_normals, v,
+            len > 0 ? Vec3d(sum / len) : (!around.empty() ? load(s->face_normals, around[0]) : Vec3d(0, 0, 1)));
+      sort_sides(sides);
+      std::uint32_t unique = 0;
+      for (std::size_t k = 0; k < sides.size(); ++k) unique += (k == 0 || sides[k].other != sides[k - 1].other) ? 1 : 0;
+      edge_begin[v + 1] = unique;
+      side_begin[v + 1] = static_cast<std::uint32_t>(sides.size());
     }
-    const double len = sum.norm();
-    const std::uint32_t first = s->vertex_face_offsets[v];
-    store(s->vertex_normals, v,
-          len > 0 ? Vec3d(sum / len)
-                  : (first < s->vertex_face_offsets[v + 1] ? load(s->face_normals, s->vertex_faces[first])
-                                                           : Vec3d(0, 0, 1)));
   });
-
-  // Edge normals and classes.
+  std::partial_sum(edge_begin.begin(), edge_begin.end(), edge_begin.begin());
+  std::partial_sum(side_begin.begin(), side_begin.end(), side_begin.begin());
+  const std::uint32_t E = edge_begin[V];
+  resize_with_huge_pages(s->edges, 2 * std::size_t{E});
+  resize_with_huge_pages(s->edge_face_offsets, std::size_t{E} + 1);
+  resize_with_huge_pages(s->face_edges, faces.size());
+  resize_with_huge_pages(s->edge_faces, faces.size());  // every side is one (edge, face) incidence
   resize_with_huge_pages(s->edge_normals, 3 * std::size_t{E});
-  assign_with_huge_pages(s->edge_flags, E, std::uint8_t{0});
-  parallel_range(E, [&](std::uint32_t e) {
-    const std::uint32_t begin = s->edge_face_offsets[e], end = s->edge_face_offsets[e + 1];
-    Vec3d sum = Vec3d::Zero();
-    for (std::uint32_t i = begin; i < end; ++i) sum += load(s->face_normals, s->edge_faces[i]);
-    const double len = sum.norm();
-    store(s->edge_normals, e, len > 1e-12 ? Vec3d(sum / len) : load(s->face_normals, s->edge_faces[begin]));
-    std::uint8_t flags = 0;
-    const std::uint32_t valence = end - begin;
-    if (valence == 1) flags |= kEdgeBoundary;
-    if (valence >= 3) flags |= kEdgeNonManifold;
-    if (valence == 2) {
-      const std::uint32_t v0 = s->edges[2 * std::size_t{e}], v1 = s->edges[2 * std::size_t{e} + 1];
-      const std::uint32_t f1 = s->edge_faces[begin], f2 = s->edge_faces[begin + 1];
-      // Direction in which each face traverses the edge: +1 for v0 -> v1.
-      auto direction = [&](std::uint32_t f, std::uint32_t& opposite) {
-        for (std::uint32_t c = 0; c < 3; ++c) {
-          const std::uint32_t a = faces[3 * f + c], b = faces[3 * f + (c + 1) % 3];
-          if (a == v0 && b == v1) { opposite = faces[3 * f + (c + 2) % 3]; return 1; }
-          if (a == v1 && b == v0) { opposite = faces[3 * f + (c + 2) % 3]; return -1; }
+  resize_with_huge_pages(s->edge_flags, E);
+  std::vector<float> lengths;
+  resize_with_huge_pages(lengths, E);
+  s->edge_face_offsets[E] = static_cast<std::uint32_t>(faces.size());
+  // The emitting pass also finds each edge's normal and class while its faces are at hand.
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, V, 2048), [&](const auto& r) {
+    std::vector<SideOfVertex> sides;
+    for (std::uint32_t v = r.begin(); v != r.end(); ++v) {
+      sides_above(faces, vertex_face_list(*s, v), v, sides);
+      std::uint32_t e = edge_begin[v] - 1;
+      const std::uint32_t h0 = side_begin[v];
+      const auto count = static_cast<std::uint32_t>(sides.size());
+      for (std::uint32_t k = 0; k < count;) {
+        std::uint32_t k_end = k + 1;
+        while (k_end < count && sides[k_end].other == sides[k].other) ++k_end;
+        ++e;
+        const std::uint32_t v1 = sides[k].other;
+        s->edges[2 * std::size_t{e}] = v;
+        s->edges[2 * std::size_t{e} + 1] = v1;
+        s->edge_face_offsets[e] = h0 + k;
+        Vec3d sum = Vec3d::Zero();
+        for (std::uint32_t j = k; j < k_end; ++j) {
+          s->face_edges[3 * std::size_t{sides[j].face} + sides[j].corner] = e;
+          s->edge_faces[h0 + j] = sides[j].face;  // groups are in edge order, faces sorted within
+          sum += load(s->face_normals, sides[j].face);
         }
-        assert(false);
-        return 0;
-      };
-      std::uint32_t opposite1 = 0, opposite2 = 0;
-      const int d1 = direction(f1, opposite1), d2 = direction(f2, opposite2);
-      if (d1 == d2) flags |= kEdgeInconsistent;
-      // Convex where the far corner of f2 lies behind f1's plane.
-      const double side = load(s->face_normals, f1).dot(load(pos, opposite2) - load(pos, v0));
-      if (side < 0) flags |= kEdgeConvex;
-      if (side > 0) flags |= kEdgeConcave;
+        const double len = sum.norm();
+        store(s->edge_normals, e, len > 1e-12 ? Vec3d(sum / len) : load(s->face_normals, sides[k].face));
+        std::uint8_t flags = 0;
+        const std::uint32_t valence = k_end - k;
+        if (valence == 1) flags |= kEdgeBoundary;
+        if (valence >= 3) flags |= kEdgeNonManifold;
+        if (valence == 2) {
+          // A face traverses the edge v -> v1 where its side starts at v.
+          const SideOfVertex& s1 = sides[k];
+          const SideOfVertex& s2 = sides[k + 1];
+          const bool forward1 = faces[3 * std::size_t{s1.face} + s1.corner] == v;
+          const bool forward2 = faces[3 * std::size_t{s2.face} + s2.corner] == v;
+          if (forward1 == forward2) flags |= kEdgeInconsistent;
+          // Convex where the far corner of f2 lies behind f1's plane.
+          const std::uint32_t opposite2 = faces[3 * std::size_t{s2.face} + (s2.corner + 2) % 3];
+          const double side = load(s->face_normals, s1.face).dot(load(pos, opposite2) - load(pos, v));
+          if (side < 0) flags |= kEdgeConvex;
+          if (side > 0) flags |= kEdgeConcave;
+        }
+        s->edge_flags[e] = flags;
+        lengths[e] = static_cast<float>((load(pos, v) - load(pos, v1)).norm());
+        k = k_end;
+      }
     }
-    s->edge_flags[e] = flags;
   });
 
   HapticMesh::Arrays a;
@@ -208,50 +316,46 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   a.edge_face_offsets = s->edge_face_offsets;
   a.edge_faces = s->edge_faces;
   if (V > 0) {
-    Vec3f lo = mesh.position(0), hi = lo;
-    for (std::uint32_t v = 1; v < V; ++v) {
-      lo = lo.cwiseMin(mesh.position(v));
-      hi = hi.cwiseMax(mesh.position(v));
-    }
-    a.bbox_min = {lo.x(), lo.y(), lo.z()};
-    a.bbox_max = {hi.x(), hi.y(), hi.z()};
+    const Bounds b = tbb::parallel_reduce(
+        tbb::blocked_range<std::uint32_t>(0, V, 1u << 14), Bounds{mesh.position(0), mesh.position(0)},
+        [&](const tbb::blocked_range<std::uint32_t>& r, Bounds acc) {
+          for (std::uint32_t v = r.begin(); v != r.end(); ++v) {
+            acc.lo = acc.lo.cwiseMin(mesh.position(v));
+            acc.hi = acc.hi.cwiseMax(mesh.position(v));
+          }
+          return acc;
+        },
+        [](Bounds x, const Bounds& y) { return Bounds{x.lo.cwiseMin(y.lo), x.hi.cwiseMax(y.hi)}; });
+    a.bbox_min = {b.lo.x(), b.lo.y(), b.lo.z()};
+    a.bbox_max = {b.hi.x(), b.hi.y(), b.hi.z()};
   }
   if (E > 0) {
-    std::vector<float> lengths(E);
-    parallel_range(E, [&](std::uint32_t e) {
-      lengths[e] = static_cast<float>(
-          (load(pos, s->edges[2 * std::size_t{e}]) - load(pos, s->edges[2 * std::size_t{e} + 1])).norm());
-    });
-    std::nth_element(lengths.begin(), lengths.begin() + E / 2, lengths.end());
-    a.median_edge_length = lengths[E / 2];
+    a.median_edge_length = kth_smallest(E, E / 2, [&](std::uint32_t e) { return lengths[e]; });
   }
-  for (std::uint32_t v = 0; v < V; ++v)
-    a.max_vertex_valence = std::max(a.max_vertex_valence, s->vertex_face_offsets[v + 1] - s->vertex_face_offsets[v]);
-  for (std::uint32_t e = 0; e < E; ++e)
-    a.max_edge_valence = std::max(a.max_edge_valence, s->edge_face_offsets[e + 1] - s->edge_face_offsets[e]);
+  a.max_vertex_valence = max_run(s->vertex_face_offsets);
+  a.max_edge_valence = max_run(s->edge_face_offsets);
 
   if (report != nullptr) {
     report->edges = E;
-    report->boundary_edges = report->nonmanifold_edges = report->inconsistent_orientation_edges = 0;
-    for (std::uint8_t f : s->edge_flags) {
-      report->boundary_edges += (f & kEdgeBoundary) ? 1 : 0;
-      report->nonmanifold_edges += (f & kEdgeNonManifold) ? 1 : 0;
-      report->inconsistent_orientation_edges += (f & kEdgeInconsistent) ? 1 : 0;
-    }
-    // Edge-connected components of faces (union-find).
-    std::vector<std::uint32_t> parent(F);
-    std::iota(parent.begin(), parent.end(), 0u);
-    auto root = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    for (std::uint32_t e = 0; e < E; ++e)
-      for (std::uint32_t i = s->edge_face_offsets[e] + 1; i < s->edge_face_offsets[e + 1]; ++i) {
-        const std::uint32_t r1 = root(s->edge_faces[i - 1]), r2 = root(s->edge_faces[i]);
-        if (r1 != r2) parent[std::max(r1, r2)] = std::min(r1, r2);
-      }
-    report->components = 0;
-    for (std::uint32_t f = 0; f < F; ++f) report->components += root(f) == f ? 1 : 0;
+    const std::array<std::uint32_t, 3> counts = tbb::parallel_reduce(
+        tbb::blocked_range<std::uint32_t>(0, E, 1u << 14), std::array<std::uint32_t, 3>{},
+        [&](const tbb::blocked_range<std::uint32_t>& r, std::array<std::uint32_t, 3> c) {
+          for (std::uint32_t e = r.begin(); e != r.end(); ++e) {
+            const std::uint8_t f = s->edge_flags[e];
+            c[0] += (f & kEdgeBoundary) ? 1 : 0;
+            c[1] += (f & kEdgeNonManifold) ? 1 : 0;
+            c[2] += (f & kEdgeInconsistent) ? 1 : 0;
+          }
+          return c;
+        },
+        [](std::array<std::uint32_t, 3> x, const std::array<std::uint32_t, 3>& y) {
+          for (int i = 0; i < 3; ++i) x[i] += y[i];
+          return x;
+        });
+    report->boundary_edges = counts[0];
+    report->nonmanifold_edges = counts[1];
+    report->inconsistent_orientation_edges = counts[2];
+    report->components = count_components(F, s->edge_face_offsets, s->edge_faces);
   }
   return HapticMesh(a, std::move(s));
 }

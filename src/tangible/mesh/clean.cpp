@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "tangible/core/huge_pages.h"
 #include "tangible/mesh/exact_predicates.h"
+#include "tangible/mesh/parallel_steps.h"
 
 namespace tangible {
 
@@ -31,40 +34,28 @@ std::uint64_t mix64(std::uint64_t x) {
   return x;
 }
 
-std::size_t table_capacity_for(std::size_t count) {
-  return std::bit_ceil(std::max<std::size_t>(16, count + count / 2 + 1));
-}
-
-// Exact duplicates: an open-addressing table of vertex ids keyed by their position bits,
-// filled in index order so the first (smallest) index of each position is the effective one.
+// Exact duplicates, in parallel: the first (smallest) index of each position is effective.
 std::vector<std::uint32_t> find_exact_duplicates(const TriangleMesh& mesh) {
   const std::uint32_t n = mesh.vertex_count();
   std::vector<std::uint32_t> effective;
   resize_with_huge_pages(effective, n);
-  const std::size_t capacity = table_capacity_for(n);
-  const std::size_t mask = capacity - 1;
-  std::vector<std::uint32_t> table;
-  assign_with_huge_pages(table, capacity, kInvalidId);
+  parallel_blocks(n, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t v = begin; v < end; ++v) effective[v] = v;
+  });
   const float* p = mesh.positions.data();
-  for (std::uint32_t v = 0; v < n; ++v) {
-    const std::uint32_t bx = canonical_bits(p[3 * v]), by = canonical_bits(p[3 * v + 1]),
-                        bz = canonical_bits(p[3 * v + 2]);
-    std::size_t slot = mix64((std::uint64_t{bx} << 32 | by) ^ mix64(bz)) & mask;
-    while (true) {
-      const std::uint32_t other = table[slot];
-      if (other == kInvalidId) {
-        table[slot] = v;
-        effective[v] = v;
-        break;
-      }
-      if (canonical_bits(p[3 * other]) == bx && canonical_bits(p[3 * other + 1]) == by &&
-          canonical_bits(p[3 * other + 2]) == bz) {
-        effective[v] = other;
-        break;
-      }
-      slot = (slot + 1) & mask;
-    }
-  }
+  auto same_position = [p](std::uint32_t a, std::uint32_t b) {
+    return canonical_bits(p[3 * std::size_t{a}]) == canonical_bits(p[3 * std::size_t{b}]) &&
+           canonical_bits(p[3 * std::size_t{a} + 1]) == canonical_bits(p[3 * std::size_t{b} + 1]) &&
+           canonical_bits(p[3 * std::size_t{a} + 2]) == canonical_bits(p[3 * std::size_t{b} + 2]);
+  };
+  auto hash = [p](std::uint32_t v) {
+    const std::uint32_t bx = canonical_bits(p[3 * std::size_t{v}]), by = canonical_bits(p[3 * std::size_t{v} + 1]),
+                        bz = canonical_bits(p[3 * std::size_t{v} + 2]);
+    return mix64((std::uint64_t{bx} << 32 | by) ^ mix64(bz));
+  };
+  for_each_repeat(
+      n, [](std::uint32_t) { return true; }, hash, same_position,
+      [&](std::uint32_t v, std::uint32_t first) { effective[v] = first; });
   return effective;
 }
 
@@ -120,41 +111,16 @@ std::vector<std::uint32_t> find_near_duplicates(const TriangleMesh& mesh, double
   return effective;
 }
 
-// Open-addressing set of faces keyed by their sorted vertex triple; insertion in face order.
-class FaceSet {
- public:
-  explicit FaceSet(std::size_t count) : mask_(table_capacity_for(count) - 1) {
-    assign_with_huge_pages(table_, mask_ + 1, kInvalidId);
-  }
+// The vertices of a face in increasing order.
+std::array<std::uint32_t, 3> sorted_corners(const std::uint32_t* t) {
+  std::array<std::uint32_t, 3> k{t[0], t[1], t[2]};
+  if (k[0] > k[1]) std::swap(k[0], k[1]);
+  if (k[1] > k[2]) std::swap(k[1], k[2]);
+  if (k[0] > k[1]) std::swap(k[0], k[1]);
+  return k;
+}
 
-  // True if a face with the same vertex set was inserted before.
-  bool insert(const std::uint32_t* faces, std::uint32_t f) {
-    const auto key = sorted(faces + 3 * f);
-    std::size_t slot = mix64(std::uint64_t{key[0]} << 32 ^ std::uint64_t{key[1]} << 11 ^ mix64(key[2])) & mask_;
-    while (true) {
-      const std::uint32_t other = table_[slot];
-      if (other == kInvalidId) {
-        table_[slot] = f;
-        return false;
-      }
-      if (sorted(faces + 3 * other) == key) return true;
-      slot = (slot + 1) & mask_;
-    }
-  }
-
- private:
-  static std::array<std::uint32_t, 3> sorted(const std::uint32_t* t) {
-    std::array<std::uint32_t, 3> k{t[0], t[1], t[2]};
-    if (k[0] > k[1]) std::swap(k[0], k[1]);
-    if (k[1] > k[2]) std::swap(k[1], k[2]);
-    if (k[0] > k[1]) std::swap(k[0], k[1]);
-    return k;
-  }
-  std::size_t mask_;
-  std::vector<std::uint32_t> table_;
-};
-
-enum class FaceFate : std::uint8_t { kKeep, kDuplicateVertices, kZeroArea };
+enum class FaceFate : std::uint8_t { kKeep, kDuplicateVertices, kZeroArea, kDuplicateFace };
 
 }  // namespace
 
@@ -215,49 +181,82 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
     }
   });
 
-  // Duplicate faces, in face order so that the first one is kept.
-  FaceSet seen(face_count);
-  std::vector<std::uint32_t>& kept_faces = result.old_face_from_new;
-  kept_faces.reserve(face_count);
-  advise_huge_pages(kept_faces.data(), face_count * sizeof(std::uint32_t));
-  for (std::uint32_t f = 0; f < face_count; ++f) {
-    switch (fate[f]) {
-      case FaceFate::kDuplicateVertices: ++report.faces_removed_duplicate_vertices; break;
-      case FaceFate::kZeroArea: ++report.faces_removed_zero_area; break;
-      case FaceFate::kKeep:
-        if (seen.insert(remapped.data(), f)) {
-          ++report.faces_removed_duplicate;
-        } else {
-          kept_faces.push_back(f);
-        }
-        break;
-    }
+  // Duplicate faces: the first of each vertex set is kept.
+  {
+    const std::uint32_t* corners = remapped.data();
+    for_each_repeat(
+        face_count, [&](std::uint32_t f) { return fate[f] == FaceFate::kKeep; },
+        [corners](std::uint32_t f) {
+          const auto k = sorted_corners(corners + 3 * std::size_t{f});
+          return mix64((std::uint64_t{k[0]} << 32 | k[1]) ^ mix64(k[2]));
+        },
+        [corners](std::uint32_t f, std::uint32_t g) {
+          return sorted_corners(corners + 3 * std::size_t{f}) == sorted_corners(corners + 3 * std::size_t{g});
+        },
+        [&](std::uint32_t f, std::uint32_t) { fate[f] = FaceFate::kDuplicateFace; });
   }
+  {
+    struct Counts {
+      std::uint32_t duplicate_vertices = 0, zero_area = 0, duplicate = 0;
+    };
+    const Counts counts = tbb::parallel_reduce(
+        tbb::blocked_range<std::uint32_t>(0, face_count, 1u << 14), Counts{},
+        [&](const tbb::blocked_range<std::uint32_t>& r, Counts c) {
+          for (std::uint32_t f = r.begin(); f != r.end(); ++f) {
+            c.duplicate_vertices += fate[f] == FaceFate::kDuplicateVertices ? 1 : 0;
+            c.zero_area += fate[f] == FaceFate::kZeroArea ? 1 : 0;
+            c.duplicate += fate[f] == FaceFate::kDuplicateFace ? 1 : 0;
+          }
+          return c;
+        },
+        [](Counts a, const Counts& b) {
+          a.duplicate_vertices += b.duplicate_vertices;
+          a.zero_area += b.zero_area;
+          a.duplicate += b.duplicate;
+          return a;
+        });
+    report.faces_removed_duplicate_vertices = counts.duplicate_vertices;
+    report.faces_removed_zero_area = counts.zero_area;
+    report.faces_removed_duplicate = counts.duplicate;
+  }
+  std::vector<std::uint32_t>& kept_faces = result.old_face_from_new;
+  kept_faces = parallel_compact(face_count, [&](std::uint32_t f) { return fate[f] == FaceFate::kKeep; });
+  const auto kept_count = static_cast<std::uint32_t>(kept_faces.size());
 
-  // Keep only referenced effective vertices, in their original order.
+  // Keep only referenced effective vertices, in their original order. Marks are relaxed
+  // atomic stores: many faces mark the same vertex, all with the same value.
   std::vector<std::uint32_t>& new_from_old = result.new_vertex_from_old;
   assign_with_huge_pages(new_from_old, vertex_count, kInvalidId);
-  for (std::uint32_t f : kept_faces)
-    for (int i = 0; i < 3; ++i) new_from_old[remapped[3 * f + i]] = 0;
+  parallel_blocks(kept_count, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t i = begin; i < end; ++i)
+      for (int c = 0; c < 3; ++c)
+        std::atomic_ref<std::uint32_t>(new_from_old[remapped[3 * std::size_t{kept_faces[i]} + c]])
+            .store(0, std::memory_order_relaxed);
+  });
   std::vector<std::uint32_t>& old_from_new = result.old_vertex_from_new;
-  for (std::uint32_t v = 0; v < vertex_count; ++v) {
-    if (new_from_old[v] == 0) {
-      new_from_old[v] = static_cast<std::uint32_t>(old_from_new.size());
-      old_from_new.push_back(v);
-    }
-  }
-  // Duplicates follow their effective vertex.
-  for (std::uint32_t v = 0; v < vertex_count; ++v)
-    if (effective[v] != v) new_from_old[v] = new_from_old[effective[v]];
+  old_from_new = parallel_compact(vertex_count, [&](std::uint32_t v) { return new_from_old[v] == 0; });
+  const auto kept_vertices = static_cast<std::uint32_t>(old_from_new.size());
+  parallel_blocks(kept_vertices, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t i = begin; i < end; ++i) new_from_old[old_from_new[i]] = i;
+  });
+  // Duplicates follow their effective vertex (which is never a duplicate itself).
+  parallel_blocks(vertex_count, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t v = begin; v < end; ++v)
+      if (effective[v] != v) new_from_old[v] = new_from_old[effective[v]];
+  });
 
   TriangleMesh& out = result.mesh;
-  resize_with_huge_pages(out.positions, 3 * old_from_new.size());
-  for (std::size_t i = 0; i < old_from_new.size(); ++i)
-    std::memcpy(&out.positions[3 * i], &raw.positions[3 * std::size_t{old_from_new[i]}], 3 * sizeof(float));
-  resize_with_huge_pages(out.faces, 3 * kept_faces.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept_faces.size(), 4096), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i)
-      for (int c = 0; c < 3; ++c) out.faces[3 * i + c] = new_from_old[remapped[3 * std::size_t{kept_faces[i]} + c]];
+  resize_with_huge_pages(out.positions, 3 * std::size_t{kept_vertices});
+  parallel_blocks(kept_vertices, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t i = begin; i < end; ++i)
+      std::memcpy(&out.positions[3 * std::size_t{i}], &raw.positions[3 * std::size_t{old_from_new[i]}],
+                  3 * sizeof(float));
+  });
+  resize_with_huge_pages(out.faces, 3 * std::size_t{kept_count});
+  parallel_blocks(kept_count, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t i = begin; i < end; ++i)
+      for (int c = 0; c < 3; ++c)
+        out.faces[3 * std::size_t{i} + c] = new_from_old[remapped[3 * std::size_t{kept_faces[i]} + c]];
   });
 
   report.vertices = out.vertex_count();
