@@ -137,6 +137,8 @@ class GridScanMethod final : public CollisionMethod {
   }
 
  private:
+  // Faces of the grid leaves that overlap the cube of half-side radius_ around p: whole top
+  // cells where unrefined, the overlapping sub-cells of refined ones.
   template <typename Visit>
   void for_each_face_near(const Vec3f& p, Visit&& visit) const {
     const Vec3f lo = (p - grid_.origin()).array() / grid_.cell_size() - radius_ / grid_.cell_size();
@@ -149,10 +151,25 @@ class GridScanMethod final : public CollisionMethod {
     }
     for (std::int64_t z = a[2]; z <= b[2]; ++z)
       for (std::int64_t y = a[1]; y <= b[1]; ++y)
-        for (std::int64_t x = a[0]; x <= b[0]; ++x)
-          for (FaceId f : grid_.faces_in_cell({static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
-                                               static_cast<std::uint32_t>(z)}))
-            visit(f);
+        for (std::int64_t x = a[0]; x <= b[0]; ++x) {
+          const CellCoord c{static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z)};
+          const std::uint32_t level = grid_.level_of(c);
+          const std::int64_t r = std::int64_t{1} << level;
+          const std::int64_t cell[3] = {x, y, z};
+          std::int64_t sa[3], sb[3];
+          for (int i = 0; i < 3; ++i) {
+            // Sub-cell range in the cell, from the same box in sub-cell units.
+            sa[i] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(lo[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
+            sb[i] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(hi[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
+          }
+          for (std::int64_t sz = sa[2]; sz <= sb[2]; ++sz)
+            for (std::int64_t sy = sa[1]; sy <= sb[1]; ++sy)
+              for (std::int64_t sx = sa[0]; sx <= sb[0]; ++sx) {
+                const GridLeaf leaf{c, level,
+                                    {static_cast<std::uint32_t>(sx), static_cast<std::uint32_t>(sy), static_cast<std::uint32_t>(sz)}};
+                for (FaceId f : grid_.faces_in_leaf(leaf)) visit(f);
+              }
+        }
   }
 
   const HapticMesh& mesh_;

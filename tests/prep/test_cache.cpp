@@ -58,12 +58,43 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   EXPECT_EQ(model.report.clean.duplicate_vertices, loaded->report.clean.duplicate_vertices);
   EXPECT_EQ(model.report.topology.edges, loaded->report.topology.edges);
   EXPECT_EQ(model.report.bytes_total, loaded->report.bytes_total);
+  EXPECT_TRUE(same(model.grid.arrays().sub_offsets, loaded->grid.arrays().sub_offsets));
   // The loaded grid answers queries like the built one.
-  CellCoord c{};
-  ASSERT_TRUE(loaded->grid.cell_of(loaded->mesh.position(0), c));
-  const auto built = model.grid.faces_in_cell(c), mapped = loaded->grid.faces_in_cell(c);
+  GridLeaf leaf;
+  ASSERT_TRUE(loaded->grid.leaf_of(loaded->mesh.position(0), leaf));
+  const auto built = model.grid.faces_in_leaf(leaf), mapped = loaded->grid.faces_in_leaf(leaf);
   EXPECT_TRUE(same(built, mapped));
   EXPECT_FALSE(mapped.empty());
+}
+
+TEST(Cache, RoundTripsARefinedGrid) {
+  test::TempDir dir;
+  // A sphere with a 40 times smaller, finer one on its surface: the top cells that hold the
+  // small one exceed the bound and get refined.
+  TriangleMesh m = make_noisy_sphere(3, 0.05f, 3);
+  const TriangleMesh small = make_noisy_sphere(4, 0.05f, 4);
+  const auto base = static_cast<std::uint32_t>(m.positions.size() / 3);
+  for (std::size_t i = 0; i < small.positions.size(); ++i)
+    m.positions.push_back(small.positions[i] * 0.025f + (i % 3 == 0 ? 1.0f : 0.0f));
+  for (std::uint32_t v : small.faces) m.faces.push_back(base + v);
+  PrepOptions options;
+  options.grid.max_faces_per_cell = 16;
+  const HapticModel model = preprocess(m, options);
+  ASSERT_GT(model.grid.arrays().refined_cells, 0u);
+  ASSERT_TRUE(save_cache(dir.file("r.tgc"), model).ok());
+  Expected<HapticModel> loaded = load_cache(dir.file("r.tgc"));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  const auto& a = model.grid.arrays();
+  const auto& b = loaded->grid.arrays();
+  EXPECT_TRUE(same(a.slots, b.slots));
+  EXPECT_TRUE(same(a.cell_faces, b.cell_faces));
+  EXPECT_TRUE(same(a.sub_offsets, b.sub_offsets));
+  EXPECT_EQ(a.refined_cells, b.refined_cells);
+  EXPECT_EQ(a.leaf_cells, b.leaf_cells);
+  EXPECT_EQ(a.max_level, b.max_level);
+  EXPECT_EQ(model.report.grid.refined_cells, loaded->report.grid.refined_cells);
+  EXPECT_EQ(model.report.grid.finest_cell_size, loaded->report.grid.finest_cell_size);
+  EXPECT_EQ(model.grid.bytes(), loaded->grid.bytes());
 }
 
 std::string read_bytes(const std::string& path) { return test::read_text_file(path); }
@@ -108,7 +139,7 @@ TEST(Cache, RefusesAnOtherVersionAndSaysWhatToDo) {
   test::TempDir dir;
   ASSERT_TRUE(save_cache(dir.file("m.tgc"), small_model()).ok());
   std::string bytes = read_bytes(dir.file("m.tgc"));
-  const std::uint32_t old_version = kCacheVersion + 41;
+  const std::uint32_t old_version = 42;
   std::memcpy(bytes.data() + 8, &old_version, 4);
   write_bytes(dir.file("m.tgc"), bytes);
   Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));

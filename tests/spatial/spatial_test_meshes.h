@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
+#include <array>
 #include <map>
+#include <span>
+#include <tuple>
 #include <random>
 #include <vector>
 
@@ -105,36 +109,67 @@ inline UniformGrid build_grid(const TriangleMesh& mesh, const GridBuildOptions& 
   return build_uniform_grid(mesh.positions, mesh.faces, options, report);
 }
 
-// Cell key -> faces, read from the grid's own slots.
-inline std::map<std::uint64_t, std::vector<std::uint32_t>> grid_membership(const UniformGrid& grid) {
-  std::map<std::uint64_t, std::vector<std::uint32_t>> out;
-  const auto& a = grid.arrays();
-  for (const GridSlot& slot : a.slots) {
-    if (slot.key == kEmptyCellKey) continue;
-    const auto faces = a.cell_faces.subspan(slot.begin, slot.count);
-    out[slot.key].assign(faces.begin(), faces.end());
-  }
+using LeafKey = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t,
+                           std::uint32_t>;  // cell x y z, level, sub x y z
+inline LeafKey leaf_key(const GridLeaf& l) { return {l.cell.x, l.cell.y, l.cell.z, l.level, l.sub.x, l.sub.y, l.sub.z}; }
+
+// Every leaf of the grid's top cells [lo, hi] (all of them by default): each top cell, or
+// each sub-cell of a refined one.
+inline std::vector<GridLeaf> leaves_of(const UniformGrid& grid, std::array<std::uint32_t, 3> lo = {0, 0, 0},
+                                       std::array<std::uint32_t, 3> hi = {~0u, ~0u, ~0u}) {
+  std::vector<GridLeaf> out;
+  const auto dims = grid.dims();
+  for (int axis = 0; axis < 3; ++axis) hi[axis] = std::min(hi[axis], dims[axis] - 1);
+  for (std::uint32_t z = lo[2]; z <= hi[2]; ++z)
+    for (std::uint32_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::uint32_t x = lo[0]; x <= hi[0]; ++x) {
+        const CellCoord c{x, y, z};
+        const std::uint32_t level = grid.level_of(c);
+        const std::uint32_t r = 1u << level;
+        for (std::uint32_t sz = 0; sz < r; ++sz)
+          for (std::uint32_t sy = 0; sy < r; ++sy)
+            for (std::uint32_t sx = 0; sx < r; ++sx) out.push_back(GridLeaf{c, level, {sx, sy, sz}});
+      }
   return out;
 }
 
-// Cell key -> faces by testing every face against every cell of the grid (not just the cells
-// of its bounding box), with the same overlap test and cell boxes.
-inline std::map<std::uint64_t, std::vector<std::uint32_t>> brute_force_membership(const UniformGrid& grid,
-                                                                                   const TriangleMesh& mesh) {
-  std::map<std::uint64_t, std::vector<std::uint32_t>> out;
-  const auto dims = grid.dims();
-  for (std::uint32_t z = 0; z < dims[2]; ++z)
-    for (std::uint32_t y = 0; y < dims[1]; ++y)
-      for (std::uint32_t x = 0; x < dims[0]; ++x) {
-        const CellCoord c{x, y, z};
-        Vec3d lo, hi;
-        grid.cell_bounds(c, lo, hi);
-        for (std::uint32_t f = 0; f < mesh.face_count(); ++f) {
-          if (triangle_overlaps_box(lo, hi, mesh.position(mesh.faces[3 * f]), mesh.position(mesh.faces[3 * f + 1]),
-                                    mesh.position(mesh.faces[3 * f + 2])))
-            out[grid.cell_key(c)].push_back(f);
-        }
-      }
+// Leaf -> faces, read from the grid's own arrays (non-empty leaves only).
+inline std::map<LeafKey, std::vector<std::uint32_t>> grid_membership(const UniformGrid& grid) {
+  std::map<LeafKey, std::vector<std::uint32_t>> out;
+  grid.for_each_leaf([&](const GridLeaf& leaf, std::span<const FaceId> faces) {
+    out[leaf_key(leaf)].assign(faces.begin(), faces.end());
+  });
+  return out;
+}
+
+inline bool face_overlaps_leaf(const UniformGrid& grid, const GridLeaf& leaf, const TriangleMesh& mesh, std::uint32_t f) {
+  Vec3d lo, hi;
+  grid.leaf_bounds(leaf, lo, hi);
+  return triangle_overlaps_box(lo, hi, mesh.position(mesh.faces[3 * f]), mesh.position(mesh.faces[3 * f + 1]),
+                               mesh.position(mesh.faces[3 * f + 2]));
+}
+
+// Leaf -> faces by testing every face against every leaf of the grid (not just the leaves of
+// its bounding box), with the same overlap test and leaf boxes.
+inline std::map<LeafKey, std::vector<std::uint32_t>> brute_force_membership(const UniformGrid& grid,
+                                                                            const TriangleMesh& mesh) {
+  std::map<LeafKey, std::vector<std::uint32_t>> out;
+  std::vector<Vec3d> lo(mesh.face_count()), hi(mesh.face_count());
+  for (std::uint32_t f = 0; f < mesh.face_count(); ++f) {
+    const Vec3d a = mesh.position(mesh.faces[3 * f]).cast<double>(), b = mesh.position(mesh.faces[3 * f + 1]).cast<double>(),
+                c = mesh.position(mesh.faces[3 * f + 2]).cast<double>();
+    lo[f] = a.cwiseMin(b).cwiseMin(c);
+    hi[f] = a.cwiseMax(b).cwiseMax(c);
+  }
+  for (const GridLeaf& leaf : leaves_of(grid)) {
+    Vec3d box_lo, box_hi;
+    grid.leaf_bounds(leaf, box_lo, box_hi);
+    for (std::uint32_t f = 0; f < mesh.face_count(); ++f) {
+      // Disjoint boxes cannot overlap: skip those before the exact test.
+      if ((lo[f].array() > box_hi.array()).any() || (hi[f].array() < box_lo.array()).any()) continue;
+      if (face_overlaps_leaf(grid, leaf, mesh, f)) out[leaf_key(leaf)].push_back(f);
+    }
+  }
   return out;
 }
 

@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cstring>
 #include <iostream>
+#include <map>
+#include <set>
+#include <span>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -11,6 +14,7 @@
 #include "spatial_test_meshes.h"
 #include "../support/test_support.h"
 #include "tangible/io/mesh_file.h"
+#include "tangible/spatial/aabb.h"
 
 namespace tangible {
 namespace {
@@ -23,11 +27,22 @@ using test::brute_force_membership;
 using test::build_grid;
 using test::grid_membership;
 
-std::uint32_t max_slot_count(const UniformGrid& grid) {
+std::uint32_t max_leaf_count(const UniformGrid& grid) {
   std::uint32_t m = 0;
-  for (const GridSlot& s : grid.arrays().slots)
-    if (s.key != kEmptyCellKey) m = std::max(m, s.count);
+  grid.for_each_leaf([&](const GridLeaf&, std::span<const FaceId> faces) {
+    m = std::max(m, static_cast<std::uint32_t>(faces.size()));
+  });
   return m;
+}
+
+// A sparse mesh with a dense patch: coarse squares of edge 1 over [0, 20]^2 and, just above
+// them, a patch `fineness` times finer, so the top cells over the patch hold far more than
+// the bound and get refined.
+TriangleMesh uneven_mesh(int coarse, int fine_cells) {
+  TriangleMesh mesh;
+  add_patch(mesh, 0, 0, static_cast<float>(coarse), coarse, 0);
+  add_patch(mesh, 5.3f, 5.2f, 1, fine_cells, 0.01f);
+  return mesh;
 }
 
 // Two tiny triangles pinning the bounding box to [0, 1]^3. With cell size 1/8 the box then
@@ -58,6 +73,62 @@ TEST(UniformGridBuild, MembershipMatchesBruteForceWithSearchedCellSize) {
   EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
   EXPECT_LE(grid.max_faces_per_cell(), 16u);
   EXPECT_TRUE(report.bound_reached);
+}
+
+TEST(UniformGridBuild, MembershipMatchesBruteForceInRefinedCells) {
+  // A dense patch in a sparse mesh, a random soup over both, and a bound of 16: many top
+  // cells are refined, at several levels.
+  TriangleMesh mesh = uneven_mesh(8, 16);
+  const TriangleMesh soup = test::random_soup(5, 60, 8.0f);
+  const std::uint32_t base = mesh.vertex_count();
+  mesh.positions.insert(mesh.positions.end(), soup.positions.begin(), soup.positions.end());
+  for (std::uint32_t v : soup.faces) mesh.faces.push_back(base + v);
+  GridBuildOptions options;
+  options.max_faces_per_cell = 16;
+  options.cell_size = 1.0f;  // a small top level, so the brute force over every leaf stays quick
+  GridBuildReport report;
+  const UniformGrid grid = build_grid(mesh, options, &report);
+  const auto& a = grid.arrays();
+  EXPECT_GT(a.refined_cells, 3u);
+  EXPECT_GE(a.max_level, 2u);
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+  EXPECT_TRUE(report.bound_reached);
+  EXPECT_LE(max_leaf_count(grid), 16u);
+  EXPECT_EQ(grid.max_faces_per_cell(), max_leaf_count(grid));
+}
+
+TEST(UniformGridBuild, RefinesEachHeavyCellWithTheSmallestSufficientLevel) {
+  const TriangleMesh mesh = uneven_mesh(8, 24);
+  GridBuildOptions options;
+  options.max_faces_per_cell = 24;
+  options.cell_size = 1.0f;
+  const UniformGrid grid = build_grid(mesh, options);
+  ASSERT_GT(grid.arrays().refined_cells, 0u);
+  // Every refined cell held more than the bound, and one level less would not have done.
+  for (const GridSlot& s : grid.arrays().slots) {
+    if (s.key == kEmptyCellKey || (s.count & kRefinedCell) == 0) continue;
+    const std::uint32_t level = s.count & ~kRefinedCell;
+    const CellCoord c{static_cast<std::uint32_t>(s.key % grid.dims()[0]),
+                      static_cast<std::uint32_t>(s.key / grid.dims()[0] % grid.dims()[1]),
+                      static_cast<std::uint32_t>(s.key / grid.dims()[0] / grid.dims()[1])};
+    std::vector<std::uint32_t> in_cell;  // by brute force
+    for (std::uint32_t f = 0; f < mesh.face_count(); ++f)
+      if (test::face_overlaps_leaf(grid, {c, 0, {0, 0, 0}}, mesh, f)) in_cell.push_back(f);
+    const auto fullest = [&](std::uint32_t l) {
+      std::uint32_t most = 0;
+      const std::uint32_t r = 1u << l;
+      for (std::uint32_t z = 0; z < r; ++z)
+        for (std::uint32_t y = 0; y < r; ++y)
+          for (std::uint32_t x = 0; x < r; ++x) {
+            std::uint32_t n = 0;
+            for (std::uint32_t f : in_cell) n += test::face_overlaps_leaf(grid, {c, l, {x, y, z}}, mesh, f);
+            most = std::max(most, n);
+          }
+      return most;
+    };
+    EXPECT_LE(fullest(level), 24u);
+    EXPECT_GT(fullest(level - 1), 24u) << "level " << level << " is not the smallest";
+  }
 }
 
 TEST(UniformGridBuild, MembershipMatchesBruteForceOnNoisySphere) {
@@ -135,43 +206,109 @@ TEST(UniformGridBuild, FlatMeshGetsOneCellAlongItsNormal) {
   EXPECT_TRUE(grid.cell_of(Vec3f(2, 2, 2.5f), c));
 }
 
+TEST(UniformGridBuild, LeafBoundsTileTheirTopCellExactly) {
+  const UniformGrid grid = build_grid(uneven_mesh(8, 24), GridBuildOptions{16, 0});
+  std::size_t refined = 0;
+  for (const GridSlot& s : grid.arrays().slots) {
+    if (s.key == kEmptyCellKey || (s.count & kRefinedCell) == 0) continue;
+    ++refined;
+    const CellCoord c{static_cast<std::uint32_t>(s.key % grid.dims()[0]),
+                      static_cast<std::uint32_t>(s.key / grid.dims()[0] % grid.dims()[1]),
+                      static_cast<std::uint32_t>(s.key / grid.dims()[0] / grid.dims()[1])};
+    const std::uint32_t level = s.count & ~kRefinedCell;
+    const std::uint32_t r = 1u << level;
+    Vec3d top_lo, top_hi, first_lo, unused, last_hi;
+    grid.cell_bounds(c, top_lo, top_hi);
+    grid.leaf_bounds({c, level, {0, 0, 0}}, first_lo, unused);
+    grid.leaf_bounds({c, level, {r - 1, r - 1, r - 1}}, unused, last_hi);
+    EXPECT_EQ(first_lo, top_lo);
+    EXPECT_EQ(last_hi, top_hi);
+    for (std::uint32_t i = 0; i + 1 < r; ++i) {
+      Vec3d lo_a, hi_a, lo_b, hi_b;
+      grid.leaf_bounds({c, level, {i, i, i}}, lo_a, hi_a);
+      grid.leaf_bounds({c, level, {i + 1, i + 1, i + 1}}, lo_b, hi_b);
+      EXPECT_EQ(hi_a, lo_b) << "neighbouring sub-cells share their plane";
+    }
+    // leaf_of agrees with leaf_bounds at the centre of a sub-cell.
+    Vec3d lo, hi;
+    grid.leaf_bounds({c, level, {r / 2, 0, r - 1}}, lo, hi);
+    GridLeaf leaf;
+    ASSERT_TRUE(grid.leaf_of(((lo + hi) / 2).cast<float>(), leaf));
+    EXPECT_EQ(leaf, (GridLeaf{c, level, {r / 2, 0, r - 1}}));
+  }
+  EXPECT_GT(refined, 0u);
+}
+
 TEST(UniformGridBuild, SlotsFormAValidHashTable) {
-  const TriangleMesh mesh = test::noisy_sphere(4, 0.02f, 3);
+  TriangleMesh mesh = test::noisy_sphere(4, 0.02f, 3);
+  add_patch(mesh, -0.3f, -0.3f, 0.6f, 40, 1.01f);  // a dense cap: refined cells
   const UniformGrid grid = build_grid(mesh);
   const auto& a = grid.arrays();
   const std::size_t capacity = a.slots.size();
   ASSERT_GT(capacity, 0u);
   EXPECT_EQ(capacity & (capacity - 1), 0u) << "capacity is a power of two";
-  std::size_t used = 0, total = 0;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
+  ASSERT_GT(a.refined_cells, 0u);
+  std::size_t used = 0, refined = 0, leaves = 0;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges, offset_ranges;
   for (const GridSlot& s : a.slots) {
     if (s.key == kEmptyCellKey) continue;
     ++used;
-    total += s.count;
-    ranges.emplace_back(s.begin, s.count);
-    ASSERT_GT(s.count, 0u);
     const auto x = static_cast<std::uint32_t>(s.key % a.dims[0]);
     const auto y = static_cast<std::uint32_t>(s.key / a.dims[0] % a.dims[1]);
     const auto z = static_cast<std::uint32_t>(s.key / a.dims[0] / a.dims[1]);
     ASSERT_LT(z, a.dims[2]);
-    const auto faces = grid.faces_in_cell({x, y, z});
-    ASSERT_EQ(faces.data(), a.cell_faces.data() + s.begin) << "lookup finds the slot";
-    ASSERT_EQ(faces.size(), s.count);
-    EXPECT_TRUE(std::is_sorted(faces.begin(), faces.end()));
-    EXPECT_EQ(std::adjacent_find(faces.begin(), faces.end()), faces.end()) << "no face twice in a cell";
+    ASSERT_EQ(grid.find_slot({x, y, z}), &s) << "lookup finds the slot";
+    const std::uint32_t level = (s.count & kRefinedCell) ? s.count & ~kRefinedCell : 0;
+    EXPECT_EQ(grid.level_of({x, y, z}), level);
+    if (level == 0) {
+      ASSERT_GT(s.count, 0u);
+      ranges.emplace_back(s.begin, s.count);
+      ++leaves;
+      const auto faces = grid.faces_in_leaf({{x, y, z}, 0, {0, 0, 0}});
+      EXPECT_EQ(faces.data(), a.cell_faces.data() + s.begin);
+      EXPECT_EQ(faces.size(), s.count);
+      continue;
+    }
+    ++refined;
+    ASSERT_GE(level, 1u);
+    ASSERT_LE(level, kMaxRefinementLevel);
+    const std::uint32_t n = (1u << (3 * level)) + 1;
+    ASSERT_LE(s.begin + n, a.sub_offsets.size());
+    offset_ranges.emplace_back(s.begin, n);
+    const std::uint32_t* o = a.sub_offsets.data() + s.begin;
+    ranges.emplace_back(o[0], o[n - 1] - o[0]);
+    for (std::uint32_t i = 0; i + 1 < n; ++i) {
+      ASSERT_LE(o[i], o[i + 1]);
+      leaves += o[i + 1] > o[i];
+    }
+    EXPECT_TRUE(grid.faces_in_leaf({{x, y, z}, 0, {0, 0, 0}}).empty()) << "a refined cell is not a leaf";
   }
   EXPECT_LE(2 * used, capacity) << "load factor <= 0.5";
   EXPECT_EQ(used, a.nonempty_cells);
-  EXPECT_EQ(total, a.cell_faces.size());
-  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
-  // The ranges tile cell_faces.
+  EXPECT_EQ(refined, a.refined_cells);
+  EXPECT_EQ(leaves, a.leaf_cells);
+  // The refined cells' offsets tile sub_offsets.
+  std::sort(offset_ranges.begin(), offset_ranges.end());
+  std::uint32_t next_offset = 0;
+  for (const auto& [begin, count] : offset_ranges) {
+    EXPECT_EQ(begin, next_offset);
+    next_offset = begin + count;
+  }
+  EXPECT_EQ(next_offset, a.sub_offsets.size());
+  grid.for_each_leaf([&](const GridLeaf&, std::span<const FaceId> faces) {
+    EXPECT_TRUE(std::is_sorted(faces.begin(), faces.end()));
+    EXPECT_EQ(std::adjacent_find(faces.begin(), faces.end()), faces.end()) << "no face twice in a leaf";
+  });
+  EXPECT_EQ(grid.max_faces_per_cell(), max_leaf_count(grid));
+  // The ranges (of a cell, or of all sub-cells of a refined one) tile cell_faces.
   std::sort(ranges.begin(), ranges.end());
   std::uint32_t next = 0;
   for (const auto& [begin, count] : ranges) {
     EXPECT_EQ(begin, next);
     next = begin + count;
   }
-  EXPECT_EQ(grid.bytes(), capacity * sizeof(GridSlot) + a.cell_faces.size() * sizeof(std::uint32_t));
+  EXPECT_EQ(next, a.cell_faces.size());
+  EXPECT_EQ(grid.bytes(), capacity * sizeof(GridSlot) + (a.cell_faces.size() + a.sub_offsets.size()) * sizeof(std::uint32_t));
 }
 
 TEST(UniformGridBuild, FacesInEmptyOrOutOfRangeCellsAreEmpty) {
@@ -183,12 +320,13 @@ TEST(UniformGridBuild, FacesInEmptyOrOutOfRangeCellsAreEmpty) {
   const UniformGrid grid = build_grid(mesh, options);
   CellCoord middle{};
   ASSERT_TRUE(grid.cell_of(Vec3f(5, 5, 5), middle));
-  EXPECT_TRUE(grid.faces_in_cell(middle).empty());
-  EXPECT_TRUE(grid.faces_in_cell({grid.dims()[0], 0, 0}).empty());
+  EXPECT_TRUE(grid.faces_in_leaf({middle, 0, {0, 0, 0}}).empty());
+  EXPECT_TRUE(grid.faces_in_leaf({{grid.dims()[0], 0, 0}, 0, {0, 0, 0}}).empty());
   CellCoord corner{};
   ASSERT_TRUE(grid.cell_of(Vec3f(0.1f, 0.1f, 0), corner));
-  ASSERT_EQ(grid.faces_in_cell(corner).size(), 1u);
-  EXPECT_EQ(grid.faces_in_cell(corner)[0], 0u);
+  ASSERT_EQ(grid.faces_in_leaf({corner, 0, {0, 0, 0}}).size(), 1u);
+  EXPECT_EQ(grid.faces_in_leaf({corner, 0, {0, 0, 0}})[0], 0u);
+  EXPECT_TRUE(grid.faces_in_leaf({corner, 1, {0, 0, 0}}).empty()) << "not a leaf of this grid";
 }
 
 TEST(UniformGridBuild, UnevenDensityStaysUnderTheBound) {
@@ -199,10 +337,12 @@ TEST(UniformGridBuild, UnevenDensityStaysUnderTheBound) {
   GridBuildReport report;
   const UniformGrid grid = build_grid(mesh, {}, &report);
   EXPECT_TRUE(report.bound_reached);
-  EXPECT_LE(max_slot_count(grid), GridBuildOptions{}.max_faces_per_cell);
-  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
-  EXPECT_LE(report.iterations, 8u);
+  EXPECT_GT(grid.arrays().refined_cells, 0u);
+  EXPECT_LE(max_leaf_count(grid), GridBuildOptions{}.max_faces_per_cell);
+  EXPECT_EQ(grid.max_faces_per_cell(), max_leaf_count(grid));
+  EXPECT_LE(report.iterations, 4u);
   EXPECT_GT(report.mean_faces_per_nonempty_cell, 1.0);
+  EXPECT_LE(static_cast<double>(grid.bytes()) / mesh.face_count(), 40.0);
 }
 
 TEST(UniformGridBuild, FanOnOneVertexStopsWithBoundNotReached) {
@@ -216,7 +356,7 @@ TEST(UniformGridBuild, FanOnOneVertexStopsWithBoundNotReached) {
   GridBuildReport report;
   const UniformGrid grid = build_grid(mesh, {}, &report);
   EXPECT_FALSE(report.bound_reached);
-  EXPECT_LE(report.iterations, 8u);
+  EXPECT_LE(report.iterations, 4u);
   EXPECT_EQ(grid.max_faces_per_cell(), 100u);
   EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
 }
@@ -235,19 +375,23 @@ TEST(UniformGridBuild, CoincidentUnweldedFanStopsWithBoundNotReached) {
   GridBuildReport report;
   const UniformGrid grid = build_grid(mesh, options, &report);
   EXPECT_FALSE(report.bound_reached);
-  EXPECT_LE(report.iterations, 8u);
+  EXPECT_LE(report.iterations, 4u);
   EXPECT_EQ(grid.max_faces_per_cell(), 100u);
+  EXPECT_EQ(grid.arrays().max_level, 0u) << "refining does not help: no sub-cells";
 }
 
-TEST(UniformGridBuild, GrowsCellsWhenFarBelowTheBound) {
-  const TriangleMesh mesh = test::noisy_sphere(4, 0.0f, 1);  // edges about 0.07
-  GridBuildOptions options;
-  options.max_faces_per_cell = 400;
-  GridBuildReport report;
-  const UniformGrid grid = build_grid(mesh, options, &report);
-  EXPECT_LE(grid.max_faces_per_cell(), 400u);
-  EXPECT_GE(grid.max_faces_per_cell(), 100u) << "cells should have grown toward the bound";
-  EXPECT_GT(report.iterations, 1u);
+TEST(UniformGridBuild, TopCellsAimAtAQuarterOfTheBound) {
+  const TriangleMesh mesh = test::noisy_sphere(5, 0.0f, 1);  // 20480 faces, edges about 0.035
+  for (const std::uint32_t bound : {32u, 64u, 400u}) {
+    GridBuildOptions options;
+    options.max_faces_per_cell = bound;
+    GridBuildReport report;
+    const UniformGrid grid = build_grid(mesh, options, &report);
+    EXPECT_LE(grid.max_faces_per_cell(), bound);
+    EXPECT_GT(report.mean_faces_per_nonempty_top_cell, bound / 4.0 / 1.5) << "bound " << bound;
+    EXPECT_LT(report.mean_faces_per_nonempty_top_cell, bound / 4.0 * 1.5) << "bound " << bound;
+    EXPECT_LE(report.iterations, 3u);
+  }
 }
 
 TEST(UniformGridBuild, UsesTheGivenCellSize) {
@@ -272,10 +416,13 @@ TEST(UniformGridBuild, EmptyMeshGivesAnEmptyGrid) {
   const UniformGrid grid = build_uniform_grid({}, {}, {});
   CellCoord c{};
   EXPECT_FALSE(grid.cell_of(Vec3f(0, 0, 0), c));
-  EXPECT_TRUE(grid.faces_in_cell({0, 0, 0}).empty());
+  GridLeaf leaf;
+  EXPECT_FALSE(grid.leaf_of(Vec3f(0, 0, 0), leaf));
+  EXPECT_TRUE(grid.faces_in_leaf({{0, 0, 0}, 0, {0, 0, 0}}).empty());
   EXPECT_EQ(grid.bytes(), 0u);
   int visits = 0;
-  grid.walk_segment(Vec3f(0, 0, 0), Vec3f(1, 1, 1), [&](const CellCoord&, float, float) { return ++visits, true; });
+  grid.walk_segment(Vec3f(0, 0, 0), Vec3f(1, 1, 1),
+                    [&](const GridLeaf&, std::span<const FaceId>, float, float) { return ++visits, true; });
   EXPECT_EQ(visits, 0);
 }
 
@@ -285,6 +432,7 @@ TEST(UniformGridBuild, SameResultForOneAndTwoThreads) {
   const std::uint32_t base = mesh.vertex_count();
   mesh.positions.insert(mesh.positions.end(), soup.positions.begin(), soup.positions.end());
   for (std::uint32_t v : soup.faces) mesh.faces.push_back(base + v);
+  add_patch(mesh, -0.3f, -0.3f, 0.6f, 40, 1.01f);  // a dense cap: refined cells
   UniformGrid grids[2];
   GridBuildReport reports[2];
   for (int i = 0; i < 2; ++i) {
@@ -301,12 +449,16 @@ TEST(UniformGridBuild, SameResultForOneAndTwoThreads) {
   ASSERT_EQ(a.cell_faces.size(), b.cell_faces.size());
   EXPECT_EQ(std::memcmp(a.slots.data(), b.slots.data(), a.slots.size_bytes()), 0);
   EXPECT_EQ(std::memcmp(a.cell_faces.data(), b.cell_faces.data(), a.cell_faces.size_bytes()), 0);
+  EXPECT_GT(a.refined_cells, 0u);
+  ASSERT_EQ(a.sub_offsets.size(), b.sub_offsets.size());
+  EXPECT_EQ(std::memcmp(a.sub_offsets.data(), b.sub_offsets.data(), a.sub_offsets.size_bytes()), 0);
+  EXPECT_EQ(reports[0].mean_faces_per_nonempty_cell, reports[1].mean_faces_per_nonempty_cell);
 }
 
-TEST(UniformGridBuild, UniformMeshCostsUnderFortyBytesPerFace) {
+TEST(UniformGridBuild, UniformMeshCostsUnderTwentyBytesPerFace) {
   const TriangleMesh mesh = test::noisy_sphere(6, 0.0f, 1);  // 81920 faces
   const UniformGrid grid = build_grid(mesh);
-  EXPECT_LE(static_cast<double>(grid.bytes()) / mesh.face_count(), 40.0);
+  EXPECT_LE(static_cast<double>(grid.bytes()) / mesh.face_count(), 20.0);
 }
 
 TEST(UniformGridCellOf, PointsOnTheFarFacesBelongToTheLastCell) {
@@ -375,20 +527,42 @@ TEST(UniformGridRealData, MonstreeSurfaceHasEveryFaceInSortedCells) {
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
   const auto& a = grid.arrays();
+  // Every face's leaves, read from the grid; for every 61st face compared with a brute-force
+  // test against every leaf of the top cells around its bounding box.
   std::vector<char> seen(mesh.face_count(), 0);
-  for (const GridSlot& s : a.slots) {
-    if (s.key == kEmptyCellKey) continue;
-    const auto faces = a.cell_faces.subspan(s.begin, s.count);
+  std::map<std::uint32_t, std::set<test::LeafKey>> listed;
+  grid.for_each_leaf([&](const GridLeaf& leaf, std::span<const FaceId> faces) {
     ASSERT_TRUE(std::is_sorted(faces.begin(), faces.end()));
-    for (std::uint32_t f : faces) seen[f] = 1;
+    for (std::uint32_t f : faces) {
+      seen[f] = 1;
+      if (f % 61 == 0) listed[f].insert(test::leaf_key(leaf));
+    }
+  });
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 0), 0) << "faces in no leaf";
+  for (std::uint32_t f = 0; f < mesh.face_count(); f += 61) {
+    Aabb box;
+    for (int k = 0; k < 3; ++k) box.extend(mesh.position(mesh.faces[3 * f + k]));
+    std::array<std::uint32_t, 3> lo{}, hi{};
+    for (int axis = 0; axis < 3; ++axis) {
+      const double u0 = std::floor((box.min[axis] - grid.origin()[axis]) / grid.cell_size()) - 1;
+      const double u1 = std::floor((box.max[axis] - grid.origin()[axis]) / grid.cell_size()) + 1;
+      lo[axis] = static_cast<std::uint32_t>(std::max(0.0, u0));
+      hi[axis] = static_cast<std::uint32_t>(std::max(0.0, u1));
+    }
+    std::set<test::LeafKey> expected;
+    for (const GridLeaf& leaf : test::leaves_of(grid, lo, hi))
+      if (test::face_overlaps_leaf(grid, leaf, mesh, f)) expected.insert(test::leaf_key(leaf));
+    ASSERT_EQ(listed[f], expected) << "face " << f;
   }
-  EXPECT_EQ(std::count(seen.begin(), seen.end(), 0), 0) << "faces in no cell";
-  EXPECT_EQ(grid.max_faces_per_cell(), max_slot_count(grid));
+  EXPECT_GT(a.refined_cells, 0u);
+  EXPECT_EQ(grid.max_faces_per_cell(), max_leaf_count(grid));
   EXPECT_LE(grid.max_faces_per_cell(), GridBuildOptions{}.max_faces_per_cell);
+  EXPECT_TRUE(report.bound_reached);
   const auto dims = grid.dims();
   std::cout << "monstree grid: dims " << dims[0] << "x" << dims[1] << "x" << dims[2] << ", cell size "
             << grid.cell_size() << ", max faces per cell " << grid.max_faces_per_cell() << ", mean per non-empty cell "
-            << report.mean_faces_per_nonempty_cell << ", non-empty cells " << a.nonempty_cells << ", bytes "
+            << report.mean_faces_per_nonempty_cell << ", non-empty top cells " << a.nonempty_cells << ", refined "
+            << a.refined_cells << ", leaves " << a.leaf_cells << ", finest " << grid.finest_cell_size() << ", bytes "
             << grid.bytes() << " (" << static_cast<double>(grid.bytes()) / mesh.face_count() << " per face), "
             << report.iterations << " sizes tried, bound reached " << report.bound_reached << ", build " << ms
             << " ms" << std::endl;

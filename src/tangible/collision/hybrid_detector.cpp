@@ -58,7 +58,7 @@ void HybridDetector::reset(const Vec3f& hip) noexcept {
   side_normal_ = Vec3f::Zero();
 }
 
-// Sec. 3.3.1: cells along P0 -> P1 in order; stop at the first cell with a hit inside it.
+// Sec. 3.3.1: grid leaves along P0 -> P1 in order; stop at the first leaf with a hit inside it.
 bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
                           ContactReport& report) const noexcept {
   const SegmentQuery q = make_segment_query(p0, p1);
@@ -68,11 +68,11 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
   Entry best;
   best.t = std::numeric_limits<double>::infinity();
   std::uint32_t cells = 0, tests = 0;
-  grid_->walk_segment(p0, p1, [&](const CellCoord& cell, float t_enter, float t_exit) {
+  grid_->walk_segment(p0, p1, [&](const GridLeaf&, std::span<const FaceId> faces, float t_enter, float t_exit) {
     ++cells;
     const double lo = std::max(t_min, static_cast<double>(t_enter) - tol);
     const double hi = static_cast<double>(t_exit) + tol;
-    for (const FaceId f : grid_->faces_in_cell(cell)) {
+    for (const FaceId f : faces) {
       ++tests;
       SegmentHit hit;
       if (!intersect_segment_triangle(q, m.position(m.face_vertex(f, 0)), m.position(m.face_vertex(f, 1)),
@@ -82,7 +82,7 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
       if (hit.t < lo || hit.t > hi) continue;
       if (hit.t < best.t || (hit.t == best.t && f < best.face)) best = {f, hit.t};
     }
-    return best.face == kInvalidId;  // keep walking until a cell yields a hit
+    return best.face == kInvalidId;  // keep walking until a leaf yields a hit
   });
   report.cells_visited += cells;
   report.faces_tested += tests;

@@ -1,5 +1,6 @@
 #include "tangible/prep/cache.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <memory>
@@ -27,7 +28,7 @@ constexpr std::uint64_t kAlignment = 64;
 
 enum class SectionId : std::uint32_t {
   kPositions, kVertexNormals, kFaces, kFaceNormals, kFaceEdges, kEdges, kEdgeNormals, kEdgeFlags,
-  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kGridSlots, kGridCellFaces, kCount
+  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kGridSlots, kGridCellFaces, kGridSubOffsets, kCount
 };
 constexpr std::uint32_t kSectionCount = static_cast<std::uint32_t>(SectionId::kCount);
 
@@ -41,6 +42,7 @@ struct CacheScalars {
   std::uint32_t grid_dims[3];
   std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells, grid_bound, grid_bound_reached;
   double grid_mean_faces_per_nonempty_cell;
+  std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
   std::uint32_t clean[10];     // CleanReport, field order
   std::uint32_t topology[6];   // TopologyReport, field order
 };
@@ -105,6 +107,7 @@ std::vector<SectionSource> sections_of(const HapticModel& m) {
       {as_bytes_of(a.vertex_face_offsets), 4}, {as_bytes_of(a.vertex_faces), 4},
       {as_bytes_of(a.edge_face_offsets), 4},  {as_bytes_of(a.edge_faces), 4},
       {as_bytes_of(g.slots), sizeof(GridSlot)}, {as_bytes_of(g.cell_faces), 4},
+      {as_bytes_of(g.sub_offsets), 4},
   };
 }
 
@@ -127,6 +130,9 @@ CacheScalars scalars_of(const HapticModel& m) {
   s.grid_bound = m.report.grid.bound;
   s.grid_bound_reached = m.report.grid.bound_reached ? 1 : 0;
   s.grid_mean_faces_per_nonempty_cell = m.report.grid.mean_faces_per_nonempty_cell;
+  s.grid_refined_cells = g.refined_cells;
+  s.grid_leaf_cells = g.leaf_cells;
+  s.grid_max_level = g.max_level;
   const CleanReport& c = m.report.clean;
   const std::uint32_t clean[10] = {c.vertices_in, c.faces_in, c.duplicate_groups, c.duplicate_vertices,
                                    c.faces_removed_duplicate_vertices, c.faces_removed_zero_area,
@@ -301,6 +307,7 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
     g.slots = std::span<const GridSlot>(reinterpret_cast<const GridSlot*>(b.data()), b.size() / sizeof(GridSlot));
   }
   g.cell_faces = u32(SectionId::kGridCellFaces);
+  g.sub_offsets = u32(SectionId::kGridSubOffsets);
   for (int i = 0; i < 3; ++i) {
     g.origin[i] = sc.grid_origin[i];
     g.dims[i] = sc.grid_dims[i];
@@ -308,24 +315,47 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   g.cell_size = sc.grid_cell_size;
   g.max_faces_per_cell = sc.grid_max_faces_per_cell;
   g.nonempty_cells = sc.grid_nonempty_cells;
+  g.refined_cells = sc.grid_refined_cells;
+  g.leaf_cells = sc.grid_leaf_cells;
+  g.max_level = sc.grid_max_level;
   const std::uint64_t grid_at = table[static_cast<std::uint32_t>(SectionId::kGridSlots)].offset;
   if (!std::has_single_bit(g.slots.size()) || !(g.cell_size > 0) || g.dims[0] == 0 || g.dims[1] == 0 || g.dims[2] == 0)
     return corrupt(path, grid_at, "grid parameters out of range");
   std::uint64_t cells = 0;
   if (__builtin_mul_overflow(std::uint64_t{g.dims[0]} * g.dims[1], std::uint64_t{g.dims[2]}, &cells))
     return corrupt(path, grid_at, "grid dimensions overflow");
-  std::uint64_t empty = 0, used = 0;
+  if (g.max_level > kMaxRefinementLevel) return corrupt(path, grid_at, "grid refinement level out of range");
+  // Every leaf's range must lie in cell_faces and hold at most max_faces_per_cell; a refined
+  // cell's r^3 + 1 offsets must lie in sub_offsets and not decrease.
+  std::uint64_t empty = 0, used = 0, refined = 0, deepest = 0;
+  const std::uint64_t entries = g.cell_faces.size();
   for (const GridSlot& s : g.slots) {
     if (s.key == kEmptyCellKey) {
       ++empty;
       continue;
     }
     ++used;
-    if (s.key >= cells || s.begin > g.cell_faces.size() || s.count > g.cell_faces.size() - s.begin ||
-        s.count > g.max_faces_per_cell)
-      return corrupt(path, grid_at, "grid cell out of range");
+    if (s.key >= cells) return corrupt(path, grid_at, "grid cell out of range");
+    if ((s.count & kRefinedCell) == 0) {
+      if (s.begin > entries || s.count > entries - s.begin || s.count > g.max_faces_per_cell)
+        return corrupt(path, grid_at, "grid cell out of range");
+      continue;
+    }
+    const std::uint32_t level = s.count & ~kRefinedCell;
+    if (level == 0 || level > g.max_level) return corrupt(path, grid_at, "grid refinement level out of range");
+    const std::uint64_t n = (std::uint64_t{1} << (3 * level)) + 1;
+    if (s.begin > g.sub_offsets.size() || n > g.sub_offsets.size() - s.begin)
+      return corrupt(path, grid_at, "grid sub-cell offsets out of range");
+    const std::uint32_t* o = g.sub_offsets.data() + s.begin;
+    if (o[n - 1] > entries) return corrupt(path, grid_at, "grid sub-cell out of range");
+    for (std::uint64_t i = 0; i + 1 < n; ++i)
+      if (o[i + 1] < o[i] || o[i + 1] - o[i] > g.max_faces_per_cell)
+        return corrupt(path, grid_at, "grid sub-cell out of range");
+    ++refined;
+    deepest = std::max<std::uint64_t>(deepest, level);
   }
-  if (empty == 0 || used != g.nonempty_cells) return corrupt(path, grid_at, "grid table is inconsistent");
+  if (empty == 0 || used != g.nonempty_cells || refined != g.refined_cells || deepest != g.max_level)
+    return corrupt(path, grid_at, "grid table is inconsistent");
   if (!all_below(g.cell_faces, F)) return corrupt(path, grid_at, "grid face id out of range");
 
   HapticModel model;
@@ -348,6 +378,9 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   r.grid.bound_reached = sc.grid_bound_reached != 0;
   r.grid.mean_faces_per_nonempty_cell = sc.grid_mean_faces_per_nonempty_cell;
   r.grid.nonempty_cells = g.nonempty_cells;
+  r.grid.refined_cells = g.refined_cells;
+  r.grid.leaf_cells = g.leaf_cells;
+  r.grid.finest_cell_size = model.grid.finest_cell_size();
   r.grid.bytes = model.grid.bytes();
   r.bytes_total = model.mesh.bytes() + r.grid.bytes;
   return model;

@@ -11,7 +11,7 @@
 
 namespace tangible {
 
-inline constexpr std::uint32_t kCacheVersion = 1;
+inline constexpr std::uint32_t kCacheVersion = 2;  // 2: the two-level grid (sub-cell offsets)
 
 // Written to a temporary file and renamed, so an interrupted write never leaves a cache that
 // looks valid.

@@ -66,6 +66,9 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   report.grid.sizes_tried = grid_report.iterations;
   report.grid.mean_faces_per_nonempty_cell = grid_report.mean_faces_per_nonempty_cell;
   report.grid.nonempty_cells = g.nonempty_cells;
+  report.grid.refined_cells = g.refined_cells;
+  report.grid.leaf_cells = g.leaf_cells;
+  report.grid.finest_cell_size = model.grid.finest_cell_size();
   report.grid.bytes = model.grid.bytes();
   report.bytes_total = model.mesh.bytes() + report.grid.bytes;
   return model;

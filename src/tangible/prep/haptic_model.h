@@ -23,8 +23,11 @@ struct GridStats {
   std::uint32_t bound = 0;  // the max_faces_per_cell asked for
   bool bound_reached = true;
   std::uint32_t sizes_tried = 0;  // cell sizes the search counted (0 when loaded from a cache)
-  double mean_faces_per_nonempty_cell = 0;
-  std::uint32_t nonempty_cells = 0;
+  double mean_faces_per_nonempty_cell = 0;  // over non-empty leaves
+  std::uint32_t nonempty_cells = 0;         // top cells
+  std::uint32_t refined_cells = 0;          // top cells cut into sub-cells
+  std::uint32_t leaf_cells = 0;             // non-empty leaves (unrefined top cells and sub-cells)
+  double finest_cell_size = 0;              // the smallest leaf's edge
   std::uint64_t bytes = 0;
 };
 

@@ -18,23 +18,34 @@
 
 // The uniform grid of paper Sec. 3.2 ("the size of the cell is determined by the highest local
 // density of the mesh ... we identify the largest number of polygons in one cell ... and adjust
-// the cell size based on this number"), stored sparsely:
-//   1. A counting pass per trial cell size: every face visits the cells of its bounding box that
-//      its triangle really overlaps (triangle_overlaps_box) and bumps a counter in a concurrent
-//      open-addressing table. Only counts are kept, no (cell, face) pairs.
-//   2. The size search: faces per cell scale with cell area on a surface, so the size is scaled
-//      by sqrt(0.9 * bound / max), within the bracket of the largest size that fits and the smallest that does not, until the fullest
-//      cell holds between 80% and 100% of the bound, at most 8 sizes.
-//   3. The final pass: the counted keys, sorted, are inserted one by one into the GridSlot table
-//      (so its layout does not depend on thread timing), each cell gets its range of cell_faces,
-//      a second parallel pass writes the face ids and each cell's range is sorted.
-
+// the cell size based on this number"), made two-level and sparse so that the densest spot
+// does not set the cell size of the whole mesh:
+//   1. The top cell size from the typical density: s = sqrt(aim * a), a the median face area
+//      (a cell cut by the surface holds about s^2 / a faces, counting those that straddle its
+//      sides: measured on the 1M-face monstree, 16.8 faces per non-empty cell for aim 16). One counting pass (every
+//      face bumps a concurrent open-addressing counter for each top cell its triangle really
+//      overlaps); while the measured mean per non-empty cell is off the aim by more than 1.4x
+//      the size is rescaled by (aim / mean)^(1/2) (then by the measured exponent) and counted
+//      again, at most 3 times.
+//      The aim, bound / 4 = 16 faces per non-empty top cell, measured on the 10M-face monstree
+//      (docs/benchmarks.md): 2.2 entries per face and 16 B of table per 16 faces, and few
+//      enough cells above the bound that refining them stays a small part of the build.
+//   2. The top level: counted keys, sorted, go one by one into the GridSlot table (its layout
+//      a function of the key set), a parallel pass writes the face ids, each cell's run sorted.
+//   3. Every top cell over the bound is refined on its own (in parallel over such cells):
+//      r = 2, 4, .. 32 sub-cells per axis, each of its faces tested against the sub-cells of
+//      its bounding box, until every sub-cell holds <= bound faces, the most faces on one
+//      vertex (no refinement gets under that), or a doubling of r no longer lowers the fullest
+//      sub-cell (coincident faces). Its sub-cells are stored densely (r^3 + 1 offsets).
+//   4. The final cell_faces: cells in key order, each unrefined cell's run or a refined cell's
+//      sub-cell runs, so the bytes are the same whatever the number of threads.
 namespace tangible {
 namespace {
 
 constexpr std::uint32_t kMaxCellsPerAxis = 1u << 21;  // dims product < 2^63: keys never reach kEmptyCellKey
 constexpr int kMaxSearchIterations = 8;
 constexpr std::uint64_t kMaxPairsPerFace = 64;
+constexpr int kMaxRescales = 3;  // counting passes after the first, to bring the mean near the aim
 
 // Where the cells lie: origin, cell size and dims, from the vertices' bounding box.
 struct Layout {
@@ -84,36 +95,58 @@ double min_cell_size(const Aabb& box) {
   return extent / static_cast<double>(kMaxCellsPerAxis - 2);
 }
 
-// Cells [first, last] on one axis whose closed extent meets [lo, hi]; exact against the planes.
-void cell_range(const Layout& layout, int axis, double lo, double hi, std::uint32_t& first, std::uint32_t& last) {
-  const std::uint32_t top = layout.dims[axis] - 1;
-  const double inv = 1.0 / static_cast<double>(layout.cell_size);
-  const auto guess = [&](double x) {
-    const double u = std::floor((x - layout.boundary(axis, 0)) * inv);
-    return u <= 0.0 ? 0u : (u >= static_cast<double>(top) ? top : static_cast<std::uint32_t>(u));
-  };
-  first = guess(lo);
-  while (first > 0 && layout.boundary(axis, first) >= lo) --first;
-  while (first < top && layout.boundary(axis, first + 1) < lo) ++first;
-  last = guess(hi);
-  while (last < top && layout.boundary(axis, last + 1) <= hi) ++last;
-  while (last > 0 && layout.boundary(axis, last) > hi) --last;
+
+// The boundaries of one level's lattice (grid_boundary with `level`) and the index range the
+// faces are limited to: the whole grid for the top level, one top cell for its sub-cells.
+// boundary() is grid_boundary(origin, cell_size, level, k), with the leaf size computed once.
+struct Lattice {
+  std::array<float, 3> origin{};
+  double size = 0;      // grid_leaf_size(cell_size, level)
+  double inv_size = 0;  // 1 / size, for first guesses only
+  std::uint64_t first[3] = {0, 0, 0};
+  std::uint64_t last[3] = {0, 0, 0};
+
+  Lattice(const std::array<float, 3>& origin_in, float cell_size, std::uint32_t level)
+      : origin(origin_in), size(grid_leaf_size(cell_size, level)), inv_size(1.0 / size) {}
+  double boundary(int axis, std::uint64_t k) const { return grid_leaf_boundary(origin[axis], size, k); }
+};
+
+Lattice top_lattice(const Layout& layout) {
+  Lattice l(layout.origin, layout.cell_size, 0);
+  for (int axis = 0; axis < 3; ++axis) l.last[axis] = layout.dims[axis] - 1;
+  return l;
 }
 
-// Calls emit(key) for every cell whose closed box the face's closed triangle overlaps.
+// Cells [first, last] on one axis whose closed extent meets [lo, hi]; exact against the planes.
+void cell_range(const Lattice& lattice, int axis, double lo, double hi, std::uint64_t& first, std::uint64_t& last) {
+  const std::uint64_t bottom = lattice.first[axis];
+  const std::uint64_t top = lattice.last[axis];
+  const auto guess = [&](double x) {
+    const double u = std::floor((x - lattice.boundary(axis, 0)) * lattice.inv_size);
+    return u <= static_cast<double>(bottom) ? bottom : (u >= static_cast<double>(top) ? top : static_cast<std::uint64_t>(u));
+  };
+  first = guess(lo);
+  while (first > bottom && lattice.boundary(axis, first) >= lo) --first;
+  while (first < top && lattice.boundary(axis, first + 1) < lo) ++first;
+  last = guess(hi);
+  while (last < top && lattice.boundary(axis, last + 1) <= hi) ++last;
+  while (last > bottom && lattice.boundary(axis, last) > hi) --last;
+}
+
+// Calls emit(x, y, z) (lattice indices) for every cell of the lattice's range whose closed box
+// the closed triangle a, b, c overlaps.
 template <typename Emit>
-void for_each_cell_of_face(const Layout& layout, const MeshView& mesh, std::size_t f, Emit&& emit) {
-  const Vec3d a = mesh.vertex(mesh.faces[3 * f]).cast<double>();
-  const Vec3d b = mesh.vertex(mesh.faces[3 * f + 1]).cast<double>();
-  const Vec3d c = mesh.vertex(mesh.faces[3 * f + 2]).cast<double>();
+void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec3d& b, const Vec3d& c, Emit&& emit) {
   const Vec3d lo = a.cwiseMin(b).cwiseMin(c);
   const Vec3d hi = a.cwiseMax(b).cwiseMax(c);
-  std::uint32_t first[3];
-  std::uint32_t last[3];
-  for (int axis = 0; axis < 3; ++axis) cell_range(layout, axis, lo[axis], hi[axis], first[axis], last[axis]);
+  std::uint64_t first[3];
+  std::uint64_t last[3];
+  for (int axis = 0; axis < 3; ++axis) cell_range(lattice, axis, lo[axis], hi[axis], first[axis], last[axis]);
   if (first[0] == last[0] && first[1] == last[1] && first[2] == last[2]) {
-    // Inside one cell's box on every axis: the overlap test's first exact check says yes.
-    emit(layout.key(first[0], first[1], first[2]));
+    // One cell on every axis: a corner of the triangle lies in it (the whole grid's box holds
+    // the triangle; a top cell's sub-range is only asked for faces overlapping the top cell,
+    // whose overlap with it then lies in this one sub-cell).
+    emit(first[0], first[1], first[2]);
     return;
   }
   // A cell holding a corner overlaps without further test (most cells of a small face); the
@@ -124,24 +157,36 @@ void for_each_cell_of_face(const Layout& layout, const MeshView& mesh, std::size
   };
   Vec3d cell_lo;
   Vec3d cell_hi;
-  for (std::uint32_t z = first[2]; z <= last[2]; ++z) {
-    cell_lo.z() = layout.boundary(2, z);
-    cell_hi.z() = layout.boundary(2, z + 1);
-    for (std::uint32_t y = first[1]; y <= last[1]; ++y) {
-      cell_lo.y() = layout.boundary(1, y);
-      cell_hi.y() = layout.boundary(1, y + 1);
-      for (std::uint32_t x = first[0]; x <= last[0]; ++x) {
-        cell_lo.x() = layout.boundary(0, x);
-        cell_hi.x() = layout.boundary(0, x + 1);
+  for (std::uint64_t z = first[2]; z <= last[2]; ++z) {
+    cell_lo.z() = lattice.boundary(2, z);
+    cell_hi.z() = lattice.boundary(2, z + 1);
+    for (std::uint64_t y = first[1]; y <= last[1]; ++y) {
+      cell_lo.y() = lattice.boundary(1, y);
+      cell_hi.y() = lattice.boundary(1, y + 1);
+      for (std::uint64_t x = first[0]; x <= last[0]; ++x) {
+        cell_lo.x() = lattice.boundary(0, x);
+        cell_hi.x() = lattice.boundary(0, x + 1);
         if (inside(a, cell_lo, cell_hi) || inside(b, cell_lo, cell_hi) || inside(c, cell_lo, cell_hi)) {
-          emit(layout.key(x, y, z));
+          emit(x, y, z);
           continue;
         }
         if (!triangle) triangle.emplace(a, b, c);
-        if (triangle->overlaps(cell_lo, cell_hi)) emit(layout.key(x, y, z));
+        if (triangle->overlaps(cell_lo, cell_hi)) emit(x, y, z);
       }
     }
   }
+}
+
+// Calls emit(key) for every top cell whose closed box the face's closed triangle overlaps.
+template <typename Emit>
+void for_each_cell_of_face(const Layout& layout, const Lattice& lattice, const MeshView& mesh, std::size_t f,
+                           Emit&& emit) {
+  for_each_cell_of_triangle(lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(),
+                            mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
+                            mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(),
+                            [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+                              emit(x + std::uint64_t{layout.dims[0]} * (y + std::uint64_t{layout.dims[1]} * z));
+                            });
 }
 
 std::uint64_t next_power_of_two(std::uint64_t n) {
@@ -206,11 +251,12 @@ CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t
   std::atomic<bool> overflow{false};
   std::uint64_t* keys = out.keys.data();
   std::uint32_t* counts = out.counts.data();
+  const Lattice lattice = top_lattice(layout);
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       if (overflow.load(std::memory_order_relaxed)) return;
-      for_each_cell_of_face(layout, mesh, f, [&](std::uint64_t key) {
+      for_each_cell_of_face(layout, lattice, mesh, f, [&](std::uint64_t key) {
         for (std::uint64_t h = CellCounts::home(key, capacity);; h = h + 1 == capacity ? 0 : h + 1) {
           std::atomic_ref<std::uint64_t> slot(keys[h]);
           std::uint64_t seen = slot.load(std::memory_order_relaxed);
@@ -266,49 +312,6 @@ CellCounts count_cells_retrying(const Layout& layout, const MeshView& mesh, std:
 }
 
 // A first cell size: twice the median edge length of (up to 2^18 evenly spaced) faces.
-double median_edge_cell_size(const MeshView& mesh, const Aabb& box) {
-  const std::size_t face_count = mesh.face_count();
-  const std::size_t stride = std::max<std::size_t>(1, face_count >> 18);
-  std::vector<float> lengths;
-  lengths.reserve(3 * (face_count / stride + 1));
-  for (std::size_t f = 0; f < face_count; f += stride) {
-    const Vec3f a = mesh.vertex(mesh.faces[3 * f]);
-    const Vec3f b = mesh.vertex(mesh.faces[3 * f + 1]);
-    const Vec3f c = mesh.vertex(mesh.faces[3 * f + 2]);
-    lengths.push_back((b - a).norm());
-    lengths.push_back((c - b).norm());
-    lengths.push_back((a - c).norm());
-  }
-  std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2), lengths.end());
-  double size = 2.0 * lengths[lengths.size() / 2];
-  if (!(size > 0.0) || !std::isfinite(size)) size = box.extent().cast<double>().maxCoeff();
-  if (!(size > 0.0)) size = std::max(1e-6, 1e-3 * box.max.cwiseAbs().cast<double>().maxCoeff());
-  return size;
-}
-
-// A first cell size aimed at the densest region, so the search starts near its answer: a cell
-// of size s cut by a surface holds about 2 s^2 / a faces of area a (the plane's section of a
-// cube is between s^2 and 1.7 s^2, plus the faces straddling its sides), and the densest
-// region's faces have about the 2nd-percentile area.
-double dense_region_cell_size(const MeshView& mesh, const Aabb& box, std::uint32_t target) {
-  const std::size_t face_count = mesh.face_count();
-  const std::size_t stride = std::max<std::size_t>(1, face_count >> 18);
-  std::vector<double> areas;
-  areas.reserve(face_count / stride + 1);
-  for (std::size_t f = 0; f < face_count; f += stride) {
-    const Vec3d a = mesh.vertex(mesh.faces[3 * f]).cast<double>();
-    const Vec3d b = mesh.vertex(mesh.faces[3 * f + 1]).cast<double>();
-    const Vec3d c = mesh.vertex(mesh.faces[3 * f + 2]).cast<double>();
-    const double area = 0.5 * (b - a).cross(c - a).norm();
-    if (area > 0) areas.push_back(area);
-  }
-  if (areas.empty()) return median_edge_cell_size(mesh, box);
-  const auto nth = areas.begin() + static_cast<std::ptrdiff_t>(areas.size() / 50);
-  std::nth_element(areas.begin(), nth, areas.end());
-  const double size = std::sqrt(0.9 * double(target) * *nth / 2.0);
-  return std::isfinite(size) && size > 0 ? size : median_edge_cell_size(mesh, box);
-}
-
 // The largest number of faces sharing one vertex: a cell holding that vertex holds them all,
 // whatever its size, so the search cannot go below it.
 std::uint32_t max_faces_on_a_vertex(const MeshView& mesh) {
@@ -335,75 +338,254 @@ double total_area(const MeshView& mesh) {
       [](double x, double y) { return x + y; });
 }
 
-struct Storage {
+
+// The median area of (up to 2^18 evenly spaced) faces with positive area; 0 when none has any.
+double median_face_area(const MeshView& mesh) {
+  const std::size_t face_count = mesh.face_count();
+  const std::size_t stride = std::max<std::size_t>(1, face_count >> 18);
+  std::vector<double> areas;
+  areas.reserve(face_count / stride + 1);
+  for (std::size_t f = 0; f < face_count; f += stride) {
+    const Vec3d a = mesh.vertex(mesh.faces[3 * f]).cast<double>();
+    const Vec3d b = mesh.vertex(mesh.faces[3 * f + 1]).cast<double>();
+    const Vec3d c = mesh.vertex(mesh.faces[3 * f + 2]).cast<double>();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (area > 0 && std::isfinite(area)) areas.push_back(area);
+  }
+  if (areas.empty()) return 0;
+  const auto mid = areas.begin() + static_cast<std::ptrdiff_t>(areas.size() / 2);
+  std::nth_element(areas.begin(), mid, areas.end());
+  return *mid;
+}
+
+// The top level (step 2): slots, and each cell's sorted faces in a temporary cell_faces.
+struct TopLevel {
   std::vector<GridSlot> slots;
-  std::vector<std::uint32_t> cell_faces;
+  std::vector<std::uint32_t> faces;        // cell_faces of the top cells, in key order
+  std::vector<std::uint64_t> keys;         // the cells in key order
+  std::vector<std::uint32_t> counts;       // faces of each cell
+  std::vector<std::uint64_t> begins;       // its first entry in `faces`
+  std::vector<std::uint64_t> slot_index;   // its slot
+  std::uint32_t max_count = 0;
 };
 
-// Step 3: the GridSlot table and cell_faces from the counts of the chosen layout.
-UniformGrid assemble(const Layout& layout, const MeshView& mesh, CellCounts counts) {
-  // The cells in key order with their counts, then the counting table goes before the slots
-  // are allocated.
-  std::vector<std::uint64_t> cell_keys;
-  cell_keys.reserve(counts.cells);
+TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts counts) {
+  TopLevel top;
+  top.keys.reserve(counts.cells);
   for (std::uint64_t key : counts.keys)
-    if (key != kEmptyCellKey) cell_keys.push_back(key);
-  tbb::parallel_sort(cell_keys.begin(), cell_keys.end());
-  std::vector<std::uint32_t> cell_counts(cell_keys.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cell_keys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) cell_counts[i] = counts.count_of(cell_keys[i]);
+    if (key != kEmptyCellKey) top.keys.push_back(key);
+  tbb::parallel_sort(top.keys.begin(), top.keys.end());
+  top.counts.resize(top.keys.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) top.counts[i] = counts.count_of(top.keys[i]);
   });
-  const std::uint32_t max_count = counts.max_count;
-  const std::uint64_t pairs = counts.pairs;
-  counts = CellCounts{};
+  top.max_count = counts.max_count;
+  counts = CellCounts{};  // the counting table goes before the slots are allocated
 
-  auto storage = std::make_shared<Storage>();
-  const std::uint64_t capacity = next_power_of_two(std::max<std::uint64_t>(2, 2 * cell_keys.size()));
+  const std::uint64_t capacity = next_power_of_two(std::max<std::uint64_t>(2, 2 * top.keys.size()));
   const std::uint64_t mask = capacity - 1;
-  assign_with_huge_pages(storage->slots, capacity, GridSlot{kEmptyCellKey, 0, 0});
+  assign_with_huge_pages(top.slots, capacity, GridSlot{kEmptyCellKey, 0, 0});
+  top.begins.resize(top.keys.size());
+  top.slot_index.resize(top.keys.size());
   std::uint64_t begin = 0;
-  // Serial, in key order: the table's layout is a function of the key set alone, and cells
-  // close in x, y, z get close ranges of cell_faces.
-  for (std::size_t i = 0; i < cell_keys.size(); ++i) {
-    std::uint64_t h = grid_cell_hash(cell_keys[i]) & mask;
-    while (storage->slots[h].key != kEmptyCellKey) h = (h + 1) & mask;
-    storage->slots[h] = GridSlot{cell_keys[i], static_cast<std::uint32_t>(begin), 0};  // count fills below
-    begin += cell_counts[i];
+  // Serial, in key order: the table's layout is a function of the key set alone.
+  for (std::size_t i = 0; i < top.keys.size(); ++i) {
+    std::uint64_t h = grid_cell_hash(top.keys[i]) & mask;
+    while (top.slots[h].key != kEmptyCellKey) h = (h + 1) & mask;
+    top.slots[h] = GridSlot{top.keys[i], 0, 0};  // begin and count: in the final step
+    top.slot_index[i] = h;
+    top.begins[i] = begin;
+    begin += top.counts[i];
   }
-  assert(begin == pairs && begin <= std::numeric_limits<std::uint32_t>::max());
-  (void)pairs;
-  const std::size_t cell_count = cell_keys.size();
-  std::vector<std::uint64_t>().swap(cell_keys);
-  std::vector<std::uint32_t>().swap(cell_counts);
-  resize_with_huge_pages(storage->cell_faces, begin);
+  resize_with_huge_pages(top.faces, begin);
 
-  GridSlot* slots = storage->slots.data();
-  std::uint32_t* cell_faces = storage->cell_faces.data();
+  // Fill: the slot's count serves as the fill cursor, begin holds the cell's index.
+  GridSlot* slots = top.slots.data();
+  for (std::size_t i = 0; i < top.keys.size(); ++i) slots[top.slot_index[i]].begin = static_cast<std::uint32_t>(i);
+  std::uint32_t* cell_faces = top.faces.data();
+  const std::uint64_t* begins = top.begins.data();
+  const Lattice lattice = top_lattice(layout);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      for_each_cell_of_face(layout, mesh, f, [&](std::uint64_t key) {
+      for_each_cell_of_face(layout, lattice, mesh, f, [&](std::uint64_t key) {
         std::uint64_t h = grid_cell_hash(key) & mask;
         while (slots[h].key != key) h = (h + 1) & mask;
         const std::uint32_t k = std::atomic_ref<std::uint32_t>(slots[h].count).fetch_add(1, std::memory_order_relaxed);
-        cell_faces[slots[h].begin + k] = static_cast<std::uint32_t>(f);
+        cell_faces[begins[slots[h].begin] + k] = static_cast<std::uint32_t>(f);
       });
     }
   });
   // Threads wrote each cell's faces in any order: sort them, so the result is deterministic.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, capacity, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
-      if (slots[i].key != kEmptyCellKey && slots[i].count > 1)
-        std::sort(cell_faces + slots[i].begin, cell_faces + slots[i].begin + slots[i].count);
+      std::sort(cell_faces + begins[i], cell_faces + begins[i] + top.counts[i]);
+  });
+  return top;
+}
+
+// One refined top cell (step 3): sub-cell offsets relative to its own `faces`.
+struct Refinement {
+  std::uint32_t level = 0;  // 0: left unrefined
+  std::vector<std::uint32_t> offsets;
+  std::vector<std::uint32_t> faces;
+  std::uint32_t max_count = 0;
+  std::uint32_t nonempty = 0;
+};
+
+Refinement refine_cell(const Layout& layout, const MeshView& mesh, std::uint64_t key,
+                       std::span<const std::uint32_t> cell_faces, std::uint32_t bound, std::uint32_t stop_at) {
+  const std::uint64_t nx = layout.dims[0], ny = layout.dims[1];
+  const std::uint64_t cell[3] = {key % nx, key / nx % ny, key / nx / ny};
+  Refinement best;
+  best.max_count = static_cast<std::uint32_t>(cell_faces.size());
+  std::vector<std::uint32_t> counts;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // (sub-cell, face), faces increasing
+  for (std::uint32_t level = 1; level <= kMaxRefinementLevel; ++level) {
+    const std::uint64_t r = std::uint64_t{1} << level;
+    Lattice lattice(layout.origin, layout.cell_size, level);
+    for (int axis = 0; axis < 3; ++axis) {
+      lattice.first[axis] = cell[axis] << level;
+      lattice.last[axis] = lattice.first[axis] + r - 1;
+    }
+    counts.assign(r * r * r, 0);
+    pairs.clear();
+    for (const std::uint32_t f : cell_faces) {
+      for_each_cell_of_triangle(lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(),
+                                mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
+                                mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(),
+                                [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+                                  const auto s = static_cast<std::uint32_t>(
+                                      (x - lattice.first[0]) + r * ((y - lattice.first[1]) + r * (z - lattice.first[2])));
+                                  ++counts[s];
+                                  pairs.emplace_back(s, f);
+                                });
+    }
+    const std::uint32_t max_count = *std::max_element(counts.begin(), counts.end());
+    if (max_count >= best.max_count) break;  // no progress: coincident or fanned faces
+    best.level = level;
+    best.max_count = max_count;
+    best.offsets.assign(r * r * r + 1, 0);
+    best.nonempty = 0;
+    for (std::size_t s = 0; s < counts.size(); ++s) {
+      best.offsets[s + 1] = best.offsets[s] + counts[s];
+      best.nonempty += counts[s] > 0 ? 1u : 0u;
+    }
+    best.faces.resize(pairs.size());
+    for (std::size_t s = 0; s < counts.size(); ++s) counts[s] = best.offsets[s];
+    for (const auto& [s, f] : pairs) best.faces[counts[s]++] = f;  // stable: faces stay increasing
+    if (max_count <= bound || max_count <= stop_at) break;
+  }
+  return best;
+}
+
+struct Storage {
+  std::vector<GridSlot> slots;
+  std::vector<std::uint32_t> cell_faces;
+  std::vector<std::uint32_t> sub_offsets;
+};
+
+struct BuildStats {
+  std::uint32_t max_count = 0;
+  std::uint64_t entries = 0;
+  std::uint64_t leaves = 0;
+};
+
+// Steps 3 and 4.
+UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, std::uint32_t bound,
+                     std::uint32_t stop_at, BuildStats& stats) {
+  std::vector<std::size_t> heavy;
+  for (std::size_t i = 0; i < top.keys.size(); ++i)
+    if (top.counts[i] > bound) heavy.push_back(i);
+  std::vector<Refinement> refined(heavy.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, heavy.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t h = r.begin(); h != r.end(); ++h) {
+      const std::size_t i = heavy[h];
+      refined[h] = refine_cell(layout, mesh, top.keys[i],
+                               std::span<const std::uint32_t>(top.faces).subspan(top.begins[i], top.counts[i]), bound,
+                               stop_at);
+    }
+  });
+
+  // Where each cell goes in the final arrays, in key order.
+  const std::size_t n = top.keys.size();
+  std::vector<std::uint64_t> begin(n), sub_begin(n);
+  std::vector<std::uint32_t> refinement_of(n, ~0u);
+  for (std::size_t h = 0; h < heavy.size(); ++h)
+    if (refined[h].level > 0) refinement_of[heavy[h]] = static_cast<std::uint32_t>(h);
+  std::uint64_t entries = 0, offsets = 0, leaves = 0;
+  std::uint32_t max_count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    begin[i] = entries;
+    sub_begin[i] = offsets;
+    if (refinement_of[i] == ~0u) {
+      entries += top.counts[i];
+      leaves += 1;
+      max_count = std::max(max_count, top.counts[i]);
+    } else {
+      const Refinement& ref = refined[refinement_of[i]];
+      entries += ref.faces.size();
+      offsets += ref.offsets.size();
+      leaves += ref.nonempty;
+      max_count = std::max(max_count, ref.max_count);
+    }
+  }
+  // 32-bit offsets: should refinement ever overflow them, the top level stays unrefined.
+  if (entries > std::numeric_limits<std::uint32_t>::max() || offsets > std::numeric_limits<std::uint32_t>::max()) {
+    refinement_of.assign(n, ~0u);
+    entries = top.faces.size();
+    offsets = 0;
+    leaves = n;
+    max_count = top.max_count;
+    for (std::size_t i = 0; i < n; ++i) begin[i] = top.begins[i];
+  }
+  stats = BuildStats{max_count, entries, leaves};
+
+  auto storage = std::make_shared<Storage>();
+  storage->slots = std::move(top.slots);
+  resize_with_huge_pages(storage->cell_faces, entries);
+  resize_with_huge_pages(storage->sub_offsets, offsets);
+  std::uint32_t refined_cells = 0;
+  std::uint32_t max_level = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    GridSlot& slot = storage->slots[top.slot_index[i]];
+    if (refinement_of[i] == ~0u) {
+      slot.begin = static_cast<std::uint32_t>(begin[i]);
+      slot.count = top.counts[i];
+    } else {
+      const std::uint32_t level = refined[refinement_of[i]].level;
+      slot.begin = static_cast<std::uint32_t>(sub_begin[i]);
+      slot.count = kRefinedCell | level;
+      ++refined_cells;
+      max_level = std::max(max_level, level);
+    }
+  }
+  std::uint32_t* cell_faces = storage->cell_faces.data();
+  std::uint32_t* sub_offsets = storage->sub_offsets.data();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      if (refinement_of[i] == ~0u) {
+        std::copy_n(top.faces.data() + top.begins[i], top.counts[i], cell_faces + begin[i]);
+        continue;
+      }
+      const Refinement& ref = refined[refinement_of[i]];
+      std::copy(ref.faces.begin(), ref.faces.end(), cell_faces + begin[i]);
+      for (std::size_t s = 0; s < ref.offsets.size(); ++s)
+        sub_offsets[sub_begin[i] + s] = static_cast<std::uint32_t>(begin[i] + ref.offsets[s]);
+    }
   });
 
   UniformGrid::Arrays arrays;
   arrays.slots = storage->slots;
   arrays.cell_faces = storage->cell_faces;
+  arrays.sub_offsets = storage->sub_offsets;
   arrays.origin = layout.origin;
   arrays.cell_size = layout.cell_size;
   arrays.dims = layout.dims;
   arrays.max_faces_per_cell = max_count;
-  arrays.nonempty_cells = static_cast<std::uint32_t>(cell_count);
+  arrays.nonempty_cells = static_cast<std::uint32_t>(n);
+  arrays.refined_cells = refined_cells;
+  arrays.leaf_cells = static_cast<std::uint32_t>(std::min<std::uint64_t>(leaves, std::numeric_limits<std::uint32_t>::max()));
+  arrays.max_level = max_level;
   return UniformGrid(arrays, std::move(storage));
 }
 
@@ -428,22 +610,59 @@ bool UniformGrid::cell_of(const Vec3f& p, CellCoord& out) const noexcept {
   return true;
 }
 
-std::span<const FaceId> UniformGrid::faces_in_cell(const CellCoord& c) const noexcept {
-  if (a_.slots.empty() || c.x >= a_.dims[0] || c.y >= a_.dims[1] || c.z >= a_.dims[2]) return {};
-  const std::uint64_t key = cell_key(c);
-  const std::uint64_t mask = a_.slots.size() - 1;
-  for (std::uint64_t h = grid_cell_hash(key) & mask;; h = (h + 1) & mask) {
-    const GridSlot& slot = a_.slots[h];
-    if (slot.key == key) return a_.cell_faces.subspan(slot.begin, slot.count);
-    if (slot.key == kEmptyCellKey) return {};
+
+bool UniformGrid::leaf_of(const Vec3f& p, GridLeaf& out) const noexcept {
+  CellCoord c;
+  if (!cell_of(p, c)) return false;
+  out = GridLeaf{c, level_of(c), {0, 0, 0}};
+  if (out.level == 0) return true;
+  const std::uint32_t index[3] = {c.x, c.y, c.z};
+  std::uint32_t sub[3];
+  const std::uint64_t r = std::uint64_t{1} << out.level;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double x = p[axis];
+    const std::uint64_t first = std::uint64_t{index[axis]} << out.level;
+    const std::uint64_t last = first + r - 1;
+    const double u = std::floor((x - grid_boundary(a_.origin[axis], a_.cell_size, 0)) /
+                                std::ldexp(static_cast<double>(a_.cell_size), -static_cast<int>(out.level)));
+    std::uint64_t k = u <= static_cast<double>(first) ? first : (u >= static_cast<double>(last) ? last : static_cast<std::uint64_t>(u));
+    while (k > first && x < grid_boundary(a_.origin[axis], a_.cell_size, out.level, k)) --k;
+    while (k < last && x >= grid_boundary(a_.origin[axis], a_.cell_size, out.level, k + 1)) ++k;
+    sub[axis] = static_cast<std::uint32_t>(k - first);
   }
+  out.sub = CellCoord{sub[0], sub[1], sub[2]};
+  return true;
+}
+
+std::uint32_t UniformGrid::level_of(const CellCoord& c) const noexcept {
+  const GridSlot* slot = find_slot(c);
+  return slot != nullptr && (slot->count & kRefinedCell) != 0 ? slot->count & ~kRefinedCell : 0;
+}
+
+std::span<const FaceId> UniformGrid::faces_in_leaf(const GridLeaf& leaf) const noexcept {
+  const GridSlot* slot = find_slot(leaf.cell);
+  if (slot == nullptr) return {};
+  if ((slot->count & kRefinedCell) == 0)
+    return leaf.level == 0 ? a_.cell_faces.subspan(slot->begin, slot->count) : std::span<const FaceId>();
+  const std::uint32_t level = slot->count & ~kRefinedCell;
+  const std::uint32_t r = 1u << level;
+  if (leaf.level != level || leaf.sub.x >= r || leaf.sub.y >= r || leaf.sub.z >= r) return {};
+  const std::uint32_t s = leaf.sub.x + r * (leaf.sub.y + r * leaf.sub.z);
+  const std::uint32_t* offsets = a_.sub_offsets.data() + slot->begin;
+  return a_.cell_faces.subspan(offsets[s], offsets[s + 1] - offsets[s]);
 }
 
 void UniformGrid::cell_bounds(const CellCoord& c, Vec3d& lo, Vec3d& hi) const noexcept {
-  const std::uint32_t index[3] = {c.x, c.y, c.z};
+  leaf_bounds(GridLeaf{c, 0, {0, 0, 0}}, lo, hi);
+}
+
+void UniformGrid::leaf_bounds(const GridLeaf& leaf, Vec3d& lo, Vec3d& hi) const noexcept {
+  const std::uint32_t index[3] = {leaf.cell.x, leaf.cell.y, leaf.cell.z};
+  const std::uint32_t sub[3] = {leaf.sub.x, leaf.sub.y, leaf.sub.z};
   for (int axis = 0; axis < 3; ++axis) {
-    lo[axis] = grid_boundary(a_.origin[axis], a_.cell_size, index[axis]);
-    hi[axis] = grid_boundary(a_.origin[axis], a_.cell_size, index[axis] + 1);
+    const std::uint64_t k = (std::uint64_t{index[axis]} << leaf.level) + sub[axis];
+    lo[axis] = grid_boundary(a_.origin[axis], a_.cell_size, leaf.level, k);
+    hi[axis] = grid_boundary(a_.origin[axis], a_.cell_size, leaf.level, k + 1);
   }
 }
 
@@ -483,7 +702,9 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
       },
       [](Aabb x, const Aabb& y) { x.extend(y); return x; });
 
-  double floor_size = min_cell_size(box);
+  const std::uint32_t bound = std::max<std::uint32_t>(1, options.max_faces_per_cell);
+  const double floor_size = min_cell_size(box);
+  const double ceiling_size = std::max(2.0 * box.extent().cast<double>().maxCoeff(), floor_size);
   const std::uint64_t max_pairs =
       std::min<std::uint64_t>(kMaxPairsPerFace * face_count, std::numeric_limits<std::uint32_t>::max());
   const double area = total_area(mesh);
@@ -494,148 +715,62 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
            face_count / 4;
   };
 
-  if (options.cell_size > 0) {
-    double size = std::max<double>(options.cell_size, floor_size);
-    for (;;) {
-      const Layout layout = make_layout(box, size);
-      CellCounts counts = count_cells_retrying(layout, mesh, expected_cells(layout.cell_size));
-      ++rep.iterations;
-      // cell_faces offsets are 32-bit: a size too fine for that grows until the pairs fit.
-      if (counts.pairs > std::numeric_limits<std::uint32_t>::max()) {
-        size *= 2;
-        continue;
-      }
-      rep.bound_reached = counts.max_count <= options.max_faces_per_cell;
-      rep.mean_faces_per_nonempty_cell =
-          counts.cells ? static_cast<double>(counts.pairs) / static_cast<double>(counts.cells) : 0.0;
-      return assemble(layout, mesh, std::move(counts));
-    }
-  }
-
-  // The size search (step 2). The target is the bound, or the most faces on one vertex when
-  // that is more: no cell size gets a cell below it.
-  const std::uint32_t bound = std::max<std::uint32_t>(1, options.max_faces_per_cell);
-  // A vertex with many faces puts them all in one cell, plus its neighbours' faces: the
-  // target leaves that a quarter more room instead of chasing it with ever smaller cells.
-  const std::uint32_t vertex_faces = max_faces_on_a_vertex(mesh);
-  const std::uint32_t target = std::max(bound, vertex_faces > bound ? vertex_faces + vertex_faces / 4 : bound);
-  const double ceiling_size = std::max(2.0 * box.extent().cast<double>().maxCoeff(), floor_size);
-  // Not below a quarter of the median-edge size: smaller starts cost many candidate cells.
-  const double edge_size = median_edge_cell_size(mesh, box);
-  double size = std::clamp(std::max(dense_region_cell_size(mesh, box, target), 0.25 * edge_size), floor_size, ceiling_size);
-
-  // What to build: the largest size within the target, or, while none is, the fewest faces
-  // in the fullest cell (ties: the larger size). Only the latest trial's table is kept, so a
-  // best trial that is not the latest is counted again at the end.
-  struct Outcome {
-    double size = 0;
-    std::uint32_t max_count = 0;
-    std::uint64_t pairs = 0;
-    std::uint64_t cells = 0;
-  };
-  Outcome best;
-  bool have_best = false;
-  bool best_fits = false;
-  CellCounts latest;
-  double latest_size = 0;
-  double largest_fit = 0;  // the bracket of sizes: [largest_fit, smallest_miss]
-  double smallest_miss = std::numeric_limits<double>::infinity();
-  std::uint32_t smallest_miss_max = 0;
-  int stalls = 0;
-  bool outlier_limited = false;
-  struct Trial {
-    double size;
-    std::uint32_t max_count;
-    std::uint64_t pairs, cells;
-  };
-  std::vector<Trial> trials;
-  // Cells of the next trial: the latest trial's, scaled by area.
-  const auto cells_expected_at = [&](double s) {
-    if (latest_size <= 0) return expected_cells(s);
-    const double scaled = static_cast<double>(latest.cells) * (latest_size / s) * (latest_size / s);
-    return static_cast<std::uint64_t>(std::min(scaled, static_cast<double>(max_pairs))) + 1;
-  };
-  for (int iteration = 0; iteration < kMaxSearchIterations || !have_best; ++iteration) {
-    const Layout layout = make_layout(box, size);
-    const double tried = layout.cell_size;
-    const std::uint64_t expected = cells_expected_at(tried);
-    latest = CellCounts{};  // one counting table at a time
-    if (candidate_cells(layout, mesh, 8 * max_pairs) > 8 * max_pairs) {
-      // Far too fine for some faces: grow without counting (see the pairs limit below).
-      ++rep.iterations;
-      floor_size = std::max(floor_size, 2.0 * tried);
-      size = floor_size;
-      latest_size = 0;
-      continue;
-    }
-    latest = count_cells_retrying(layout, mesh, expected);
-    latest_size = tried;
+  // Step 1: the top cell size.
+  const double aim = std::max(4.0, bound / 4.0);
+  const bool given = options.cell_size > 0;
+  double size = given ? static_cast<double>(options.cell_size) : std::sqrt(aim * median_face_area(mesh));
+  if (!(size > 0) || !std::isfinite(size)) size = box.extent().cast<double>().maxCoeff() / 64.0;
+  if (!(size > 0)) size = std::max(1e-6, 1e-3 * box.max.cwiseAbs().cast<double>().maxCoeff());
+  size = std::clamp(size, floor_size, ceiling_size);
+  CellCounts counts;
+  Layout layout;
+  int rescales = 0;
+  double previous_size = 0, previous_mean = 0;
+  for (;;) {
+    layout = make_layout(box, size);
     ++rep.iterations;
-    const std::uint32_t m = std::max(1u, latest.max_count);
-    const std::uint64_t pairs = latest.pairs;
-    if (pairs > max_pairs) {
-      // Too fine for memory (cells much smaller than some faces): pairs grow about as
-      // 1 / size^2, so grow past the limit and never come back below this size.
-      floor_size = std::max(floor_size, tried * 1.1 * std::sqrt(static_cast<double>(pairs) / static_cast<double>(max_pairs)));
-      size = std::max(floor_size, 2.0 * tried);
-      if (have_best && best_fits) break;
+    // Far too fine for some faces (the counting pass would visit every cell of their boxes):
+    // grow without counting.
+    if (candidate_cells(layout, mesh, 8 * max_pairs) > 8 * max_pairs && size < ceiling_size) {
+      size = std::min(ceiling_size, 2.0 * layout.cell_size);
       continue;
     }
-    trials.push_back({tried, latest.max_count, pairs, latest.cells});
-    const bool fits = m <= target;
-    if (!have_best || (fits && (!best_fits || tried > best.size)) || (!fits && !best_fits && m < best.max_count)) {
-      best = Outcome{tried, latest.max_count, pairs, latest.cells};
-      have_best = true;
-      best_fits = fits;
+    counts = count_cells_retrying(layout, mesh, expected_cells(layout.cell_size));
+    if (counts.pairs > max_pairs && size < ceiling_size) {
+      // cell_faces offsets are 32-bit, and memory: grow until the pairs fit.
+      size = std::min(ceiling_size, 2.0 * layout.cell_size);
+      continue;
     }
-    if (fits) {
-      largest_fit = std::max(largest_fit, tried);
-    } else if (tried < smallest_miss) {
-      // On a surface the fullest cell shrinks with the cell's area. Where a smaller size
-      // barely lowers it (overlapping sheets, coincident or needle faces meeting at a point),
-      // a few outlier cells, not the surface density, set the max: smaller cells would
-      // multiply the memory for nothing, so the search stops (the largest size with about
-      // the lowest max is then built, and bound_reached reports the miss).
-      if (smallest_miss_max > 0) {
-        const double predicted = smallest_miss_max * (tried / smallest_miss) * (tried / smallest_miss);
-        if (m > 0.5 * (smallest_miss_max + predicted) && ++stalls >= 1) {
-          outlier_limited = true;
-          break;
-        }
-      }
-      smallest_miss = tried;
-      smallest_miss_max = m;
-    }
-    // Close enough: within 80% of the target, or the bracket is narrow, or at the ceiling.
-    if (largest_fit > 0 && (5 * std::uint64_t{best.max_count} >= 4 * std::uint64_t{target} ||
-                            smallest_miss < 1.05 * largest_fit || largest_fit >= ceiling_size))
-      break;
-    // Faces per cell go as cell area on a surface: aim at 90% of the target.
-    double next = tried * std::sqrt(0.9 * target / m);
-    next = std::clamp(next, std::max(floor_size, tried / 16), std::min(ceiling_size, 4 * tried));
-    if (largest_fit > 0 && smallest_miss < std::numeric_limits<double>::infinity() &&
-        !(next > largest_fit && next < smallest_miss))
-      next = std::sqrt(largest_fit * smallest_miss);  // keep inside the bracket
-    if (next == tried || (!fits && !(next < tried))) break;  // at the floor
+    const double mean = counts.cells ? static_cast<double>(counts.pairs) / static_cast<double>(counts.cells) : aim;
+    if (given || rescales == kMaxRescales || (mean > aim / 1.4 && mean < aim * 1.4)) break;
+    // Faces per cell go as cell area on a surface (exponent 2); where large faces span many
+    // cells the mean grows more slowly, so after two passes the exponent is measured.
+    double exponent = 2.0;
+    if (previous_size > 0 && previous_mean > 0 && mean != previous_mean && layout.cell_size != previous_size)
+      exponent = std::clamp(std::log(mean / previous_mean) / std::log(layout.cell_size / previous_size), 0.5, 2.0);
+    previous_size = layout.cell_size;
+    previous_mean = mean;
+    ++rescales;
+    const double next =
+        std::clamp(layout.cell_size * std::pow(aim / mean, 1.0 / exponent), std::max(floor_size, layout.cell_size / 8.0),
+                   std::min(ceiling_size, layout.cell_size * 8.0));
+    if (next == layout.cell_size) break;
     size = next;
   }
-  if (outlier_limited && !best_fits) {
-    // The largest size whose max is within 10% of the lowest max seen.
-    std::uint32_t lowest = ~0u;
-    for (const Trial& t : trials) lowest = std::min(lowest, t.max_count);
-    for (const Trial& t : trials)
-      if (10 * std::uint64_t{t.max_count} <= 11 * std::uint64_t{lowest} && t.size > best.size)
-        best = Outcome{t.size, t.max_count, t.pairs, t.cells};
-  }
-  rep.bound_reached = best.max_count <= bound;
+  rep.mean_faces_per_nonempty_top_cell =
+      counts.cells ? static_cast<double>(counts.pairs) / static_cast<double>(counts.cells) : 0.0;
+
+  // Steps 2 to 4. A vertex with many faces puts them all in one leaf, plus its neighbours'
+  // faces: refinement stops within a quarter more than that instead of chasing it.
+  const std::uint32_t vertex_faces = max_faces_on_a_vertex(mesh);
+  const std::uint32_t stop_at = vertex_faces > bound ? vertex_faces + vertex_faces / 4 : bound;
+  TopLevel top = assemble_top(layout, mesh, std::move(counts));
+  BuildStats stats;
+  UniformGrid grid = assemble(layout, mesh, std::move(top), bound, stop_at, stats);
+  rep.bound_reached = stats.max_count <= bound;
   rep.mean_faces_per_nonempty_cell =
-      best.cells ? static_cast<double>(best.pairs) / static_cast<double>(best.cells) : 0.0;
-  const Layout layout = make_layout(box, best.size);
-  if (latest_size != best.size) {
-    latest = CellCounts{};
-    latest = count_cells_retrying(layout, mesh, best.cells);
-  }
-  return assemble(layout, mesh, std::move(latest));
+      stats.leaves ? static_cast<double>(stats.entries) / static_cast<double>(stats.leaves) : 0.0;
+  return grid;
 }
 
 }  // namespace tangible
