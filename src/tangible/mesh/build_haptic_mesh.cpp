@@ -77,14 +77,16 @@ void store(std::vector<float>& p, std::uint32_t i, const Vec3d& v) {
 // Counting sort of faces by vertex: CSR with each list in increasing face order.
 void build_vertex_faces(const std::vector<std::uint32_t>& faces, std::uint32_t vertex_count,
                         std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& incident) {
-  assign_with_huge_pages(offsets, std::size_t{vertex_count} + 1, std::uint32_t{0});
+  assign_prefaulted(offsets, std::size_t{vertex_count} + 1, std::uint32_t{0});
   for (std::uint32_t v : faces) ++offsets[v + 1];
   std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-  resize_with_huge_pages(incident, faces.size());
-  std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  resize_prefaulted(incident, faces.size());
+  // offsets[v] serves as v's cursor, ending at v + 1's start; one shift restores it.
   const auto face_count = static_cast<std::uint32_t>(faces.size() / 3);
   for (std::uint32_t f = 0; f < face_count; ++f)
-    for (int c = 0; c < 3; ++c) incident[cursor[faces[3 * std::size_t{f} + c]]++] = f;
+    for (int c = 0; c < 3; ++c) incident[offsets[faces[3 * std::size_t{f} + c]]++] = f;
+  std::copy_backward(offsets.begin(), offsets.end() - 1, offsets.end());
+  offsets[0] = 0;
 }
 
 struct Bounds {
@@ -139,7 +141,7 @@ std::uint32_t max_run(const std::vector<std::uint32_t>& offsets) {
 std::uint32_t count_components(std::uint32_t F, const std::vector<std::uint32_t>& edge_face_offsets,
                                const std::vector<std::uint32_t>& edge_faces) {
   std::vector<std::uint32_t> parent;
-  resize_with_huge_pages(parent, F);
+  resize_prefaulted(parent, F);
   parallel_blocks(F, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t f = begin; f < end; ++f) parent[f] = f;
   });
@@ -183,8 +185,8 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   auto s = std::make_shared<HapticMeshStorage>();
   const std::uint32_t V = mesh.vertex_count();
   const std::uint32_t F = mesh.face_count();
-  resize_with_huge_pages(s->positions, mesh.positions.size());
-  resize_with_huge_pages(s->faces, mesh.faces.size());
+  resize_prefaulted(s->positions, mesh.positions.size());
+  resize_prefaulted(s->faces, mesh.faces.size());
   parallel_blocks(F, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
     std::copy(mesh.faces.begin() + 3 * std::ptrdiff_t{begin}, mesh.faces.begin() + 3 * std::ptrdiff_t{end},
               s->faces.begin() + 3 * std::ptrdiff_t{begin});
@@ -199,7 +201,7 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   build_vertex_faces(faces, V, s->vertex_face_offsets, s->vertex_faces);
 
   // Face normals.
-  resize_with_huge_pages(s->face_normals, 3 * std::size_t{F});
+  resize_prefaulted(s->face_normals, 3 * std::size_t{F});
   parallel_range(F, [&](std::uint32_t f) {
     const Vec3d a = load(pos, faces[3 * f]), b = load(pos, faces[3 * f + 1]), c = load(pos, faces[3 * f + 2]);
     const Vec3d n = (b - a).cross(c - a);
@@ -212,8 +214,10 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   // over the vertex-face lists, so the ids are the same whatever the number of threads.
   // The counting pass also sums the vertex normals, angle-weighted (eq. 1, Thürmer and
   // Wüthrich), over the same faces.
-  resize_with_huge_pages(s->vertex_normals, 3 * std::size_t{V});
-  std::vector<std::uint32_t> edge_begin(std::size_t{V} + 1, 0), side_begin(std::size_t{V} + 1, 0);
+  resize_prefaulted(s->vertex_normals, 3 * std::size_t{V});
+  std::vector<std::uint32_t> edge_begin, side_begin;
+  assign_prefaulted(edge_begin, std::size_t{V} + 1, std::uint32_t{0});
+  assign_prefaulted(side_begin, std::size_t{V} + 1, std::uint32_t{0});
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, V, 2048), [&](const auto& r) {
     std::vector<SideOfVertex> sides;
     for (std::uint32_t v = r.begin(); v != r.end(); ++v) {
@@ -245,14 +249,14 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   std::partial_sum(edge_begin.begin(), edge_begin.end(), edge_begin.begin());
   std::partial_sum(side_begin.begin(), side_begin.end(), side_begin.begin());
   const std::uint32_t E = edge_begin[V];
-  resize_with_huge_pages(s->edges, 2 * std::size_t{E});
-  resize_with_huge_pages(s->edge_face_offsets, std::size_t{E} + 1);
-  resize_with_huge_pages(s->face_edges, faces.size());
-  resize_with_huge_pages(s->edge_faces, faces.size());  // every side is one (edge, face) incidence
-  resize_with_huge_pages(s->edge_normals, 3 * std::size_t{E});
-  resize_with_huge_pages(s->edge_flags, E);
+  resize_prefaulted(s->edges, 2 * std::size_t{E});
+  resize_prefaulted(s->edge_face_offsets, std::size_t{E} + 1);
+  resize_prefaulted(s->face_edges, faces.size());
+  resize_prefaulted(s->edge_faces, faces.size());  // every side is one (edge, face) incidence
+  resize_prefaulted(s->edge_normals, 3 * std::size_t{E});
+  resize_prefaulted(s->edge_flags, E);
   std::vector<float> lengths;
-  resize_with_huge_pages(lengths, E);
+  resize_prefaulted(lengths, E);
   s->edge_face_offsets[E] = static_cast<std::uint32_t>(faces.size());
   // The emitting pass also finds each edge's normal and class while its faces are at hand.
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, V, 2048), [&](const auto& r) {

@@ -38,7 +38,7 @@ std::uint64_t mix64(std::uint64_t x) {
 std::vector<std::uint32_t> find_exact_duplicates(const TriangleMesh& mesh) {
   const std::uint32_t n = mesh.vertex_count();
   std::vector<std::uint32_t> effective;
-  resize_with_huge_pages(effective, n);
+  resize_prefaulted(effective, n);
   parallel_blocks(n, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t v = begin; v < end; ++v) effective[v] = v;
   });
@@ -147,7 +147,8 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
   }
   const std::vector<std::uint32_t> effective = find_duplicate_vertices(raw, eps_absolute);
   {
-    std::vector<std::uint8_t> has_duplicate(vertex_count, 0);
+    std::vector<std::uint8_t> has_duplicate;
+    assign_prefaulted(has_duplicate, vertex_count, std::uint8_t{0});
     for (std::uint32_t v = 0; v < vertex_count; ++v) {
       if (effective[v] != v) {
         ++report.duplicate_vertices;
@@ -161,9 +162,9 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
 
   // Remap every face to effective vertices and classify it (parallel: faces are independent).
   std::vector<std::uint32_t> remapped;
-  resize_with_huge_pages(remapped, raw.faces.size());
+  resize_prefaulted(remapped, raw.faces.size());
   std::vector<FaceFate> fate;
-  resize_with_huge_pages(fate, face_count);
+  resize_prefaulted(fate, face_count);
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, face_count, 4096), [&](const auto& range) {
     for (std::uint32_t f = range.begin(); f != range.end(); ++f) {
       const std::uint32_t a = effective[raw.faces[3 * f]], b = effective[raw.faces[3 * f + 1]],
@@ -226,7 +227,7 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
   // Keep only referenced effective vertices, in their original order. Marks are relaxed
   // atomic stores: many faces mark the same vertex, all with the same value.
   std::vector<std::uint32_t>& new_from_old = result.new_vertex_from_old;
-  assign_with_huge_pages(new_from_old, vertex_count, kInvalidId);
+  assign_prefaulted(new_from_old, vertex_count, kInvalidId);
   parallel_blocks(kept_count, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t i = begin; i < end; ++i)
       for (int c = 0; c < 3; ++c)
@@ -246,13 +247,13 @@ CleanResult clean_mesh(const TriangleMesh& raw, const CleanOptions& options) {
   });
 
   TriangleMesh& out = result.mesh;
-  resize_with_huge_pages(out.positions, 3 * std::size_t{kept_vertices});
+  resize_prefaulted(out.positions, 3 * std::size_t{kept_vertices});
   parallel_blocks(kept_vertices, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t i = begin; i < end; ++i)
       std::memcpy(&out.positions[3 * std::size_t{i}], &raw.positions[3 * std::size_t{old_from_new[i]}],
                   3 * sizeof(float));
   });
-  resize_with_huge_pages(out.faces, 3 * std::size_t{kept_count});
+  resize_prefaulted(out.faces, 3 * std::size_t{kept_count});
   parallel_blocks(kept_count, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t i = begin; i < end; ++i)
       for (int c = 0; c < 3; ++c)

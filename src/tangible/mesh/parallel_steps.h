@@ -22,6 +22,38 @@ void parallel_blocks(std::uint32_t n, std::uint32_t grain, Body&& body) {
                     [&](const tbb::blocked_range<std::uint32_t>& r) { body(r.begin(), r.end()); });
 }
 
+// Writes one byte in every 4 KiB page of freshly allocated [data, data + bytes), in parallel.
+// The first touch of fresh memory is what costs (the kernel zeroes each page; in a virtual
+// machine the host backs it too: measured 1.7 s per GiB from one thread on the 2-core VM,
+// 0.9 s from two, 0.1 s once faulted in), so it is spread over the threads before the
+// serial zero-fill of std::vector runs on resident pages.
+inline void prefault_pages(void* data, std::size_t bytes) {
+  constexpr std::size_t kPage = 4096;
+  auto* p = static_cast<unsigned char*>(data);
+  const std::size_t pages = (bytes + kPage - 1) / kPage;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pages, 512), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) p[i * kPage] = 0;
+  });
+}
+
+// resize_with_huge_pages / assign_with_huge_pages (core/huge_pages.h) that fault the fresh
+// pages in from all threads first.
+template <typename T>
+void resize_prefaulted(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+    prefault_pages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
+template <typename T>
+void assign_prefaulted(std::vector<T>& v, std::size_t n, const T& value) {
+  resize_prefaulted(v, n);
+  std::fill(v.begin(), v.end(), value);
+}
+
 // The indices i in [0, n) with keep(i), in increasing order (a parallel copy_if: count per
 // fixed block, prefix sum, fill).
 template <typename Keep>
@@ -38,7 +70,7 @@ std::vector<std::uint32_t> parallel_compact(std::uint32_t n, Keep&& keep) {
   });
   for (std::uint32_t b = 0; b < blocks; ++b) offsets[b + 1] += offsets[b];
   std::vector<std::uint32_t> out;
-  resize_with_huge_pages(out, offsets[blocks]);
+  resize_prefaulted(out, offsets[blocks]);
   parallel_blocks(blocks, 1, [&](std::uint32_t b0, std::uint32_t b1) {
     for (std::uint32_t b = b0; b < b1; ++b) {
       std::uint32_t at = offsets[b];
@@ -91,7 +123,7 @@ void for_each_repeat(std::uint32_t n, Include&& include, Hash&& hash, Equal&& eq
   }
   // Entry: the hash's low 32 bits above the item index.
   std::vector<std::uint64_t> entries;
-  resize_with_huge_pages(entries, part_begin[parts]);
+  resize_prefaulted(entries, part_begin[parts]);
   parallel_blocks(chunks, 1, [&](std::uint32_t c0, std::uint32_t c1) {
     for (std::uint32_t c = c0; c < c1; ++c) {
       std::uint32_t* cursor = &counts[std::size_t{c} * parts];
