@@ -16,7 +16,9 @@ namespace tangible {
 // Moving is cheap; the mapping lives as long as the object.
 class MappedFile {
  public:
-  static Expected<MappedFile> open(const std::string& path);
+  // populate: fault every page in now, in one call (for a caller that reads all of it at
+  // once, as the cache loader does); otherwise pages come in as they are read.
+  static Expected<MappedFile> open(const std::string& path, bool populate = false);
 
   std::span<const std::byte> bytes() const { return {data_, size_}; }
   const std::string& path() const { return path_; }

@@ -7,6 +7,10 @@
 #include <new>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include "tangible/core/file_io.h"
 
 // File layout (little-endian; version kCacheVersion):
@@ -67,7 +71,7 @@ struct SectionEntry {
 };
 
 // A fast 64-bit checksum: four independent multiply-rotate lanes over 8-byte words.
-std::uint64_t checksum(const std::byte* data, std::size_t size) {
+std::uint64_t checksum_of_block(const std::byte* data, std::size_t size) {
   constexpr std::uint64_t kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
   std::uint64_t lane[4] = {kPrime1, kPrime2, kPrime1 ^ kPrime2, ~kPrime1};
   std::size_t i = 0;
@@ -82,6 +86,23 @@ std::uint64_t checksum(const std::byte* data, std::size_t size) {
   for (; i < size; ++i) h = (h ^ static_cast<std::uint64_t>(data[i])) * kPrime2;
   h ^= h >> 29;
   return h * kPrime1;
+}
+
+// A section's checksum: the checksum of its 1 MiB blocks' checksums, so that loading checks
+// the blocks on all cores; the value does not depend on the number of threads.
+constexpr std::size_t kChecksumBlock = std::size_t{1} << 20;
+
+std::uint64_t checksum(const std::byte* data, std::size_t size) {
+  if (size <= kChecksumBlock) return checksum_of_block(data, size);
+  std::vector<std::uint64_t> blocks((size + kChecksumBlock - 1) / kChecksumBlock);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const std::size_t at = b * kChecksumBlock;
+      blocks[b] = checksum_of_block(data + at, std::min(kChecksumBlock, size - at));
+    }
+  });
+  return checksum_of_block(reinterpret_cast<const std::byte*>(blocks.data()), blocks.size() * sizeof(std::uint64_t)) ^
+         size;
 }
 
 std::uint64_t align_up(std::uint64_t x) { return (x + kAlignment - 1) / kAlignment * kAlignment; }
@@ -150,18 +171,36 @@ Error corrupt(const std::string& path, std::uint64_t offset, const std::string& 
                reason + "; the cache is corrupt: delete it and run `tangible prep` again"};
 }
 
+// Range checks run in parallel chunks: on a 10M-face cache they read about a gigabyte.
+constexpr std::size_t kCheckGrain = std::size_t{1} << 18;
+
 template <typename T>
 bool all_below(std::span<const T> s, std::uint64_t limit) {
-  T worst = 0;
-  for (T v : s) worst = v > worst ? v : worst;  // branch-free max: vectorises
+  const T worst = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, s.size(), kCheckGrain), T{0},
+      [&](const tbb::blocked_range<std::size_t>& r, T w) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) w = s[i] > w ? s[i] : w;  // branch-free max: vectorises
+        return w;
+      },
+      [](T a, T b) { return a > b ? a : b; });
   return s.empty() || worst < limit;
+}
+
+// Whether check(i) holds for every i in [0, n).
+template <typename Check>
+bool all_of_range(std::size_t n, Check&& check) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, kCheckGrain), true,
+      [&](const tbb::blocked_range<std::size_t>& r, bool ok) {
+        for (std::size_t i = r.begin(); i != r.end() && ok; ++i) ok = check(i);
+        return ok;
+      },
+      [](bool a, bool b) { return a && b; });
 }
 
 bool offsets_valid(std::span<const std::uint32_t> offsets, std::uint64_t total) {
   if (offsets.empty() || offsets[0] != 0 || offsets.back() != total) return false;
-  for (std::size_t i = 1; i < offsets.size(); ++i)
-    if (offsets[i] < offsets[i - 1]) return false;
-  return true;
+  return all_of_range(offsets.size() - 1, [&](std::size_t i) { return offsets[i + 1] >= offsets[i]; });
 }
 
 }  // namespace
@@ -292,13 +331,15 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
       !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !offsets_valid(a.vertex_face_offsets, 3 * F) ||
       !offsets_valid(a.edge_face_offsets, 3 * F))
     return corrupt(path, sizeof(CacheHeader), "an index is out of range");
-  for (std::uint64_t v = 0; v < V; ++v)
-    if (a.vertex_face_offsets[v + 1] - a.vertex_face_offsets[v] > a.max_vertex_valence)
-      return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kVertexFaceOffsets)].offset, "vertex valence above its bound");
-  for (std::uint64_t e = 0; e < E; ++e)
-    if (a.edge_face_offsets[e + 1] - a.edge_face_offsets[e] > a.max_edge_valence ||
-        a.edge_face_offsets[e + 1] == a.edge_face_offsets[e])
-      return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kEdgeFaceOffsets)].offset, "edge valence out of range");
+  if (!all_of_range(V, [&](std::size_t v) {
+        return a.vertex_face_offsets[v + 1] - a.vertex_face_offsets[v] <= a.max_vertex_valence;
+      }))
+    return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kVertexFaceOffsets)].offset, "vertex valence above its bound");
+  if (!all_of_range(E, [&](std::size_t e) {
+        const std::uint32_t n = a.edge_face_offsets[e + 1] - a.edge_face_offsets[e];
+        return n <= a.max_edge_valence && n != 0;
+      }))
+    return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kEdgeFaceOffsets)].offset, "edge valence out of range");
 
   UniformGrid::Arrays g;
   {
@@ -399,7 +440,7 @@ struct AlignedBuffer {
 }  // namespace
 
 Expected<HapticModel> load_cache(const std::string& path) {
-  Expected<MappedFile> mapped = MappedFile::open(path);
+  Expected<MappedFile> mapped = MappedFile::open(path, /*populate=*/true);  // every byte is checked next
   if (!mapped) return mapped.error();
   auto file = std::make_shared<const MappedFile>(std::move(*mapped));
   const std::span<const std::byte> bytes = file->bytes();

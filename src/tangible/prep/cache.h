@@ -11,7 +11,7 @@
 
 namespace tangible {
 
-inline constexpr std::uint32_t kCacheVersion = 2;  // 2: the two-level grid (sub-cell offsets)
+inline constexpr std::uint32_t kCacheVersion = 3;  // 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks
 
 // Written to a temporary file and renamed, so an interrupted write never leaves a cache that
 // looks valid.
