@@ -178,6 +178,31 @@ TEST(Preprocessing, IsIdenticalOnOneThreadAndOnAll) {
   EXPECT_EQ(one_report.components, many_report.components);
 }
 
+TEST(BuildHapticMesh, TakingOverTheMeshGivesTheSameArrays) {
+  CleanResult c = clean_mesh(large_defective_mesh());
+  TopologyReport copied_report, moved_report;
+  const HapticMesh copied = build_haptic_mesh(c.mesh, &copied_report);
+  const std::vector<float> positions = c.mesh.positions;
+  const std::vector<std::uint32_t> faces = c.mesh.faces;
+  const HapticMesh moved = build_haptic_mesh(std::move(c.mesh), &moved_report);
+  EXPECT_EQ(c.mesh.vertex_count(), 0u);
+  const auto& x = copied.arrays();
+  const auto& y = moved.arrays();
+  EXPECT_TRUE(same(y.positions, std::span<const float>(positions)));
+  EXPECT_TRUE(same(y.faces, std::span<const std::uint32_t>(faces)));
+  EXPECT_TRUE(same(x.vertex_normals, y.vertex_normals));
+  EXPECT_TRUE(same(x.face_edges, y.face_edges));
+  EXPECT_TRUE(same(x.edges, y.edges));
+  EXPECT_TRUE(same(x.edge_normals, y.edge_normals));
+  EXPECT_TRUE(same(x.edge_flags, y.edge_flags));
+  EXPECT_TRUE(same(x.vertex_faces, y.vertex_faces));
+  EXPECT_TRUE(same(x.edge_faces, y.edge_faces));
+  EXPECT_EQ(x.bbox_min, y.bbox_min);
+  EXPECT_EQ(x.bbox_max, y.bbox_max);
+  EXPECT_EQ(copied_report.edges, moved_report.edges);
+  EXPECT_EQ(copied_report.components, moved_report.components);
+}
+
 TEST(BuildHapticMesh, MedianEdgeLengthIsTheNthElement) {
   const CleanResult c = clean_mesh(large_defective_mesh());
   const HapticMesh mesh = build_haptic_mesh(c.mesh);

@@ -65,6 +65,9 @@ void parallel_range(std::uint32_t n, Body&& body) {
   });
 }
 
+Vec3f position(const std::vector<float>& p, std::uint32_t i) {
+  return {p[3 * std::size_t{i}], p[3 * std::size_t{i} + 1], p[3 * std::size_t{i} + 2]};
+}
 Vec3d load(const std::vector<float>& p, std::uint32_t i) {
   return {double(p[3 * std::size_t{i}]), double(p[3 * std::size_t{i} + 1]), double(p[3 * std::size_t{i} + 2])};
 }
@@ -179,22 +182,10 @@ std::uint32_t count_components(std::uint32_t F, const std::vector<std::uint32_t>
       [](std::uint32_t x, std::uint32_t y) { return x + y; });
 }
 
-}  // namespace
-
-HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
-  auto s = std::make_shared<HapticMeshStorage>();
-  const std::uint32_t V = mesh.vertex_count();
-  const std::uint32_t F = mesh.face_count();
-  resize_prefaulted(s->positions, mesh.positions.size());
-  resize_prefaulted(s->faces, mesh.faces.size());
-  parallel_blocks(F, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
-    std::copy(mesh.faces.begin() + 3 * std::ptrdiff_t{begin}, mesh.faces.begin() + 3 * std::ptrdiff_t{end},
-              s->faces.begin() + 3 * std::ptrdiff_t{begin});
-  });
-  parallel_blocks(V, 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
-    std::copy(mesh.positions.begin() + 3 * std::ptrdiff_t{begin}, mesh.positions.begin() + 3 * std::ptrdiff_t{end},
-              s->positions.begin() + 3 * std::ptrdiff_t{begin});
-  });
+// Builds around the mesh's arrays, already moved into s.
+HapticMesh build_from_storage(std::shared_ptr<HapticMeshStorage> s, TopologyReport* report) {
+  const auto V = static_cast<std::uint32_t>(s->positions.size() / 3);
+  const auto F = static_cast<std::uint32_t>(s->faces.size() / 3);
   const auto& faces = s->faces;
   const auto& pos = s->positions;
 
@@ -321,11 +312,11 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
   a.edge_faces = s->edge_faces;
   if (V > 0) {
     const Bounds b = tbb::parallel_reduce(
-        tbb::blocked_range<std::uint32_t>(0, V, 1u << 14), Bounds{mesh.position(0), mesh.position(0)},
+        tbb::blocked_range<std::uint32_t>(0, V, 1u << 14), Bounds{position(pos, 0), position(pos, 0)},
         [&](const tbb::blocked_range<std::uint32_t>& r, Bounds acc) {
           for (std::uint32_t v = r.begin(); v != r.end(); ++v) {
-            acc.lo = acc.lo.cwiseMin(mesh.position(v));
-            acc.hi = acc.hi.cwiseMax(mesh.position(v));
+            acc.lo = acc.lo.cwiseMin(position(pos, v));
+            acc.hi = acc.hi.cwiseMax(position(pos, v));
           }
           return acc;
         },
@@ -362,6 +353,31 @@ HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
     report->components = count_components(F, s->edge_face_offsets, s->edge_faces);
   }
   return HapticMesh(a, std::move(s));
+}
+
+}  // namespace
+
+HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report) {
+  auto s = std::make_shared<HapticMeshStorage>();
+  resize_prefaulted(s->positions, mesh.positions.size());
+  resize_prefaulted(s->faces, mesh.faces.size());
+  parallel_blocks(mesh.face_count(), 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    std::copy(mesh.faces.begin() + 3 * std::ptrdiff_t{begin}, mesh.faces.begin() + 3 * std::ptrdiff_t{end},
+              s->faces.begin() + 3 * std::ptrdiff_t{begin});
+  });
+  parallel_blocks(mesh.vertex_count(), 1u << 14, [&](std::uint32_t begin, std::uint32_t end) {
+    std::copy(mesh.positions.begin() + 3 * std::ptrdiff_t{begin}, mesh.positions.begin() + 3 * std::ptrdiff_t{end},
+              s->positions.begin() + 3 * std::ptrdiff_t{begin});
+  });
+  return build_from_storage(std::move(s), report);
+}
+
+HapticMesh build_haptic_mesh(TriangleMesh&& mesh, TopologyReport* report) {
+  auto s = std::make_shared<HapticMeshStorage>();
+  s->positions = std::move(mesh.positions);
+  s->faces = std::move(mesh.faces);
+  mesh = {};
+  return build_from_storage(std::move(s), report);
 }
 
 std::uint32_t orient_consistently(TriangleMesh& mesh) {

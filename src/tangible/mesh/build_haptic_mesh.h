@@ -21,6 +21,9 @@ struct TopologyReport {
 // `mesh` must be clean (clean_mesh): no face repeats a vertex, no zero-area face, every
 // vertex used. The result owns its arrays.
 HapticMesh build_haptic_mesh(const TriangleMesh& mesh, TopologyReport* report = nullptr);
+// The same, taking over the mesh's arrays instead of copying them (the mesh is left empty):
+// less fresh memory to fault in and a lower peak when the caller drops the mesh anyway.
+HapticMesh build_haptic_mesh(TriangleMesh&& mesh, TopologyReport* report = nullptr);
 
 // Flips faces so that orientation is consistent within each edge-connected component
 // (breadth-first across manifold edges; the orientation most faces of a component already
