@@ -1,6 +1,7 @@
 #include "tangible/prep/haptic_model.h"
 
 #include <chrono>
+#include <utility>
 
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/cache.h"
@@ -48,7 +49,7 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   }
   timer.start("topology");
   const std::uint32_t flipped = report.topology.faces_flipped;
-  model.mesh = build_haptic_mesh(cleaned.mesh, &report.topology);
+  model.mesh = build_haptic_mesh(std::move(cleaned.mesh), &report.topology);  // takes its arrays over
   report.topology.faces_flipped = flipped;
   cleaned = {};
 
