@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <optional>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -32,6 +34,9 @@
 //      enough cells above the bound that refining them stays a small part of the build.
 //   2. The top level: counted keys, sorted, go one by one into the GridSlot table (its layout
 //      a function of the key set), a parallel pass writes the face ids, each cell's run sorted.
+//      The fill does not test triangles again: the counting pass leaves each face's cells as a
+//      2 x 2 x 2 block mask (CellCounts::face_cells). Both passes probe their tables in
+//      prefetched batches, so the cache misses of random slots overlap.
 //   3. Every top cell over the bound is refined on its own (in parallel over such cells):
 //      r = 2, 4, .. 32 sub-cells per axis, each of its faces tested against the sub-cells of
 //      its bounding box, until every sub-cell holds <= bound faces, the most faces on one
@@ -151,7 +156,13 @@ void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec
   }
   // A cell holding a corner overlaps without further test (most cells of a small face); the
   // separating-axis test is set up only when a cell holds none.
-  std::optional<TriangleBoxTest> triangle;
+  // Not std::optional: that zeroes its 770 bytes for every face, most of which never need it.
+  union LazyTest {
+    LazyTest() {}
+    TriangleBoxTest test;
+  } triangle;
+  static_assert(std::is_trivially_destructible_v<TriangleBoxTest>);
+  bool made = false;
   const auto inside = [](const Vec3d& p, const Vec3d& lo_box, const Vec3d& hi_box) {
     return (p.array() >= lo_box.array()).all() && (p.array() <= hi_box.array()).all();
   };
@@ -170,23 +181,78 @@ void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec
           emit(x, y, z);
           continue;
         }
-        if (!triangle) triangle.emplace(a, b, c);
-        if (triangle->overlaps(cell_lo, cell_hi)) emit(x, y, z);
+        if (!made) {
+          new (&triangle.test) TriangleBoxTest(a, b, c);
+          made = true;
+        }
+        if (triangle.test.overlaps(cell_lo, cell_hi)) emit(x, y, z);
       }
     }
   }
 }
 
-// Calls emit(key) for every top cell whose closed box the face's closed triangle overlaps.
+// Calls emit(x, y, z) for every top cell whose closed box the face's closed triangle overlaps.
+template <typename Emit>
+void for_each_cell_of_face(const Lattice& lattice, const MeshView& mesh, std::size_t f, Emit&& emit) {
+  for_each_cell_of_triangle(lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(),
+                            mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
+                            mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(), emit);
+}
+
+// The same, emit(key).
 template <typename Emit>
 void for_each_cell_of_face(const Layout& layout, const Lattice& lattice, const MeshView& mesh, std::size_t f,
                            Emit&& emit) {
-  for_each_cell_of_triangle(lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(),
-                            mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
-                            mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(),
-                            [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-                              emit(x + std::uint64_t{layout.dims[0]} * (y + std::uint64_t{layout.dims[1]} * z));
-                            });
+  for_each_cell_of_face(lattice, mesh, f, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    emit(x + std::uint64_t{layout.dims[0]} * (y + std::uint64_t{layout.dims[1]} * z));
+  });
+}
+
+// The face cell code of CellCounts::face_cells: keys below 2^56 leave the top byte for the mask.
+constexpr int kFaceCellMaskShift = 56;
+bool fits_face_cell_code(const Layout& layout) {
+  return static_cast<double>(layout.dims[0]) * layout.dims[1] * layout.dims[2] <
+         static_cast<double>(std::uint64_t{1} << kFaceCellMaskShift);
+}
+
+// The cells of one face as they are emitted, coded when they fit a 2 x 2 x 2 block.
+struct CellBlock {
+  static constexpr int kMax = 8;
+  std::uint64_t cell[kMax][3];
+  int n = 0;
+
+  void add(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    if (n < kMax) {
+      cell[n][0] = x;
+      cell[n][1] = y;
+      cell[n][2] = z;
+    }
+    ++n;
+  }
+  std::uint64_t code(const Layout& layout) const {
+    if (n == 0 || n > kMax) return 0;
+    std::uint64_t lo[3] = {cell[0][0], cell[0][1], cell[0][2]};
+    for (int i = 1; i < n; ++i)
+      for (int axis = 0; axis < 3; ++axis) lo[axis] = std::min(lo[axis], cell[i][axis]);
+    std::uint64_t mask = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::uint64_t dx = cell[i][0] - lo[0], dy = cell[i][1] - lo[1], dz = cell[i][2] - lo[2];
+      if (dx > 1 || dy > 1 || dz > 1) return 0;
+      mask |= std::uint64_t{1} << (dx + 2 * dy + 4 * dz);
+    }
+    return mask << kFaceCellMaskShift | (lo[0] + std::uint64_t{layout.dims[0]} * (lo[1] + std::uint64_t{layout.dims[1]} * lo[2]));
+  }
+};
+
+// Calls emit(key) for the cells of a face code (nonzero); the same set as for_each_cell_of_face.
+template <typename Emit>
+void for_each_cell_of_code(const Layout& layout, std::uint64_t code, Emit&& emit) {
+  const std::uint64_t base = code & ((std::uint64_t{1} << kFaceCellMaskShift) - 1);
+  const std::uint64_t step_y = layout.dims[0], step_z = std::uint64_t{layout.dims[0]} * layout.dims[1];
+  for (std::uint64_t mask = code >> kFaceCellMaskShift; mask != 0; mask &= mask - 1) {
+    const int bit = std::countr_zero(mask);
+    emit(base + static_cast<std::uint64_t>(bit & 1) + ((bit >> 1) & 1) * step_y + ((bit >> 2) & 1) * step_z);
+  }
 }
 
 std::uint64_t next_power_of_two(std::uint64_t n) {
@@ -195,12 +261,24 @@ std::uint64_t next_power_of_two(std::uint64_t n) {
   return p;
 }
 
-// Faces per cell for one layout, in a concurrent linear-probing table (keys and counts in two
-// arrays, 12 bytes a slot; any capacity, so it can be sized tightly). Which slot a key lands in
-// depends on thread timing; the set of (key, count) does not, nor does anything computed from it.
+// Faces per cell for one layout, in a concurrent linear-probing table (key and count in one
+// 16-byte slot, so an insertion misses the cache once; any capacity, so it can be sized
+// tightly). Which slot a key lands in depends on thread timing; the set of (key, count) does
+// not, nor does anything computed from it.
+struct CountSlot {
+  std::uint64_t key;
+  std::uint32_t count;
+  std::uint32_t unused;
+};
+
 struct CellCounts {
-  std::vector<std::uint64_t> keys;
-  std::vector<std::uint32_t> counts;
+  std::vector<CountSlot> slots;
+  // Per face, the cells the counting pass found, for the fill pass to reuse without testing
+  // the triangle again: mask << 56 | key of the lowest cell, bit dx + 2 dy + 4 dz of the mask
+  // set for cell (x + dx, y + dy, z + dz), when the face's cells fit in a 2 x 2 x 2 block
+  // (almost all faces, cells being several faces wide); 0 otherwise (the fill tests again).
+  // Empty when keys need more than 56 bits.
+  std::unique_ptr<std::uint64_t[]> face_cells;
   bool overflow = false;  // more than capacity / 2 cells: retry with a bigger table
   std::uint32_t max_count = 0;
   std::uint64_t pairs = 0;
@@ -211,14 +289,13 @@ struct CellCounts {
     __extension__ using Wide = unsigned __int128;
     return static_cast<std::uint64_t>((static_cast<Wide>(grid_cell_hash(key)) * capacity) >> 64);
   }
-  std::uint32_t count_of(std::uint64_t key) const {
-    const std::uint64_t capacity = keys.size();
-    for (std::uint64_t h = home(key, capacity);; h = h + 1 == capacity ? 0 : h + 1) {
-      if (keys[h] == key) return counts[h];
-      if (keys[h] == kEmptyCellKey) return 0;
-    }
-  }
 };
+
+// Probing a hash table costs a cache miss per key; keys are gathered in batches of this many
+// and their slots prefetched before the first is probed, so the misses overlap.
+constexpr std::size_t kProbeBatch = 32;
+// A counted key merges with the same key among the last few pending ones (consecutive faces).
+constexpr std::size_t kMergeWindow = 4;
 
 // Cells of the faces' bounding boxes, summed over faces, stopping early past `limit`: a cheap
 // guard run before a counting pass, which would take forever where cells are far smaller than
@@ -244,39 +321,70 @@ std::uint64_t candidate_cells(const Layout& layout, const MeshView& mesh, std::u
 
 CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t capacity) {
   CellCounts out;
-  assign_with_huge_pages(out.keys, capacity, kEmptyCellKey);
-  assign_with_huge_pages(out.counts, capacity, std::uint32_t{0});
+  assign_with_huge_pages(out.slots, capacity, CountSlot{kEmptyCellKey, 0, 0});
   const std::uint64_t limit = capacity / 2;
   std::atomic<std::uint64_t> occupied{0};
   std::atomic<bool> overflow{false};
-  std::uint64_t* keys = out.keys.data();
-  std::uint32_t* counts = out.counts.data();
+  CountSlot* slots = out.slots.data();
   const Lattice lattice = top_lattice(layout);
+  const bool coded = fits_face_cell_code(layout);
+  if (coded) {
+    // Not value-initialized: the pass below writes every entry, first touch spread over the threads.
+    out.face_cells.reset(new std::uint64_t[mesh.face_count()]);
+    advise_huge_pages(out.face_cells.get(), mesh.face_count() * sizeof(std::uint64_t));
+  }
+  std::uint64_t* face_cells = out.face_cells.get();
 
+  const auto insert = [&](std::uint64_t key, std::uint32_t count) {
+    for (std::uint64_t h = CellCounts::home(key, capacity);; h = h + 1 == capacity ? 0 : h + 1) {
+      std::atomic_ref<std::uint64_t> slot(slots[h].key);
+      std::uint64_t seen = slot.load(std::memory_order_relaxed);
+      if (seen == kEmptyCellKey) {
+        if (occupied.load(std::memory_order_relaxed) >= limit) {
+          overflow.store(true, std::memory_order_relaxed);
+          return;
+        }
+        if (slot.compare_exchange_strong(seen, key, std::memory_order_relaxed)) {
+          occupied.fetch_add(1, std::memory_order_relaxed);
+          seen = key;
+        }
+      }
+      if (seen == key) {
+        std::atomic_ref<std::uint32_t>(slots[h].count).fetch_add(count, std::memory_order_relaxed);
+        return;
+      }
+    }
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
+    // Consecutive faces mostly lie in the same few cells: a key already pending adds to its
+    // count, so most pairs cost no atomic operation on the table.
+    std::uint64_t pending[kProbeBatch];
+    std::uint32_t pending_count[kProbeBatch];
+    std::size_t n = 0;
+    const auto flush = [&] {
+      for (std::size_t i = 0; i < n; ++i) __builtin_prefetch(&slots[CellCounts::home(pending[i], capacity)], 1);
+      for (std::size_t i = 0; i < n; ++i) insert(pending[i], pending_count[i]);
+      n = 0;
+    };
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       if (overflow.load(std::memory_order_relaxed)) return;
-      for_each_cell_of_face(layout, lattice, mesh, f, [&](std::uint64_t key) {
-        for (std::uint64_t h = CellCounts::home(key, capacity);; h = h + 1 == capacity ? 0 : h + 1) {
-          std::atomic_ref<std::uint64_t> slot(keys[h]);
-          std::uint64_t seen = slot.load(std::memory_order_relaxed);
-          if (seen == kEmptyCellKey) {
-            if (occupied.load(std::memory_order_relaxed) >= limit) {
-              overflow.store(true, std::memory_order_relaxed);
-              return;
-            }
-            if (slot.compare_exchange_strong(seen, key, std::memory_order_relaxed)) {
-              occupied.fetch_add(1, std::memory_order_relaxed);
-              seen = key;
-            }
-          }
-          if (seen == key) {
-            std::atomic_ref<std::uint32_t>(counts[h]).fetch_add(1, std::memory_order_relaxed);
+      CellBlock block;
+      for_each_cell_of_face(lattice, mesh, f, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+        if (coded) block.add(x, y, z);
+        const std::uint64_t key = layout.key(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
+                                             static_cast<std::uint32_t>(z));
+        for (std::size_t i = n, end = n > kMergeWindow ? n - kMergeWindow : 0; i-- > end;)
+          if (pending[i] == key) {
+            ++pending_count[i];
             return;
           }
-        }
+        if (n == kProbeBatch) flush();
+        pending[n] = key;
+        pending_count[n++] = 1;
       });
+      if (coded) face_cells[f] = block.code(layout);
     }
+    flush();
   });
   out.overflow = overflow.load();
   if (out.overflow) return out;
@@ -289,8 +397,8 @@ CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t
       tbb::blocked_range<std::size_t>(0, capacity), Sums{},
       [&](const tbb::blocked_range<std::size_t>& r, Sums s) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          s.max_count = std::max(s.max_count, counts[i]);
-          s.pairs += counts[i];
+          s.max_count = std::max(s.max_count, slots[i].count);
+          s.pairs += slots[i].count;
         }
         return s;
       },
@@ -311,16 +419,34 @@ CellCounts count_cells_retrying(const Layout& layout, const MeshView& mesh, std:
   }
 }
 
-// A first cell size: twice the median edge length of (up to 2^18 evenly spaced) faces.
-// The largest number of faces sharing one vertex: a cell holding that vertex holds them all,
-// whatever its size, so the search cannot go below it.
-std::uint32_t max_faces_on_a_vertex(const MeshView& mesh) {
-  std::vector<std::uint32_t> incident(mesh.positions.size() / 3, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.faces.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      std::atomic_ref<std::uint32_t>(incident[mesh.faces[i]]).fetch_add(1, std::memory_order_relaxed);
-  });
-  return incident.empty() ? 0 : *std::max_element(incident.begin(), incident.end());
+// The largest number of faces sharing one vertex, among the vertices of these heavy cells'
+// faces (each cell's faces in `faces`, [begins[i], begins[i] + counts[i])). A cell holding a
+// vertex holds all its faces, whatever its size, so refinement cannot go below it. Counted
+// within each heavy cell's list: a vertex with more than `bound` faces makes the cell holding
+// it heavy, and no vertex occurs in a cell's list more often than it has faces, so this is the
+// maximum over the whole mesh whenever that exceeds the bound, and within the bound otherwise.
+std::uint32_t max_faces_on_a_vertex(const MeshView& mesh, std::span<const std::uint32_t> faces,
+                                    std::span<const std::uint64_t> begins, std::span<const std::uint32_t> counts,
+                                    std::span<const std::size_t> heavy) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, heavy.size(), 16), std::uint32_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::uint32_t most) {
+        std::vector<std::uint32_t> corners;
+        for (std::size_t h = r.begin(); h != r.end(); ++h) {
+          corners.clear();
+          for (const std::uint32_t f : faces.subspan(begins[heavy[h]], counts[heavy[h]]))
+            corners.insert(corners.end(), mesh.faces.begin() + 3 * std::size_t{f}, mesh.faces.begin() + 3 * std::size_t{f} + 3);
+          std::sort(corners.begin(), corners.end());
+          for (std::size_t i = 0; i < corners.size();) {
+            std::size_t j = i + 1;
+            while (j < corners.size() && corners[j] == corners[i]) ++j;
+            most = std::max(most, static_cast<std::uint32_t>(j - i));
+            i = j;
+          }
+        }
+        return most;
+      },
+      [](std::uint32_t x, std::uint32_t y) { return std::max(x, y); });
 }
 
 double total_area(const MeshView& mesh) {
@@ -371,16 +497,24 @@ struct TopLevel {
 
 TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts counts) {
   TopLevel top;
-  top.keys.reserve(counts.cells);
-  for (std::uint64_t key : counts.keys)
-    if (key != kEmptyCellKey) top.keys.push_back(key);
-  tbb::parallel_sort(top.keys.begin(), top.keys.end());
-  top.counts.resize(top.keys.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) top.counts[i] = counts.count_of(top.keys[i]);
-  });
+  {
+    std::vector<CountSlot> cells;
+    cells.reserve(counts.cells);
+    for (const CountSlot& slot : counts.slots)
+      if (slot.key != kEmptyCellKey) cells.push_back(slot);
+    // The counting table goes before the slots are allocated; the face codes stay for the fill.
+    std::vector<CountSlot>().swap(counts.slots);
+    tbb::parallel_sort(cells.begin(), cells.end(), [](const CountSlot& x, const CountSlot& y) { return x.key < y.key; });
+    top.keys.resize(cells.size());
+    top.counts.resize(cells.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        top.keys[i] = cells[i].key;
+        top.counts[i] = cells[i].count;
+      }
+    });
+  }
   top.max_count = counts.max_count;
-  counts = CellCounts{};  // the counting table goes before the slots are allocated
 
   const std::uint64_t capacity = next_power_of_two(std::max<std::uint64_t>(2, 2 * top.keys.size()));
   const std::uint64_t mask = capacity - 1;
@@ -389,7 +523,9 @@ TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts cou
   top.slot_index.resize(top.keys.size());
   std::uint64_t begin = 0;
   // Serial, in key order: the table's layout is a function of the key set alone.
+  constexpr std::size_t kAhead = 16;  // prefetch distance, as kProbeBatch
   for (std::size_t i = 0; i < top.keys.size(); ++i) {
+    if (i + kAhead < top.keys.size()) __builtin_prefetch(&top.slots[grid_cell_hash(top.keys[i + kAhead]) & mask], 1);
     std::uint64_t h = grid_cell_hash(top.keys[i]) & mask;
     while (top.slots[h].key != kEmptyCellKey) h = (h + 1) & mask;
     top.slots[h] = GridSlot{top.keys[i], 0, 0};  // begin and count: in the final step
@@ -399,22 +535,44 @@ TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts cou
   }
   resize_with_huge_pages(top.faces, begin);
 
-  // Fill: the slot's count serves as the fill cursor, begin holds the cell's index.
+  // Fill: the slot's count serves as the fill cursor, begin holds the cell's first entry
+  // (32-bit, as cell_faces offsets are); assemble() sets both for good.
   GridSlot* slots = top.slots.data();
-  for (std::size_t i = 0; i < top.keys.size(); ++i) slots[top.slot_index[i]].begin = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < top.keys.size(); ++i) slots[top.slot_index[i]].begin = static_cast<std::uint32_t>(top.begins[i]);
   std::uint32_t* cell_faces = top.faces.data();
-  const std::uint64_t* begins = top.begins.data();
   const Lattice lattice = top_lattice(layout);
+  const std::uint64_t* face_cells = counts.face_cells.get();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      for_each_cell_of_face(layout, lattice, mesh, f, [&](std::uint64_t key) {
+    std::uint64_t pending_key[kProbeBatch];
+    std::uint32_t pending_face[kProbeBatch];
+    std::size_t n = 0;
+    const auto flush = [&] {
+      for (std::size_t i = 0; i < n; ++i) __builtin_prefetch(&slots[grid_cell_hash(pending_key[i]) & mask], 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t key = pending_key[i];
         std::uint64_t h = grid_cell_hash(key) & mask;
         while (slots[h].key != key) h = (h + 1) & mask;
         const std::uint32_t k = std::atomic_ref<std::uint32_t>(slots[h].count).fetch_add(1, std::memory_order_relaxed);
-        cell_faces[begins[slots[h].begin] + k] = static_cast<std::uint32_t>(f);
-      });
+        cell_faces[std::uint64_t{slots[h].begin} + k] = pending_face[i];
+      }
+      n = 0;
+    };
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const auto put = [&](std::uint64_t key) {
+        if (n == kProbeBatch) flush();
+        pending_key[n] = key;
+        pending_face[n++] = static_cast<std::uint32_t>(f);
+      };
+      const std::uint64_t code = face_cells ? face_cells[f] : 0;
+      if (code != 0)
+        for_each_cell_of_code(layout, code, put);
+      else
+        for_each_cell_of_face(layout, lattice, mesh, f, put);
     }
+    flush();
   });
+  const std::uint64_t* begins = top.begins.data();
+  counts = CellCounts{};
   // Threads wrote each cell's faces in any order: sort them, so the result is deterministic.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
@@ -492,10 +650,14 @@ struct BuildStats {
 
 // Steps 3 and 4.
 UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, std::uint32_t bound,
-                     std::uint32_t stop_at, BuildStats& stats) {
+                     BuildStats& stats) {
   std::vector<std::size_t> heavy;
   for (std::size_t i = 0; i < top.keys.size(); ++i)
     if (top.counts[i] > bound) heavy.push_back(i);
+  // A vertex with many faces puts them all in one leaf, plus its neighbours' faces:
+  // refinement stops within a quarter more than that instead of chasing it.
+  const std::uint32_t vertex_faces = max_faces_on_a_vertex(mesh, top.faces, top.begins, top.counts, heavy);
+  const std::uint32_t stop_at = vertex_faces > bound ? vertex_faces + vertex_faces / 4 : bound;
   std::vector<Refinement> refined(heavy.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, heavy.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t h = r.begin(); h != r.end(); ++h) {
@@ -760,13 +922,10 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
   rep.mean_faces_per_nonempty_top_cell =
       counts.cells ? static_cast<double>(counts.pairs) / static_cast<double>(counts.cells) : 0.0;
 
-  // Steps 2 to 4. A vertex with many faces puts them all in one leaf, plus its neighbours'
-  // faces: refinement stops within a quarter more than that instead of chasing it.
-  const std::uint32_t vertex_faces = max_faces_on_a_vertex(mesh);
-  const std::uint32_t stop_at = vertex_faces > bound ? vertex_faces + vertex_faces / 4 : bound;
+  // Steps 2 to 4.
   TopLevel top = assemble_top(layout, mesh, std::move(counts));
   BuildStats stats;
-  UniformGrid grid = assemble(layout, mesh, std::move(top), bound, stop_at, stats);
+  UniformGrid grid = assemble(layout, mesh, std::move(top), bound, stats);
   rep.bound_reached = stats.max_count <= bound;
   rep.mean_faces_per_nonempty_cell =
       stats.leaves ? static_cast<double>(stats.entries) / static_cast<double>(stats.leaves) : 0.0;
