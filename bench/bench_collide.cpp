@@ -136,7 +136,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     methods.push_back(make_hybrid_method(*model));
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
-    methods.push_back(make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
+    if (millions <= options.grid_scan_max_millions)
+      methods.push_back(make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
     const double edge_mm = model->mesh.median_edge_length() * topt.mm_per_world_unit;
     for (bool paced : {false, true}) {
       if (paced && !options.paced) continue;

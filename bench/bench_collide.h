@@ -15,6 +15,7 @@ struct CollideBenchOptions {
   unsigned ticks_back_to_back = 20000;     // per trajectory
   unsigned ticks_paced = 3000;             // per trajectory (3 s each)
   double brute_force_max_millions = 0.15;  // brute force only on meshes up to this size
+  double grid_scan_max_millions = 1e9;     // the grid scan only up to this size (tens of ms a tick at 10M)
   bool paced = true;
   bool plot = true;
 };

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--out-dir", collide.out_dir, "Where collide.dat and collide.png go");
   collide_cmd->add_option("--ticks", collide.ticks_back_to_back, "Ticks per trajectory, back to back");
   collide_cmd->add_option("--paced-ticks", collide.ticks_paced, "Ticks per trajectory, paced at 1 kHz");
+  collide_cmd->add_option("--grid-scan-max-millions", collide.grid_scan_max_millions,
+                          "Run the grid-scan baseline only on meshes up to this many million triangles");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
