@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "spatial_test_meshes.h"
 #include "tangible/spatial/aabb.h"
 
 // Counts every allocation of this test binary, so a test can prove the walk makes none.
@@ -81,22 +82,6 @@ std::vector<Visit> walk(const UniformGrid& grid, const Vec3f& p0, const Vec3f& p
   return visits;
 }
 
-// Every leaf of the grid: each top cell, or the sub-cells of a refined one.
-std::vector<GridLeaf> all_leaves(const UniformGrid& grid) {
-  std::vector<GridLeaf> out;
-  const auto dims = grid.dims();
-  for (std::uint32_t z = 0; z < dims[2]; ++z)
-    for (std::uint32_t y = 0; y < dims[1]; ++y)
-      for (std::uint32_t x = 0; x < dims[0]; ++x) {
-        const CellCoord c{x, y, z};
-        const std::uint32_t level = grid.level_of(c);
-        const std::uint32_t r = 1u << level;
-        for (std::uint32_t sz = 0; sz < r; ++sz)
-          for (std::uint32_t sy = 0; sy < r; ++sy)
-            for (std::uint32_t sx = 0; sx < r; ++sx) out.push_back(GridLeaf{c, level, {sx, sy, sz}});
-      }
-  return out;
-}
 
 std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>
 as_tuple(const GridLeaf& l) {
@@ -149,7 +134,7 @@ void check_walk(const UniformGrid& grid, const Vec3f& p0, const Vec3f& p1, doubl
     EXPECT_EQ(v.t_enter, visits[k - 1].t_exit) << "t ranges are contiguous";
     EXPECT_TRUE(share_a_face(grid, visits[k - 1].leaf, v.leaf)) << "consecutive leaves share a face, at visit " << k;
   }
-  for (const GridLeaf& leaf : all_leaves(grid)) {
+  for (const GridLeaf& leaf : test::leaves_of(grid)) {
     Vec3d lo, hi;
     grid.leaf_bounds(leaf, lo, hi);
     const Vec3d e = Vec3d::Constant(eps);
