@@ -27,23 +27,26 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) noexcept {
 #endif
 }
 
+// Gives v fresh capacity for n elements, with huge pages advised before the first touch, when
+// it has less; returns whether it did (the new pages are then not yet faulted in).
+template <typename T>
+bool reserve_with_huge_pages(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return false;
+  std::vector<T>().swap(v);
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  return true;
+}
+
 // v.resize(n) / v.assign(n, value) for a fresh vector, advising huge pages before the first touch.
 template <typename T>
 void resize_with_huge_pages(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() < n) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-  }
+  reserve_with_huge_pages(v, n);
   v.resize(n);
 }
 template <typename T>
 void assign_with_huge_pages(std::vector<T>& v, std::size_t n, const T& value) {
-  if (v.capacity() < n) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-  }
+  reserve_with_huge_pages(v, n);
   v.assign(n, value);
 }
 

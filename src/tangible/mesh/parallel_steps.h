@@ -40,12 +40,7 @@ inline void prefault_pages(void* data, std::size_t bytes) {
 // pages in from all threads first.
 template <typename T>
 void resize_prefaulted(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() < n) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-    prefault_pages(v.data(), n * sizeof(T));
-  }
+  if (reserve_with_huge_pages(v, n)) prefault_pages(v.data(), n * sizeof(T));
   v.resize(n);
 }
 template <typename T>
