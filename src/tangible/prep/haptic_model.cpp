@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "tangible/io/mesh_file.h"
+#include "tangible/mesh/vertex_order.h"
 #include "tangible/prep/cache.h"
 
 namespace tangible {
@@ -47,6 +48,9 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
     timer.start("orient");
     report.topology.faces_flipped = orient_consistently(cleaned.mesh);
   }
+  // Before the topology: edges and vertex-face lists are numbered from the vertex ids.
+  timer.start("vertex order");
+  order_vertices_by_first_use(cleaned.mesh);
   timer.start("topology");
   const std::uint32_t flipped = report.topology.faces_flipped;
   model.mesh = build_haptic_mesh(std::move(cleaned.mesh), &report.topology);  // takes its arrays over
