@@ -17,6 +17,7 @@
 
 #include "bench_inputs.h"
 #include "collide_methods.h"
+#include "tangible/collision/hybrid_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "trajectories.h"
 
@@ -27,6 +28,7 @@ namespace {
 struct RunStats {
   double p50 = 0, p99 = 0, p999 = 0, max = 0;
   std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0;
+  std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
 };
 
 double percentile(std::vector<double>& sorted, double q) {
@@ -86,6 +88,7 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std:
     const MethodTick t = method.tick(hips[i]);
     const auto t1 = std::chrono::steady_clock::now();
     ns.push_back(double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
+    if (t.work.path >= 0) stats.work.emplace_back(ns.back(), t.work);
     stats.contact_ticks += t.contact ? 1 : 0;
     if (oracle.is_pop_through(last_proxy, hips[i], t.contact, t.proxy)) ++stats.pop_throughs;
     last_proxy = t.proxy;
@@ -97,6 +100,30 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std:
   stats.p999 = percentile(ns, 0.999);
   stats.max = ns.empty() ? 0 : ns.back();
   return stats;
+}
+
+// The hybrid ticks of one run by detector path: share, time, and the work behind it.
+std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
+  std::string rows;
+  for (int path = 0; path <= static_cast<int>(DetectPath::kInvalidInput); ++path) {
+    std::vector<double> ns;
+    double iterations = 0, steps = 0, cells = 0, tests = 0;
+    for (const auto& [t, w] : stats.work) {
+      if (w.path != path) continue;
+      ns.push_back(t);
+      iterations += w.iterations;
+      steps += w.walk_steps;
+      cells += w.cells;
+      tests += w.tests;
+    }
+    if (ns.empty()) continue;
+    std::sort(ns.begin(), ns.end());
+    const double n = double(ns.size());
+    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} |\n", prefix,
+                        to_string(static_cast<DetectPath>(path)), 100.0 * n / double(stats.work.size()),
+                        percentile(ns, 0.5), percentile(ns, 0.99), iterations / n, steps / n, cells / n, tests / n);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -116,6 +143,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::string breakdown;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
     if (!model) {
@@ -153,6 +181,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                                    100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)), s.p50,
                                    s.p99, s.p999, s.max, s.pop_throughs);
           std::cout.flush();
+          if (!s.work.empty())
+            breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, paced ? "paced 1 kHz" : "back to back", t.name), s);
           dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", method->name(), faces,
                              paced ? "paced" : "b2b", t.name, s.p50, s.p99, s.p999, s.max, s.pop_throughs);
         }
@@ -163,6 +193,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "\nTimes are per tick (collision query plus proxy update), steady_clock around the call. Paced: one "
                "tick per 1 ms deadline while another thread streams through 512 MB. speed edges/tick: the speed in "
                "median edge lengths of that mesh.\n";
+  if (!breakdown.empty())
+    std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
+                 "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, segment-triangle tests.\n\n"
+                 "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
+                 "tests |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n"
+              << breakdown;
   if (options.plot) {
     const fs::path gp = fs::path(options.out_dir) / "collide.gp";
     std::ofstream script(gp);

@@ -60,12 +60,12 @@ MethodTick proxy_tick(const HapticMesh& mesh, bool& contact, Vec3f& proxy, const
     const FaceId f = closest_face(hip, point);
     if (f != kInvalidId && (point - hip.cast<double>()).dot(mesh.face_normal(f).cast<double>()) >= 0) {
       proxy = point.cast<float>();
-      return {true, proxy};
+      return {true, proxy, {}};
     }
     contact = false;
   }
   proxy = hip;
-  return {false, proxy};
+  return {false, proxy, {}};
 }
 
 class HybridMethod final : public CollisionMethod {
@@ -75,7 +75,7 @@ class HybridMethod final : public CollisionMethod {
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = detector_.detect(hip);
-    return {r.contact, r.proxy};
+    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested}};
   }
 
  private:

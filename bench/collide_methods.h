@@ -11,9 +11,16 @@
 
 namespace tangible::bench {
 
+// What a tick did, for the hybrid detector's breakdown by path (the baselines leave it empty).
+struct TickWork {
+  int path = -1;  // DetectPath, or -1
+  std::uint32_t iterations = 0, walk_steps = 0, cells = 0, tests = 0;
+};
+
 struct MethodTick {
   bool contact = false;
   Vec3f proxy = Vec3f::Zero();
+  TickWork work;
 };
 
 class CollisionMethod {
