@@ -1,5 +1,6 @@
 #include "tangible/collision/active_primitive_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -38,7 +39,6 @@ ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const Tra
     : mesh_(&mesh), options_(options) {
   if (options_.max_iterations == 0) options_.max_iterations = 1;
   visited_.resize(options_.max_iterations + 1);
-  walked_.resize(options_.max_walk_steps + 1);
 }
 
 bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
@@ -251,9 +251,13 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
   if (f == kInvalidId) return start;
 
   const Vec3d hip = hip_f.cast<double>();
+  // The faces walked last, as a ring: a walk on a curved or folded surface can come back to
+  // a face; looking at every face walked would make a long walk quadratic (139 faces a tick
+  // on a fast slide over 10M faces), and a longer cycle still ends at max_walk_steps.
+  std::array<FaceId, kRecentFaces> recent;
+  recent.fill(kInvalidId);
+  recent[0] = f;
   std::uint32_t taken = 0;
-  std::size_t walked = 0;
-  walked_[walked++] = f;
   while (taken < options_.max_walk_steps) {
     const Vec3d a = pos(m, m.face_vertex(f, 0)), b = pos(m, m.face_vertex(f, 1)), c = pos(m, m.face_vertex(f, 2));
     const Vec3d n = (b - a).cross(c - a);
@@ -271,12 +275,10 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
     if (sides.size() != 2) break;
     const FaceId g = sides[0] == f ? sides[1] : sides[0];
     if (g == f || !allowed({PrimitiveKind::kFace, g}, reference)) break;
-    bool seen = false;
-    for (std::size_t i = 0; i < walked && !seen; ++i) seen = walked_[i] == g;
-    if (seen) break;
+    if (std::find(recent.begin(), recent.end(), g) != recent.end()) break;
     f = g;
-    walked_[walked++] = g;
     ++taken;
+    recent[taken % kRecentFaces] = g;
   }
   if (steps != nullptr) *steps = taken;
   if (taken == 0) return start;

@@ -65,7 +65,8 @@ class ActivePrimitiveTracker {
   // faces (as in triangulations): project the HIP onto the current face's plane; while the
   // projection is outside, cross the edge with the most negative barycentric to the other face
   // of that manifold edge. Stops inside, at a boundary or non-manifold edge, at a face turned
-  // past min_normal_dot from `reference`, at a face already walked, or after max_walk_steps.
+  // past min_normal_dot from `reference`, at a face among the last kRecentFaces walked, or
+  // after max_walk_steps.
   // An edge or vertex start begins at its first allowed incident face. Returns the face
   // reached, or `start` itself when no step was taken (kNone for an invalid start or HIP).
   // `steps` (or null) gets the faces crossed. Allocation-free.
@@ -74,6 +75,8 @@ class ActivePrimitiveTracker {
 
   const HapticMesh& mesh() const { return *mesh_; }
   const TrackerOptions& options() const { return options_; }
+
+  static constexpr std::size_t kRecentFaces = 16;
 
  private:
   struct Candidate {
@@ -89,7 +92,6 @@ class ActivePrimitiveTracker {
   const HapticMesh* mesh_;
   TrackerOptions options_;
   std::vector<Candidate> visited_;  // sized max_iterations + 1 at construction
-  std::vector<FaceId> walked_;      // sized max_walk_steps + 1 at construction
 };
 
 }  // namespace tangible
