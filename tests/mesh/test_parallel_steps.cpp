@@ -174,6 +174,7 @@ TEST(Preprocessing, IsIdenticalOnOneThreadAndOnAll) {
   EXPECT_TRUE(same(x.vertex_faces, y.vertex_faces));
   EXPECT_TRUE(same(x.edge_face_offsets, y.edge_face_offsets));
   EXPECT_TRUE(same(x.edge_faces, y.edge_faces));
+  EXPECT_TRUE(same(x.face_neighbors, y.face_neighbors));
   EXPECT_EQ(x.median_edge_length, y.median_edge_length);
   EXPECT_EQ(one_report.components, many_report.components);
 }
@@ -197,6 +198,7 @@ TEST(BuildHapticMesh, TakingOverTheMeshGivesTheSameArrays) {
   EXPECT_TRUE(same(x.edge_flags, y.edge_flags));
   EXPECT_TRUE(same(x.vertex_faces, y.vertex_faces));
   EXPECT_TRUE(same(x.edge_faces, y.edge_faces));
+  EXPECT_TRUE(same(x.face_neighbors, y.face_neighbors));
   EXPECT_EQ(x.bbox_min, y.bbox_min);
   EXPECT_EQ(x.bbox_max, y.bbox_max);
   EXPECT_EQ(copied_report.edges, moved_report.edges);

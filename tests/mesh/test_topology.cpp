@@ -84,6 +84,9 @@ TEST(BuildHapticMesh, FlagsNonManifoldFan) {
   EXPECT_TRUE(mesh.edge_flags(e) & kEdgeNonManifold);
   EXPECT_EQ(mesh.max_edge_valence(), 3u);
   EXPECT_EQ(report.boundary_edges, 6u);
+  // No face is across a non-manifold edge (nor across a boundary one).
+  for (FaceId f = 0; f < 3; ++f)
+    for (std::uint32_t i = 0; i < 3; ++i) EXPECT_EQ(mesh.face_neighbor(f, i), kInvalidId) << f << " " << i;
 }
 
 TEST(BuildHapticMesh, ClassifiesCubeEdgesAsConvexAndDiagonalsAsFlat) {
@@ -144,6 +147,19 @@ TEST(BuildHapticMesh, AdjacencyIsReciprocalAndFollowsConventions) {
         ASSERT_TRUE(std::find(ef.begin(), ef.end(), f) != ef.end());
         const auto vf = mesh.faces_of_vertex(a);
         ASSERT_TRUE(std::find(vf.begin(), vf.end(), f) != vf.end());
+        // The face across edge i: the edge's other face where it has two, else none; and f is
+        // across the same edge from there.
+        const FaceId g = mesh.face_neighbor(f, i);
+        if (ef.size() != 2) {
+          ASSERT_EQ(g, kInvalidId) << "face " << f << " edge " << i;
+        } else {
+          ASSERT_EQ(g, ef[0] == f ? ef[1] : ef[0]) << "face " << f << " edge " << i;
+          std::uint32_t back = 3;
+          for (std::uint32_t j = 0; j < 3; ++j)
+            if (mesh.face_edge(g, j) == e) back = j;
+          ASSERT_LT(back, 3u);
+          ASSERT_EQ(mesh.face_neighbor(g, back), f);
+        }
       }
     for (EdgeId e = 0; e < mesh.edge_count(); ++e) {
       if (e > 0) {

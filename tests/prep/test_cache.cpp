@@ -48,6 +48,7 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
   EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
   EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
+  EXPECT_TRUE(same(a.face_neighbors, b.face_neighbors));
   EXPECT_EQ(a.bbox_min, b.bbox_min);
   EXPECT_EQ(a.median_edge_length, b.median_edge_length);
   EXPECT_EQ(a.max_vertex_valence, b.max_vertex_valence);
@@ -194,6 +195,7 @@ TEST(ParseCache, EqualsLoadCacheOfTheSameFile) {
   EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
   EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
   EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
+  EXPECT_TRUE(same(a.face_neighbors, b.face_neighbors));
   EXPECT_EQ(a.bbox_max, b.bbox_max);
   EXPECT_EQ(a.max_edge_valence, b.max_edge_valence);
   EXPECT_TRUE(same(loaded->grid.arrays().cell_faces, parsed->grid.arrays().cell_faces));

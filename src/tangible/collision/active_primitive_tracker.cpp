@@ -271,10 +271,8 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
       }
     if (corner == 3) break;  // inside, or a degenerate face (all zero or NaN)
     // Edge i joins corners i and i + 1 (conventions.h): the edge opposite `corner`.
-    const std::span<const FaceId> sides = m.faces_of_edge(m.face_edge(f, (corner + 1) % 3));
-    if (sides.size() != 2) break;
-    const FaceId g = sides[0] == f ? sides[1] : sides[0];
-    if (g == f || !allowed({PrimitiveKind::kFace, g}, reference)) break;
+    const FaceId g = m.face_neighbor(f, (corner + 1) % 3);  // kInvalidId: boundary or non-manifold
+    if (g == kInvalidId || !allowed({PrimitiveKind::kFace, g}, reference)) break;
     if (std::find(recent.begin(), recent.end(), g) != recent.end()) break;
     f = g;
     ++taken;

@@ -61,7 +61,7 @@ std::uint64_t prefault(const HapticModel& model) noexcept {
   const UniformGrid::Arrays& g = model.grid.arrays();
   return touch(m.positions) + touch(m.vertex_normals) + touch(m.faces) + touch(m.face_normals) + touch(m.face_edges) +
          touch(m.edges) + touch(m.edge_normals) + touch(m.edge_flags) + touch(m.vertex_face_offsets) +
-         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets);
+         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(m.face_neighbors) + touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets);
 }
 
 std::int64_t monotonic_ns() noexcept {

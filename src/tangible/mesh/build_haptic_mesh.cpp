@@ -24,7 +24,7 @@ namespace {
 struct HapticMeshStorage {
   std::vector<float> positions, vertex_normals, face_normals, edge_normals;
   std::vector<std::uint32_t> faces, face_edges, edges, vertex_face_offsets, vertex_faces, edge_face_offsets,
-      edge_faces;
+      edge_faces, face_neighbors;
   std::vector<std::uint8_t> edge_flags;
 };
 
@@ -297,6 +297,22 @@ HapticMesh build_from_storage(std::shared_ptr<HapticMeshStorage> s, TopologyRepo
     }
   });
 
+  // The face across each edge, where the edge has exactly two.
+  resize_prefaulted(s->face_neighbors, faces.size());
+  parallel_blocks(F, 1u << 12, [&](std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t f = begin; f < end; ++f)
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        const std::uint32_t e = s->face_edges[3 * std::size_t{f} + i];
+        const std::uint32_t at = s->edge_face_offsets[e];
+        std::uint32_t across = kInvalidId;
+        if (s->edge_face_offsets[e + 1] - at == 2) {
+          const std::uint32_t g = s->edge_faces[at] == f ? s->edge_faces[at + 1] : s->edge_faces[at];
+          if (g != f) across = g;
+        }
+        s->face_neighbors[3 * std::size_t{f} + i] = across;
+      }
+  });
+
   HapticMesh::Arrays a;
   a.positions = s->positions;
   a.vertex_normals = s->vertex_normals;
@@ -310,6 +326,7 @@ HapticMesh build_from_storage(std::shared_ptr<HapticMeshStorage> s, TopologyRepo
   a.vertex_faces = s->vertex_faces;
   a.edge_face_offsets = s->edge_face_offsets;
   a.edge_faces = s->edge_faces;
+  a.face_neighbors = s->face_neighbors;
   if (V > 0) {
     const Bounds b = tbb::parallel_reduce(
         tbb::blocked_range<std::uint32_t>(0, V, 1u << 14), Bounds{position(pos, 0), position(pos, 0)},

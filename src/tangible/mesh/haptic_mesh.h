@@ -37,6 +37,9 @@ class HapticMesh {
     std::span<const std::uint32_t> vertex_faces;         // 3F
     std::span<const std::uint32_t> edge_face_offsets;    // E + 1
     std::span<const std::uint32_t> edge_faces;           // sum of edge valences
+    // 3F: the face across each face's edge i (conventions.h), kInvalidId where that edge is a
+    // boundary or non-manifold: one read per step for the straight walk over the faces.
+    std::span<const std::uint32_t> face_neighbors;
     std::array<float, 3> bbox_min{};
     std::array<float, 3> bbox_max{};
     float median_edge_length = 0;
@@ -63,6 +66,7 @@ class HapticMesh {
   EdgeId face_edge(FaceId f, std::uint32_t i) const { return a_.face_edges[3 * f + i]; }
   VertexId edge_vertex(EdgeId e, std::uint32_t end) const { return a_.edges[2 * e + end]; }
   std::uint8_t edge_flags(EdgeId e) const { return a_.edge_flags[e]; }
+  FaceId face_neighbor(FaceId f, std::uint32_t i) const { return a_.face_neighbors[3 * f + i]; }
 
   std::span<const FaceId> faces_of_vertex(VertexId v) const {
     return a_.vertex_faces.subspan(a_.vertex_face_offsets[v],
@@ -82,7 +86,8 @@ class HapticMesh {
     return a_.positions.size_bytes() + a_.vertex_normals.size_bytes() + a_.faces.size_bytes() +
            a_.face_normals.size_bytes() + a_.face_edges.size_bytes() + a_.edges.size_bytes() +
            a_.edge_normals.size_bytes() + a_.edge_flags.size_bytes() + a_.vertex_face_offsets.size_bytes() +
-           a_.vertex_faces.size_bytes() + a_.edge_face_offsets.size_bytes() + a_.edge_faces.size_bytes();
+           a_.vertex_faces.size_bytes() + a_.edge_face_offsets.size_bytes() + a_.edge_faces.size_bytes() +
+           a_.face_neighbors.size_bytes();
   }
 
   // The most faces around one vertex / on one edge: bound the tracker's neighbour scan.

@@ -32,7 +32,7 @@ constexpr std::uint64_t kAlignment = 64;
 
 enum class SectionId : std::uint32_t {
   kPositions, kVertexNormals, kFaces, kFaceNormals, kFaceEdges, kEdges, kEdgeNormals, kEdgeFlags,
-  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kGridSlots, kGridCellFaces, kGridSubOffsets, kCount
+  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kFaceNeighbors, kGridSlots, kGridCellFaces, kGridSubOffsets, kCount
 };
 constexpr std::uint32_t kSectionCount = static_cast<std::uint32_t>(SectionId::kCount);
 
@@ -127,6 +127,7 @@ std::vector<SectionSource> sections_of(const HapticModel& m) {
       {as_bytes_of(a.edge_normals), 4},       {as_bytes_of(a.edge_flags), 1},
       {as_bytes_of(a.vertex_face_offsets), 4}, {as_bytes_of(a.vertex_faces), 4},
       {as_bytes_of(a.edge_face_offsets), 4},  {as_bytes_of(a.edge_faces), 4},
+      {as_bytes_of(a.face_neighbors), 4},
       {as_bytes_of(g.slots), sizeof(GridSlot)}, {as_bytes_of(g.cell_faces), 4},
       {as_bytes_of(g.sub_offsets), 4},
   };
@@ -174,16 +175,26 @@ Error corrupt(const std::string& path, std::uint64_t offset, const std::string& 
 // Range checks run in parallel chunks: on a 10M-face cache they read about a gigabyte.
 constexpr std::size_t kCheckGrain = std::size_t{1} << 18;
 
-template <typename T>
-bool all_below(std::span<const T> s, std::uint64_t limit) {
-  const T worst = tbb::parallel_reduce(
+// The largest key(s[i]), on all cores (a branch-free max: vectorises).
+template <typename T, typename Key>
+T largest(std::span<const T> s, Key&& key) {
+  return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, s.size(), kCheckGrain), T{0},
       [&](const tbb::blocked_range<std::size_t>& r, T w) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) w = s[i] > w ? s[i] : w;  // branch-free max: vectorises
+        for (std::size_t i = r.begin(); i != r.end(); ++i) w = key(s[i]) > w ? key(s[i]) : w;
         return w;
       },
       [](T a, T b) { return a > b ? a : b; });
-  return s.empty() || worst < limit;
+}
+
+template <typename T>
+bool all_below(std::span<const T> s, std::uint64_t limit) {
+  return s.empty() || largest(s, [](T x) { return x; }) < limit;
+}
+
+// Every id below `limit` or kInvalidId (the face neighbours' mark for no face across).
+bool all_below_or_invalid(std::span<const std::uint32_t> s, std::uint64_t limit) {
+  return s.empty() || largest(s, [](std::uint32_t x) { return x == kInvalidId ? 0u : x; }) < limit;
 }
 
 // Whether check(i) holds for every i in [0, n).
@@ -311,6 +322,7 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   a.vertex_faces = u32(SectionId::kVertexFaces);
   a.edge_face_offsets = u32(SectionId::kEdgeFaceOffsets);
   a.edge_faces = u32(SectionId::kEdgeFaces);
+  a.face_neighbors = u32(SectionId::kFaceNeighbors);
   for (int i = 0; i < 3; ++i) {
     a.bbox_min[i] = sc.bbox_min[i];
     a.bbox_max[i] = sc.bbox_max[i];
@@ -325,10 +337,11 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
                       a.face_normals.size() == 3 * F && a.face_edges.size() == 3 * F && a.edges.size() == 2 * E &&
                       a.edge_normals.size() == 3 * E && a.edge_flags.size() == E &&
                       a.vertex_face_offsets.size() == V + 1 && a.vertex_faces.size() == 3 * F &&
-                      a.edge_face_offsets.size() == E + 1 && a.edge_faces.size() == 3 * F;
+                      a.edge_face_offsets.size() == E + 1 && a.edge_faces.size() == 3 * F &&
+                      a.face_neighbors.size() == 3 * F;
   if (!shapes) return corrupt(path, sizeof(CacheHeader), "array sizes disagree with each other");
   if (!all_below(a.faces, V) || !all_below(a.edges, V) || !all_below(a.face_edges, E) ||
-      !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !offsets_valid(a.vertex_face_offsets, 3 * F) ||
+      !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !all_below_or_invalid(a.face_neighbors, F) || !offsets_valid(a.vertex_face_offsets, 3 * F) ||
       !offsets_valid(a.edge_face_offsets, 3 * F))
     return corrupt(path, sizeof(CacheHeader), "an index is out of range");
   if (!all_of_range(V, [&](std::size_t v) {
