@@ -259,6 +259,15 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
   recent[0] = f;
   std::uint32_t taken = 0;
   while (taken < options_.max_walk_steps) {
+    // The next face is one of these three: fetch what the next step reads while this one
+    // computes, so a step costs about one memory latency, not a chain of them.
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      const FaceId g = m.face_neighbor(f, i);
+      if (g == kInvalidId) continue;
+      __builtin_prefetch(m.arrays().faces.data() + 3 * std::size_t{g});
+      __builtin_prefetch(m.arrays().face_neighbors.data() + 3 * std::size_t{g});
+      __builtin_prefetch(m.arrays().face_normals.data() + 3 * std::size_t{g});
+    }
     const Vec3d a = pos(m, m.face_vertex(f, 0)), b = pos(m, m.face_vertex(f, 1)), c = pos(m, m.face_vertex(f, 2));
     const Vec3d n = (b - a).cross(c - a);
     const double w[3] = {(c - b).cross(hip - b).dot(n), (a - c).cross(hip - c).dot(n), (b - a).cross(hip - a).dot(n)};
