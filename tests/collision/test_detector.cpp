@@ -244,6 +244,32 @@ TEST(HybridDetector, SlidingOverAHoleDoesNotFallIn) {
   EXPECT_GT(contact, 150);
 }
 
+// Guard step 4 looks for the surface above a HIP held on a rim; held still, it does not walk
+// the same segment again, and the answer is the same.
+TEST(HybridDetector, AHipHeldStillOnARimIsNotSearchedAgain) {
+  Scene s(test::make_sheet(8, 0, 0, 1, 0, 3, 5));  // hole [0.375, 0.625]^2
+  HybridDetector d(s.model.mesh, s.model.grid);
+  std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.05f), Vec3f(0.1f, 0.5f, -0.02f), 10);
+  append(hips, line(hips.back(), Vec3f(0.5f, 0.5f, -0.02f), 80));
+  d.reset(hips[0]);
+  ContactReport first;
+  for (std::size_t i = 1; i < hips.size(); ++i) first = d.detect(hips[i]);
+  ASSERT_TRUE(first.contact);
+  ASSERT_NE(first.primitive.kind, PrimitiveKind::kFace) << "not on the rim";
+  const ContactReport held = d.detect(hips.back());
+  EXPECT_GT(first.cells_visited, 0u) << "the rim search walks the grid";
+  EXPECT_EQ(held.cells_visited, 0u) << "the same search again";
+  EXPECT_TRUE(held.contact);
+  EXPECT_EQ(held.primitive, first.primitive);
+  EXPECT_EQ(held.proxy, first.proxy);
+  EXPECT_EQ(held.normal, first.normal);
+  EXPECT_EQ(held.depth, first.depth);
+  // Any change of the HIP asks again.
+  const ContactReport moved = d.detect(hips.back() + Vec3f(1e-4f, 0, 0));
+  EXPECT_TRUE(moved.contact);
+  EXPECT_GT(moved.cells_visited, 0u);
+}
+
 // Noisy sphere of radius 1 seen as 80 mm across (mm_per_world_unit = 40): 2.5 and 10 mm per
 // tick are 0.0625 and 0.25 world units, about 1.3 and 5 median edge lengths.
 TEST(HybridDetector, FastMotionIntoAndAlongANoisySphereNeverPopsThrough) {

@@ -52,6 +52,7 @@ void HybridDetector::reset(const Vec3f& hip) noexcept {
   started_ = true;
   in_contact_ = false;
   held_face_ = kInvalidId;
+  last_rim_miss_ = {};
   active_ = {};
   proxy_ = hip;
   last_hip_ = hip;
@@ -220,13 +221,23 @@ bool HybridDetector::on_boundary(PrimitiveRef p) const noexcept {
 // Guard step 4: from a rim, look for the surface right above the HIP.
 void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept {
   if (!on_boundary(report.primitive) || !(report.depth > 0) || !side_normal_.allFinite()) return;
+  // Whether the search finds a closer surface depends only on these four; a HIP held still
+  // on a rim (a hand at rest, the encoders reading the same counts) asks the same question
+  // every tick, and a walk of hundreds of grid leaves (a deep HIP on a fine mesh) need not
+  // answer it again.
+  const RimSearch search{hip, side_normal_, report.primitive, report.depth};
+  if (last_rim_miss_ == search) return;
   const Vec3f up_end = hip + side_normal_ * report.depth;
   Entry above;
-  if (!walk(hip, up_end, Side::kBack, 0.0, 1.0, above, report)) return;
+  if (!walk(hip, up_end, Side::kBack, 0.0, 1.0, above, report)) {
+    last_rim_miss_ = search;
+    return;
+  }
   ContactReport candidate;
   const Vec3f side = side_normal_;
   if (!track_into({PrimitiveKind::kFace, above.face}, hip, &side, candidate) || !(candidate.depth < report.depth)) {
     report.iterations += candidate.iterations;
+    last_rim_miss_ = search;
     return;
   }
   Entry crossing;

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "tangible/collision/active_primitive_tracker.h"
 #include "tangible/core/types.h"
@@ -114,7 +115,9 @@ struct DetectorOptions {
 //     normal (as long as |proxy - HIP|) is walked for the surface above the HIP, hit from
 //     behind. If tracking from that face finds a closer collision and the straight path
 //     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
-//     over a hole carries on on its far side instead of hanging on the near rim.
+//     over a hole carries on on its far side instead of hanging on the near rim. A search
+//     that found nothing closer is not repeated while the HIP, the rim primitive, the depth
+//     and the side stay exactly the same (a HIP held still).
 //  5. The contact that step 1 or 3 starts from a crossed face is kept only if the straight
 //     path from P0 (the last proxy) to the proxy tracking found crosses no front face before
 //     it ends there; otherwise the proxy is held on the crossed face (as in step 3), at its
@@ -179,6 +182,17 @@ class HybridDetector {
   Vec3f last_hip_ = Vec3f::Zero();
   Vec3f side_normal_ = Vec3f::Zero();  // normal of the side the proxy is on (contact only)
   FaceId held_face_ = kInvalidId;      // the face the proxy is held on (kConstrained), else invalid
+  // The last rim search (guard step 4) that found no closer surface; exact equality only.
+  struct RimSearch {
+    Vec3f hip = Vec3f::Constant(std::numeric_limits<float>::quiet_NaN());  // NaN: matches nothing
+    Vec3f side = Vec3f::Zero();
+    PrimitiveRef primitive;
+    float depth = 0;
+    bool operator==(const RimSearch& o) const {
+      return hip == o.hip && side == o.side && primitive == o.primitive && depth == o.depth;
+    }
+  };
+  RimSearch last_rim_miss_;
 };
 
 }  // namespace tangible
