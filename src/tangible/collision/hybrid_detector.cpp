@@ -46,7 +46,7 @@ bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
 }  // namespace
 
 HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options)
-    : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker) {}
+    : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker), clear_(grid) {}
 
 void HybridDetector::reset(const Vec3f& hip) noexcept {
   started_ = true;
@@ -320,7 +320,8 @@ ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
     if (!enter(proxy_, hip, report)) report.path = DetectPath::kReleased;
     return finish(report);
   }
-  enter(proxy_, hip, report);  // path stays kFree when nothing is crossed
+  // Free space: the proxy is the HIP. Far from every face the motion needs no walk.
+  if (!clear_.segment_is_clear(proxy_, hip)) enter(proxy_, hip, report);  // path stays kFree when nothing is crossed
   return finish(report);
 }
 

@@ -9,6 +9,7 @@
 #include "tangible/collision/active_primitive_tracker.h"
 #include "tangible/core/types.h"
 #include "tangible/mesh/haptic_mesh.h"
+#include "tangible/spatial/clear_blocks.h"
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
@@ -41,7 +42,7 @@ struct ContactReport {
   std::array<float, 3> support_weights{};
   std::uint32_t iterations = 0;      // tracker passes this tick (all calls together)
   std::uint32_t walk_steps = 0;      // faces crossed by the straight walk before tracking
-  std::uint32_t cells_visited = 0;   // grid cells walked this tick
+  std::uint32_t cells_visited = 0;   // grid leaves walked this tick (0: the clear-block test sufficed)
   std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
   bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
   bool reseated = false;             // guard step 4 moved the proxy off a rim
@@ -127,6 +128,8 @@ struct DetectorOptions {
 //     knife ridges share, a primitive behind another sheet (or behind the surface the proxy
 //     was on), whose spring would push the HIP on through it.
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
+// In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
+// coarse bit map, conservative by half a cell) crosses nothing and is not walked.
 // Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
 // max_iterations each and 3 grid walks, each bounded by the cells its segment crosses (dims
 // summed at most) with at most max_faces_per_cell tests per cell; nothing grows with the
@@ -175,6 +178,7 @@ class HybridDetector {
   const UniformGrid* grid_;
   DetectorOptions options_;
   ActivePrimitiveTracker tracker_;
+  ClearBlocks clear_;  // built at construction from the grid
   bool started_ = false;
   bool in_contact_ = false;
   PrimitiveRef active_;
