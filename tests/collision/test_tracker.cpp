@@ -316,3 +316,24 @@ TEST(ActivePrimitiveTracker, AnywhereDiffersFromBruteForceOnlyInTheRidgeBand) {
 
 }  // namespace
 }  // namespace tangible
+
+namespace tangible {
+namespace {
+
+TEST(VisitedSet, InsertsOnceAndClearsPerGeneration) {
+  VisitedSet seen(256);
+  for (int round = 0; round < 3; ++round) {
+    seen.clear();
+    for (std::uint32_t i = 0; i < 257; ++i) {
+      ASSERT_TRUE(seen.insert({PrimitiveKind::kFace, i * 7919u})) << i;
+      ASSERT_FALSE(seen.insert({PrimitiveKind::kFace, i * 7919u})) << i;
+    }
+    // The same id as another kind is another primitive.
+    EXPECT_TRUE(seen.insert({PrimitiveKind::kEdge, 0}));
+    EXPECT_TRUE(seen.insert({PrimitiveKind::kVertex, 0}));
+    EXPECT_FALSE(seen.insert({PrimitiveKind::kVertex, 0}));
+  }
+}
+
+}  // namespace
+}  // namespace tangible

@@ -36,9 +36,9 @@ bool inside_projection(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec
 }  // namespace
 
 ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const TrackerOptions& options)
-    : mesh_(&mesh), options_(options) {
+    : mesh_(&mesh), options_(options),
+      seen_(std::max<std::size_t>(options.max_iterations, options.max_walk_steps) + 1) {
   if (options_.max_iterations == 0) options_.max_iterations = 1;
-  visited_.resize(options_.max_iterations + 1);
 }
 
 bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
@@ -195,9 +195,10 @@ TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f
   if (reference != nullptr && !reference->allFinite()) reference = nullptr;
   const Vec3d hip = hip_f.cast<double>();
 
-  std::size_t visited = 0;
   Candidate current{start, distance_to(start, hip)};
-  visited_[visited++] = current;
+  Candidate best = current;  // the closest primitive visited, for a stop that did not converge
+  seen_.clear();
+  seen_.insert(start);
   const std::uint32_t bound =
       max_iterations > 0 && max_iterations < options_.max_iterations ? max_iterations : options_.max_iterations;
   while (r.iterations < bound) {
@@ -207,23 +208,14 @@ TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f
       r.converged = true;
       break;
     }
-    bool seen = false;
-    for (std::size_t i = 0; i < visited && !seen; ++i) seen = visited_[i].ref == choice.ref;
-    if (seen) {
+    if (!seen_.insert(choice.ref)) {
       r.repeated = true;
       break;
     }
     current = choice;
-    visited_[visited++] = current;
+    if (better(current.distance, current.ref, best.distance, best.ref)) best = current;
   }
-  PrimitiveRef result = current.ref;
-  if (!r.converged) {
-    Candidate best = visited_[0];
-    for (std::size_t i = 1; i < visited; ++i)
-      if (better(visited_[i].distance, visited_[i].ref, best.distance, best.ref)) best = visited_[i];
-    result = best.ref;
-  }
-  finish(result, hip, r);
+  finish(r.converged ? current.ref : best.ref, hip, r);
   return r;
 }
 
@@ -251,12 +243,8 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
   if (f == kInvalidId) return start;
 
   const Vec3d hip = hip_f.cast<double>();
-  // The faces walked last, as a ring: a walk on a curved or folded surface can come back to
-  // a face; looking at every face walked would make a long walk quadratic (139 faces a tick
-  // on a fast slide over 10M faces), and a longer cycle still ends at max_walk_steps.
-  std::array<FaceId, kRecentFaces> recent;
-  recent.fill(kInvalidId);
-  recent[0] = f;
+  seen_.clear();
+  seen_.insert({PrimitiveKind::kFace, f});
   std::uint32_t taken = 0;
   while (taken < options_.max_walk_steps) {
     // The next face is one of these three: fetch what the next step reads while this one
@@ -282,10 +270,9 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
     // Edge i joins corners i and i + 1 (conventions.h): the edge opposite `corner`.
     const FaceId g = m.face_neighbor(f, (corner + 1) % 3);  // kInvalidId: boundary or non-manifold
     if (g == kInvalidId || !allowed({PrimitiveKind::kFace, g}, reference)) break;
-    if (std::find(recent.begin(), recent.end(), g) != recent.end()) break;
+    if (!seen_.insert({PrimitiveKind::kFace, g})) break;  // a walk on a folded surface can come back
     f = g;
     ++taken;
-    recent[taken % kRecentFaces] = g;
   }
   if (steps != nullptr) *steps = taken;
   if (taken == 0) return start;

@@ -4,9 +4,9 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
 
 #include "tangible/core/types.h"
+#include "tangible/collision/visited_set.h"
 #include "tangible/mesh/haptic_mesh.h"
 
 namespace tangible {
@@ -65,8 +65,7 @@ class ActivePrimitiveTracker {
   // faces (as in triangulations): project the HIP onto the current face's plane; while the
   // projection is outside, cross the edge with the most negative barycentric to the other face
   // of that manifold edge. Stops inside, at a boundary or non-manifold edge, at a face turned
-  // past min_normal_dot from `reference`, at a face among the last kRecentFaces walked, or
-  // after max_walk_steps.
+  // past min_normal_dot from `reference`, at a face already walked, or after max_walk_steps.
   // An edge or vertex start begins at its first allowed incident face. Returns the face
   // reached, or `start` itself when no step was taken (kNone for an invalid start or HIP).
   // `steps` (or null) gets the faces crossed. Allocation-free.
@@ -75,8 +74,6 @@ class ActivePrimitiveTracker {
 
   const HapticMesh& mesh() const { return *mesh_; }
   const TrackerOptions& options() const { return options_; }
-
-  static constexpr std::size_t kRecentFaces = 16;
 
  private:
   struct Candidate {
@@ -91,7 +88,7 @@ class ActivePrimitiveTracker {
 
   const HapticMesh* mesh_;
   TrackerOptions options_;
-  std::vector<Candidate> visited_;  // sized max_iterations + 1 at construction
+  VisitedSet seen_;  // primitives of the current track() or faces of the current walk_toward()
 };
 
 }  // namespace tangible
