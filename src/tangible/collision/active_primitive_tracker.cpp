@@ -87,13 +87,14 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
   const HapticMesh& m = *mesh_;
   Candidate best{{}, kInf};
 
+  // Each candidate: its distance first, the side test (a normal load and a square root) only
+  // for one that would beat the best so far; the choice is the same as testing all of them.
   auto consider_face = [&](FaceId f) {
     const PrimitiveRef p{PrimitiveKind::kFace, f};
-    if (!allowed(p, reference)) return;
     double d = 0;
     if (!inside_projection(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)), d))
       return;
-    if (better(d, p, best.distance, best.ref)) best = {p, d};
+    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
   };
   std::span<const FaceId> around;
   switch (cur.kind) {
@@ -107,17 +108,15 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
 
   auto consider_edge = [&](EdgeId e) {
     const PrimitiveRef p{PrimitiveKind::kEdge, e};
-    if (!allowed(p, reference)) return;
     const SegmentPoint sp = closest_point_on_segment(hip, pos(m, m.edge_vertex(e, 0)), pos(m, m.edge_vertex(e, 1)));
     if (!sp.inside) return;
     const double d = sp.distance_squared;
-    if (better(d, p, best.distance, best.ref)) best = {p, d};
+    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
   };
   auto consider_vertex = [&](VertexId v) {
     const PrimitiveRef p{PrimitiveKind::kVertex, v};
-    if (!allowed(p, reference)) return;
     const double d = (hip - pos(m, v)).squaredNorm();
-    if (better(d, p, best.distance, best.ref)) best = {p, d};
+    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
   };
   auto consider_face_parts = [&](FaceId f) {
     for (std::uint32_t i = 0; i < 3; ++i) consider_edge(m.face_edge(f, i));
