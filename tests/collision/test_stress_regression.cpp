@@ -304,6 +304,29 @@ const std::vector<Vec3f> kSample3Holes2428 = {
     Vec3f{-0x1.3a01c4p-4f, 0x1.b401a8p-5f, 0x1.dedc8cp+0f},
 };
 
+// monstree holes tick 95973 (oracle: face 409647; found with vertex order by first use), from
+// tick 95956
+const std::vector<Vec3f> kMonstreeHoles95973 = {
+    Vec3f{-0x1.5e5a32p+0f, 0x1.a0385ep-1f, 0x1.908f04p+2f},
+    Vec3f{-0x1.3f1596p+0f, 0x1.870c5ap-1f, 0x1.95c2a2p+2f},
+    Vec3f{-0x1.1fd0fcp+0f, 0x1.6de058p-1f, 0x1.9af64p+2f},
+    Vec3f{-0x1.008c6p+0f, 0x1.54b454p-1f, 0x1.a029dcp+2f},
+    Vec3f{-0x1.c28f8ep-1f, 0x1.3b8854p-1f, 0x1.a55d7ap+2f},
+    Vec3f{-0x1.840658p-1f, 0x1.225c5p-1f, 0x1.aa9118p+2f},
+    Vec3f{-0x1.9d0a08p-1f, 0x1.2c6deap-1f, 0x1.a87c72p+2f},
+    Vec3f{-0x1.b60db6p-1f, 0x1.367f86p-1f, 0x1.a667cep+2f},
+    Vec3f{-0x1.cf1164p-1f, 0x1.40912p-1f, 0x1.a45328p+2f},
+    Vec3f{-0x1.e81514p-1f, 0x1.4aa2bap-1f, 0x1.a23e82p+2f},
+    Vec3f{-0x1.008c62p+0f, 0x1.54b456p-1f, 0x1.a029dcp+2f},
+    Vec3f{-0x1.0d0e38p+0f, 0x1.5ec5fp-1f, 0x1.9e1538p+2f},
+    Vec3f{-0x1.19901p+0f, 0x1.68d78ap-1f, 0x1.9c0092p+2f},
+    Vec3f{-0x1.2611e8p+0f, 0x1.72e926p-1f, 0x1.99ebecp+2f},
+    Vec3f{-0x1.3293cp+0f, 0x1.7cfacp-1f, 0x1.97d746p+2f},
+    Vec3f{-0x1.3f1598p+0f, 0x1.870c5cp-1f, 0x1.95c2a2p+2f},
+    Vec3f{-0x1.4b976ep+0f, 0x1.911df6p-1f, 0x1.93adfcp+2f},
+    Vec3f{-0x1.581946p+0f, 0x1.9b2f9p-1f, 0x1.919956p+2f},
+};
+
 TEST(StressRegression, SampleSweepEntryAtTick49790StaysOnTheFrontSide) {
   EXPECT_EQ(first_pop_through(sample_mesh(), kSampleSweep49790), "");
 }
@@ -332,6 +355,12 @@ TEST(StressRegression, MonstreeSweepHoldAtTick68818StaysOnTheFrontSide) {
 TEST(StressRegression, MonstreeRidgeReleaseAtTick10069StaysOnTheFrontSide) {
   TANGIBLE_REQUIRE_SHARED(kMonstree);
   EXPECT_EQ(first_pop_through(monstree_mesh(), kMonstreeRidges10069), "");
+}
+
+// A crossing onto a sheet folded back behind the face the proxy was on (guard step 6).
+TEST(StressRegression, MonstreeFoldAtTick95973StaysOnTheFrontSide) {
+  TANGIBLE_REQUIRE_SHARED(kMonstree);
+  EXPECT_EQ(first_pop_through(monstree_mesh(), kMonstreeHoles95973), "");
 }
 
 }  // namespace

@@ -188,6 +188,7 @@ bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& rep
     return false;
   const Vec3f face_normal = unit_or(mesh_->face_normal(e.face), Vec3f::UnitZ());
   if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report) && !path_blocked(p0, report.proxy, report)) {
+    if (in_contact_ && hold_on_old_side(hip, report)) return true;
     report.path = in_contact_ ? DetectPath::kKept : DetectPath::kEntered;
     side_normal_ = unit_or(report.primitive_normal, face_normal);
   } else {  // tracking found no collision, or one behind a surface: held on the crossed face
@@ -202,6 +203,51 @@ bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& rep
     side_normal_ = face_normal;  // the side we crossed from
     held_face_ = e.face;
   }
+  return true;
+}
+
+// Guard step 6: in contact, a crossing that carries the proxy onto a sheet turned away from
+// the side it was on (past min_normal_dot) and behind that side's plane is a fold of the mesh
+// (two sheets of a reconstruction that cross or touch), not a wall the motion ran into (the
+// far wall of a narrow groove lies in front of the near one): the proxy is held on the surface
+// it was on, at the point of that face closest to the HIP.
+bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) noexcept {
+  if (!side_normal_.allFinite() || !(side_normal_.squaredNorm() > 0.5f)) return false;
+  const Vec3f n = unit_or(report.primitive_normal, report.normal);
+  if (!(n.dot(side_normal_) < options_.tracker.min_normal_dot)) return false;
+  const float behind = options_.end_tolerance_edges * mesh_->median_edge_length();
+  if (!((report.proxy - proxy_).dot(side_normal_) < -behind)) return false;
+  // The face of the old primitive that faces the old side most.
+  const HapticMesh& m = *mesh_;
+  std::span<const FaceId> around;
+  FaceId only = kInvalidId;
+  switch (active_.kind) {
+    case PrimitiveKind::kFace: only = active_.id; around = {&only, 1}; break;
+    case PrimitiveKind::kEdge: around = m.faces_of_edge(active_.id); break;
+    case PrimitiveKind::kVertex: around = m.faces_of_vertex(active_.id); break;
+    case PrimitiveKind::kNone: return false;
+  }
+  FaceId best = kInvalidId;
+  float best_dot = options_.tracker.min_normal_dot;
+  for (const FaceId f : around) {
+    const float d = m.face_normal(f).dot(side_normal_);
+    if (d >= best_dot) {
+      best_dot = d;
+      best = f;
+    }
+  }
+  if (best == kInvalidId) return false;
+  ContactReport held;
+  held.hip = report.hip;
+  held.iterations = report.iterations;
+  held.walk_steps = report.walk_steps;
+  held.cells_visited = report.cells_visited;
+  held.faces_tested = report.faces_tested;
+  held.iteration_bound_hit = report.iteration_bound_hit;
+  constrain_to_face(best, hip, held);
+  held.path = DetectPath::kConstrained;
+  report = held;
+  held_face_ = best;
   return true;
 }
 

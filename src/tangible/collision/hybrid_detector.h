@@ -127,6 +127,11 @@ struct DetectorOptions {
 //     from the crossed face can reach, through the vertices and edges that thin parts and
 //     knife ridges share, a primitive behind another sheet (or behind the surface the proxy
 //     was on), whose spring would push the HIP on through it.
+//  6. In contact, when step 3's crossing carries the proxy onto a sheet turned past
+//     min_normal_dot from the side it was on and behind that side's plane (a fold: two sheets
+//     of a reconstruction that cross or touch), the proxy is held on the face it was on,
+//     closest to the HIP, instead (the far wall of a narrow groove lies in front of the near
+//     one, so a slide into a groove is unchanged).
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
 // In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
 // coarse bit map, conservative by half a cell) crosses nothing and is not walked.
@@ -172,6 +177,7 @@ class HybridDetector {
   // The proxy on `face` closest to the HIP, or to `at` (a point on the face) when given.
   void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report, const Vec3f* at = nullptr) const noexcept;
   bool enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept;
+  bool hold_on_old_side(const Vec3f& hip, ContactReport& report) noexcept;
   ContactReport finish(ContactReport report) noexcept;
 
   const HapticMesh* mesh_;
