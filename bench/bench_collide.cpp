@@ -70,6 +70,7 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std:
   RunStats stats;
   std::vector<double> ns;
   ns.reserve(ticks);
+  stats.work.reserve(ticks);
   method.reset(hips[0]);
   Vec3f last_proxy = hips[0];
   MemoryStreamer streamer(paced);

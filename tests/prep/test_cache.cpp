@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -147,6 +149,24 @@ TEST(Cache, RefusesAnOtherVersionAndSaysWhatToDo) {
   ASSERT_FALSE(loaded.has_value());
   EXPECT_NE(loaded.error().message().find("version 42"), std::string::npos) << loaded.error().message();
   EXPECT_NE(loaded.error().message().find("tangible prep"), std::string::npos);
+}
+
+// A grid frame that is not finite (a hostile file with valid checksums) is refused on load:
+// the detector's clear-block map and the walk divide by the cell size and subtract the origin.
+TEST(Cache, RefusesAGridFrameThatIsNotFinite) {
+  test::TempDir dir;
+  for (const int field : {0, 1}) {
+    HapticModel m = small_model();
+    UniformGrid::Arrays g = m.grid.arrays();
+    if (field == 0) g.origin[1] = std::numeric_limits<float>::quiet_NaN();
+    if (field == 1) g.cell_size = std::numeric_limits<float>::infinity();
+    const auto original = std::make_shared<UniformGrid>(m.grid);  // keeps the arrays g points into alive
+    m.grid = UniformGrid(g, original);
+    ASSERT_TRUE(save_cache(dir.file("m.tgc"), m).ok());
+    Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
+    ASSERT_FALSE(loaded.has_value()) << field;
+    EXPECT_NE(loaded.error().message().find("grid parameters out of range"), std::string::npos) << loaded.error().message();
+  }
 }
 
 TEST(Cache, RefusesAFileThatIsNotACache) {

@@ -1,5 +1,6 @@
 #include "tangible/spatial/clear_blocks.h"
 
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -62,6 +63,19 @@ TEST(ClearBlocks, OutsideTheGridIsClearAndALongOrNonFiniteSegmentIsLeftToTheWalk
   const float nan = std::numeric_limits<float>::quiet_NaN();
   EXPECT_FALSE(clear.segment_is_clear(Vec3f(nan, 0, 0), Vec3f(0, 0, 0)));
   EXPECT_FALSE(ClearBlocks().segment_is_clear(Vec3f(0, 0, 0), Vec3f(1, 0, 0)));  // no grid: no claim
+}
+
+TEST(ClearBlocks, AGridFrameThatIsNotFiniteGivesNoMap) {
+  const TriangleMesh m = make_noisy_sphere(2, 0.02f, 2);
+  const UniformGrid grid = test::build_grid(m);
+  for (const int field : {0, 1}) {
+    UniformGrid::Arrays a = grid.arrays();
+    if (field == 0) a.origin[0] = std::numeric_limits<float>::quiet_NaN();
+    if (field == 1) a.cell_size = std::numeric_limits<float>::infinity();
+    const ClearBlocks clear(UniformGrid(a, nullptr));
+    EXPECT_FALSE(clear.segment_is_clear(Vec3f(5, 5, 5), Vec3f(6, 5, 5))) << field;
+    EXPECT_EQ(clear.occupied_blocks(), 0u);
+  }
 }
 
 }  // namespace

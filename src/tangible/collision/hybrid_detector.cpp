@@ -236,7 +236,9 @@ bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) n
       best = f;
     }
   }
-  if (best == kInvalidId) return false;
+  // Only where the HIP is behind that face (as every later tick of the hold requires), and the
+  // way there from the last proxy is clear.
+  if (best == kInvalidId || !behind_face(best, hip)) return false;
   ContactReport held;
   held.hip = report.hip;
   held.iterations = report.iterations;
@@ -245,6 +247,7 @@ bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) n
   held.faces_tested = report.faces_tested;
   held.iteration_bound_hit = report.iteration_bound_hit;
   constrain_to_face(best, hip, held);
+  if (path_blocked(proxy_, held.proxy, held)) return false;
   held.path = DetectPath::kConstrained;
   report = held;
   held_face_ = best;

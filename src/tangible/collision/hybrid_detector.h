@@ -20,7 +20,8 @@ enum class DetectPath : std::uint8_t {
   kEntered = 1,      // no contact before; the walk found a front face and tracking confirmed it
   kTracked = 2,      // contact before; tracking from the previous active primitive kept it
   kKept = 3,         // guard: tracking would have let go, but the motion crossed a front face
-  kConstrained = 4,  // guard: contact on the crossed face itself (tracking found no collision)
+  kConstrained = 4,  // guard: the proxy held on one face: the crossed one (tracking found no
+                     // collision, or one behind a surface), or the one it was on (step 6)
   kReleased = 5,     // contact before, none now
   kInvalidInput = 6, // the HIP was NaN or Inf: no contact reported, state left as it was
 };
@@ -42,7 +43,7 @@ struct ContactReport {
   std::array<float, 3> support_weights{};
   std::uint32_t iterations = 0;      // tracker passes this tick (all calls together)
   std::uint32_t walk_steps = 0;      // faces crossed by the straight walk before tracking
-  std::uint32_t cells_visited = 0;   // grid leaves walked this tick (0: the clear-block test sufficed)
+  std::uint32_t cells_visited = 0;   // grid leaves walked this tick
   std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
   bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
   bool reseated = false;             // guard step 4 moved the proxy off a rim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <new>
@@ -373,7 +374,10 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   g.leaf_cells = sc.grid_leaf_cells;
   g.max_level = sc.grid_max_level;
   const std::uint64_t grid_at = table[static_cast<std::uint32_t>(SectionId::kGridSlots)].offset;
-  if (!std::has_single_bit(g.slots.size()) || !(g.cell_size > 0) || g.dims[0] == 0 || g.dims[1] == 0 || g.dims[2] == 0)
+  const bool finite_frame = std::isfinite(g.cell_size) && std::isfinite(g.origin[0]) && std::isfinite(g.origin[1]) &&
+                            std::isfinite(g.origin[2]);
+  if (!std::has_single_bit(g.slots.size()) || !(g.cell_size > 0) || !finite_frame || g.dims[0] == 0 || g.dims[1] == 0 ||
+      g.dims[2] == 0)
     return corrupt(path, grid_at, "grid parameters out of range");
   std::uint64_t cells = 0;
   if (__builtin_mul_overflow(std::uint64_t{g.dims[0]} * g.dims[1], std::uint64_t{g.dims[2]}, &cells))

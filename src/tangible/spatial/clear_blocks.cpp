@@ -8,7 +8,10 @@ namespace tangible {
 
 ClearBlocks::ClearBlocks(const UniformGrid& grid, std::uint32_t max_blocks_per_axis) {
   const auto& a = grid.arrays();
-  if (!(a.cell_size > 0) || a.dims[0] == 0 || a.dims[1] == 0 || a.dims[2] == 0) return;
+  // No map (every segment left to the walk) for a grid it cannot describe.
+  if (!(a.cell_size > 0) || !std::isfinite(a.cell_size) || a.dims[0] == 0 || a.dims[1] == 0 || a.dims[2] == 0) return;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(a.origin[i])) return;
   const std::uint32_t widest = std::max({a.dims[0], a.dims[1], a.dims[2]});
   const std::uint32_t most = std::max(1u, max_blocks_per_axis);
   cells_per_block_ = (widest + most - 1) / most;
@@ -42,6 +45,7 @@ bool ClearBlocks::segment_is_clear(const Vec3f& from, const Vec3f& to) const noe
   for (int i = 0; i < 3; ++i) {
     const double a = std::min(from[i], to[i]) - margin_, b = std::max(from[i], to[i]) + margin_;
     const double first = std::floor((a - origin_[i]) / block_size_), last = std::floor((b - origin_[i]) / block_size_);
+    if (!(first <= last)) return false;  // NaN: no claim
     if (last < 0 || first >= static_cast<double>(dims_[i])) return true;  // outside the grid on this axis
     lo[i] = static_cast<std::int64_t>(std::max(first, 0.0));
     hi[i] = static_cast<std::int64_t>(std::min(last, static_cast<double>(dims_[i] - 1)));
