@@ -229,16 +229,16 @@ PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f
   if (!is_valid(start) || !hip_f.allFinite()) return {};
   if (reference != nullptr && !reference->allFinite()) reference = nullptr;
   const HapticMesh& m = *mesh_;
-  FaceId f = kInvalidId;
-  std::span<const FaceId> around;
-  switch (start.kind) {
-    case PrimitiveKind::kFace: f = start.id; break;
-    case PrimitiveKind::kEdge: around = m.faces_of_edge(start.id); break;
-    case PrimitiveKind::kVertex: around = m.faces_of_vertex(start.id); break;
-    case PrimitiveKind::kNone: return {};
+  FaceId f = kInvalidId, self = kInvalidId;
+  if (start.kind == PrimitiveKind::kFace) {
+    f = start.id;
+  } else {
+    for (const FaceId g : m.faces_around(start, self))
+      if (allowed({PrimitiveKind::kFace, g}, reference)) {
+        f = g;
+        break;
+      }
   }
-  for (std::size_t i = 0; i < around.size() && f == kInvalidId; ++i)
-    if (allowed({PrimitiveKind::kFace, around[i]}, reference)) f = around[i];
   if (f == kInvalidId) return start;
 
   const Vec3d hip = hip_f.cast<double>();

@@ -24,6 +24,18 @@ const char* to_string(DetectPath path) {
 
 namespace {
 
+// A fresh report for the same tick that keeps the work counted so far.
+ContactReport work_of(const ContactReport& r) {
+  ContactReport out;
+  out.hip = r.hip;
+  out.iterations = r.iterations;
+  out.walk_steps = r.walk_steps;
+  out.cells_visited = r.cells_visited;
+  out.faces_tested = r.faces_tested;
+  out.iteration_bound_hit = r.iteration_bound_hit;
+  return out;
+}
+
 Vec3f unit_or(const Vec3f& n, const Vec3f& fallback) {
   const float len = n.norm();
   return len > 1e-6f ? Vec3f(n / len) : fallback;
@@ -218,19 +230,10 @@ bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) n
   const float behind = options_.end_tolerance_edges * mesh_->median_edge_length();
   if (!((report.proxy - proxy_).dot(side_normal_) < -behind)) return false;
   // The face of the old primitive that faces the old side most.
-  const HapticMesh& m = *mesh_;
-  std::span<const FaceId> around;
-  FaceId only = kInvalidId;
-  switch (active_.kind) {
-    case PrimitiveKind::kFace: only = active_.id; around = {&only, 1}; break;
-    case PrimitiveKind::kEdge: around = m.faces_of_edge(active_.id); break;
-    case PrimitiveKind::kVertex: around = m.faces_of_vertex(active_.id); break;
-    case PrimitiveKind::kNone: return false;
-  }
-  FaceId best = kInvalidId;
+  FaceId best = kInvalidId, self = kInvalidId;
   float best_dot = options_.tracker.min_normal_dot;
-  for (const FaceId f : around) {
-    const float d = m.face_normal(f).dot(side_normal_);
+  for (const FaceId f : mesh_->faces_around(active_, self)) {
+    const float d = mesh_->face_normal(f).dot(side_normal_);
     if (d >= best_dot) {
       best_dot = d;
       best = f;
@@ -239,13 +242,7 @@ bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) n
   // Only where the HIP is behind that face (as every later tick of the hold requires), and the
   // way there from the last proxy is clear.
   if (best == kInvalidId || !behind_face(best, hip)) return false;
-  ContactReport held;
-  held.hip = report.hip;
-  held.iterations = report.iterations;
-  held.walk_steps = report.walk_steps;
-  held.cells_visited = report.cells_visited;
-  held.faces_tested = report.faces_tested;
-  held.iteration_bound_hit = report.iteration_bound_hit;
+  ContactReport held = work_of(report);
   constrain_to_face(best, hip, held);
   if (path_blocked(proxy_, held.proxy, held)) return false;
   held.path = DetectPath::kConstrained;

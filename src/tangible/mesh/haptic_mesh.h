@@ -77,6 +77,18 @@ class HapticMesh {
                                  a_.edge_face_offsets[e + 1] - a_.edge_face_offsets[e]);
   }
 
+  // The faces a primitive lies on: a face itself (through `self`, which must outlive the
+  // span), an edge's or a vertex's incident faces; empty for kNone.
+  std::span<const FaceId> faces_around(PrimitiveRef p, FaceId& self) const {
+    switch (p.kind) {
+      case PrimitiveKind::kFace: self = p.id; return {&self, 1};
+      case PrimitiveKind::kEdge: return faces_of_edge(p.id);
+      case PrimitiveKind::kVertex: return faces_of_vertex(p.id);
+      case PrimitiveKind::kNone: break;
+    }
+    return {};
+  }
+
   Vec3f bbox_min() const { return {a_.bbox_min[0], a_.bbox_min[1], a_.bbox_min[2]}; }
   Vec3f bbox_max() const { return {a_.bbox_max[0], a_.bbox_max[1], a_.bbox_max[2]}; }
   float median_edge_length() const { return a_.median_edge_length; }
