@@ -257,8 +257,9 @@ TEST(HybridDetector, AHipHeldStillOnARimIsNotSearchedAgain) {
   ASSERT_TRUE(first.contact);
   ASSERT_NE(first.primitive.kind, PrimitiveKind::kFace) << "not on the rim";
   const ContactReport held = d.detect(hips.back());
-  EXPECT_GT(first.cells_visited, 0u) << "the rim search walks the grid";
-  EXPECT_EQ(held.cells_visited, 0u) << "the same search again";
+  EXPECT_TRUE(first.rim_searched);
+  EXPECT_FALSE(held.rim_searched) << "the same search again";
+  EXPECT_EQ(held.cells_visited, 0u);
   EXPECT_TRUE(held.contact);
   EXPECT_EQ(held.primitive, first.primitive);
   EXPECT_EQ(held.proxy, first.proxy);
@@ -267,7 +268,7 @@ TEST(HybridDetector, AHipHeldStillOnARimIsNotSearchedAgain) {
   // Any change of the HIP asks again.
   const ContactReport moved = d.detect(hips.back() + Vec3f(1e-4f, 0, 0));
   EXPECT_TRUE(moved.contact);
-  EXPECT_GT(moved.cells_visited, 0u);
+  EXPECT_TRUE(moved.rim_searched);
 }
 
 // Noisy sphere of radius 1 seen as 80 mm across (mm_per_world_unit = 40): 2.5 and 10 mm per

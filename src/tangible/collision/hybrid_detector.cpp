@@ -33,6 +33,7 @@ ContactReport work_of(const ContactReport& r) {
   out.cells_visited = r.cells_visited;
   out.faces_tested = r.faces_tested;
   out.iteration_bound_hit = r.iteration_bound_hit;
+  out.rim_searched = r.rim_searched;
   return out;
 }
 
@@ -96,7 +97,7 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
       if (hit.t < best.t || (hit.t == best.t && f < best.face)) best = {f, hit.t};
     }
     return best.face == kInvalidId;  // keep walking until a leaf yields a hit
-  });
+  }, [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
   report.cells_visited += cells;
   report.faces_tested += tests;
   if (best.face == kInvalidId) return false;
@@ -273,6 +274,7 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
   // answer it again.
   const RimSearch search{hip, side_normal_, report.primitive, report.depth};
   if (last_rim_miss_ == search) return;
+  report.rim_searched = true;
   const Vec3f up_end = hip + side_normal_ * report.depth;
   Entry above;
   if (!walk(hip, up_end, Side::kBack, 0.0, 1.0, above, report)) {
@@ -300,6 +302,7 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
   }
   candidate.hip = report.hip;
   candidate.path = report.path;
+  candidate.rim_searched = true;
   candidate.reseated = true;
   report = candidate;
 }

@@ -46,6 +46,7 @@ struct ContactReport {
   std::uint32_t cells_visited = 0;   // grid leaves walked this tick
   std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
   bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
+  bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
 };
@@ -135,7 +136,8 @@ struct DetectorOptions {
 //     one, so a slide into a groove is unchanged).
 // Hence a front crossing by the motion last proxy -> HIP never leaves contact unreported.
 // In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
-// coarse bit map, conservative by half a cell) crosses nothing and is not walked.
+// coarse bit map, conservative by half a cell) crosses nothing and is not walked; every grid
+// walk goes through the map's clear blocks in one step each.
 // Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
 // max_iterations each and 3 grid walks, each bounded by the cells its segment crosses (dims
 // summed at most) with at most max_faces_per_cell tests per cell; nothing grows with the

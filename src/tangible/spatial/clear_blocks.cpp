@@ -14,12 +14,16 @@ ClearBlocks::ClearBlocks(const UniformGrid& grid, std::uint32_t max_blocks_per_a
     if (!std::isfinite(a.origin[i])) return;
   const std::uint32_t widest = std::max({a.dims[0], a.dims[1], a.dims[2]});
   const std::uint32_t most = std::max(1u, max_blocks_per_axis);
-  cells_per_block_ = (widest + most - 1) / most;
+  const auto blocks_for = [&](std::uint32_t cells) {
+    return static_cast<std::uint32_t>((std::uint64_t{cells} + (std::uint64_t{1} << block_shift_) - 1) >> block_shift_);
+  };
+  while (blocks_for(widest) > most) ++block_shift_;
+  const std::uint32_t cells_per_block = 1u << block_shift_;
   for (int i = 0; i < 3; ++i) {
-    dims_[i] = (a.dims[i] + cells_per_block_ - 1) / cells_per_block_;
+    dims_[i] = blocks_for(a.dims[i]);
     origin_[i] = a.origin[i];
   }
-  block_size_ = static_cast<double>(a.cell_size) * cells_per_block_;
+  block_size_ = static_cast<double>(a.cell_size) * cells_per_block;
   margin_ = 0.5 * static_cast<double>(a.cell_size);
   const std::uint64_t blocks = std::uint64_t{dims_[0]} * dims_[1] * dims_[2];
   bits_.assign((blocks + 63) / 64, 0);
@@ -27,7 +31,7 @@ ClearBlocks::ClearBlocks(const UniformGrid& grid, std::uint32_t max_blocks_per_a
   for (const GridSlot& s : a.slots) {
     if (s.key == kEmptyCellKey) continue;
     const std::uint64_t x = s.key % a.dims[0], y = (s.key / a.dims[0]) % a.dims[1], z = s.key / plane;
-    const std::uint64_t i = x / cells_per_block_ + dims_[0] * (y / cells_per_block_ + std::uint64_t{dims_[1]} * (z / cells_per_block_));
+    const std::uint64_t i = (x >> block_shift_) + dims_[0] * ((y >> block_shift_) + std::uint64_t{dims_[1]} * (z >> block_shift_));
     if (i < blocks) bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
   }
 }

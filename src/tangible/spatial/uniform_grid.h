@@ -150,7 +150,16 @@ class UniformGrid {
   // time, visiting the leaves between with t_enter == t_exit. A zero-length segment inside
   // the box visits its leaf with (0, 1).
   template <typename Visitor>
-  bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit) const noexcept;
+  bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit) const noexcept {
+    return walk_segment(p0, p1, visit, [](const CellCoord&) { return -1; });
+  }
+  // The same walk over a map of where the faces are not: clear_block_shift(top cell) >= 0 says
+  // that the cell lies in an aligned block of 2^shift top cells per axis that holds no face
+  // (ClearBlocks::clear_block_shift), < 0 that it may hold faces. The walk then goes through
+  // such a block in one step, without visiting its empty leaves or probing the hash table for
+  // them; every other leaf is visited as walk_segment does, with the same times.
+  template <typename Visitor, typename ClearBlockShift>
+  bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit, ClearBlockShift&& clear_block_shift) const noexcept;
 
  private:
   Arrays a_;

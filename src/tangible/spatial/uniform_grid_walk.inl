@@ -51,8 +51,9 @@ void UniformGrid::for_each_leaf(Visitor&& visit) const {
 // consecutive leaves always share a face. A sub-cell plane that coincides with a top plane is
 // the same double (see grid_boundary), so the sub-walk of a refined cell ends exactly where
 // the top walk leaves the cell, on the axis the top walk steps.
-template <typename Visitor>
-bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit) const noexcept {
+template <typename Visitor, typename ClearBlockShift>
+bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit,
+                               ClearBlockShift&& clear_block_shift) const noexcept {
   const auto& dims = a_.dims;
   if (dims[0] == 0 || dims[1] == 0 || dims[2] == 0) return true;
   const Vec3d start = p0.cast<double>();
@@ -98,21 +99,71 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
     return (grid_boundary(a_.origin[axis], a_.cell_size, k) - start[axis]) / d[axis];
   };
   for (int axis = 0; axis < 3; ++axis) t_next[axis] = next_crossing(axis);
+  const auto top_plane_t = [&](int axis, std::uint64_t k) {
+    return (grid_boundary(a_.origin[axis], a_.cell_size, static_cast<std::uint32_t>(k)) - start[axis]) / d[axis];
+  };
+  // Through a clear block of 2^shift cells per axis: if the segment leaves it after t_enter, puts
+  // the walk in the cell where it leaves (on each axis the cell whose span of times holds that
+  // moment, the one before the plane on a tie, as the step-by-step walk has it there) and
+  // returns true; sets `done` when the segment ends inside the block.
+  const auto skip_block = [&](int shift, double& t_enter, bool& done) {
+    double t_leave = kInf;
+    std::uint64_t block_lo[3], block_hi[3];  // the block's cells on each axis, clipped to the grid
+    for (int axis = 0; axis < 3; ++axis) {
+      block_lo[axis] = (std::uint64_t{cell[axis]} >> shift) << shift;
+      block_hi[axis] = std::min<std::uint64_t>(block_lo[axis] + (std::uint64_t{1} << shift), dims[axis]) - 1;
+      if (step[axis] == 0) continue;
+      t_leave = std::min(t_leave, top_plane_t(axis, step[axis] > 0 ? block_hi[axis] + 1 : block_lo[axis]));
+    }
+    if (t_leave >= t1) {
+      done = true;
+      return true;
+    }
+    if (!(t_leave > t_enter)) return false;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (step[axis] == 0) continue;
+      const auto t_in = [&](std::uint64_t j) { return top_plane_t(axis, step[axis] > 0 ? j : j + 1); };
+      const auto t_out = [&](std::uint64_t j) { return top_plane_t(axis, step[axis] > 0 ? j + 1 : j); };
+      // From here to the block's far side; the rounded position first, then exact in time.
+      const std::uint64_t near = cell[axis], far = step[axis] > 0 ? block_hi[axis] : block_lo[axis];
+      const std::uint64_t lo_i = std::min(near, far), hi_i = std::max(near, far);
+      const double u = std::floor((start[axis] + t_leave * d[axis] - lo[axis]) * inv_size);
+      std::uint64_t i = u <= static_cast<double>(lo_i) ? lo_i : (u >= static_cast<double>(hi_i) ? hi_i : static_cast<std::uint64_t>(u));
+      const auto back = [&](std::uint64_t j) { return step[axis] > 0 ? j - 1 : j + 1; };
+      const auto front = [&](std::uint64_t j) { return step[axis] > 0 ? j + 1 : j - 1; };
+      while (i != near && t_in(i) >= t_leave) i = back(i);
+      while (i != far && t_out(i) < t_leave) i = front(i);
+      cell[axis] = static_cast<std::uint32_t>(i);
+      t_next[axis] = next_crossing(axis);
+    }
+    t_enter = t_leave;
+    return true;
+  };
 
   // Each axis steps at most dims - 1 times before the walk leaves the box.
   const std::uint64_t max_cells = std::uint64_t{dims[0]} + dims[1] + dims[2];
   double t_enter = t0;
-  for (std::uint64_t n = 0; n < max_cells; ++n) {
+  // n counts the steps from cell to cell; a pass through a clear block is not one, and is always
+  // followed by one (it ends in the block's last cell), so the loop ends too.
+  for (std::uint64_t n = 0; n < max_cells;) {
+    const int shift = clear_block_shift(CellCoord{cell[0], cell[1], cell[2]});
+    if (shift >= 0) {
+      bool done = false;
+      if (skip_block(shift, t_enter, done)) {
+        if (done) return true;
+        continue;
+      }
+    }
     int axis = 0;
     if (t_next[1] < t_next[axis]) axis = 1;
     if (t_next[2] < t_next[axis]) axis = 2;
     const CellCoord c{cell[0], cell[1], cell[2]};
-    const GridSlot* slot = find_slot(c);
+    const GridSlot* slot = shift >= 0 ? nullptr : find_slot(c);
     if (slot == nullptr || (slot->count & kRefinedCell) == 0) {
       const double t_exit = std::max(t_enter, std::min(t_next[axis], t1));
       const std::span<const FaceId> faces =
           slot == nullptr ? std::span<const FaceId>() : a_.cell_faces.subspan(slot->begin, slot->count);
-      if (!call(GridLeaf{c, 0, {0, 0, 0}}, faces, t_enter, t_exit)) return false;
+      if (shift < 0 && !call(GridLeaf{c, 0, {0, 0, 0}}, faces, t_enter, t_exit)) return false;  // a clear block's leaves are empty
       if (t_exit >= t1) return true;
       t_enter = t_exit;
     } else {
@@ -188,6 +239,7 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
     if (step[axis] > 0 ? cell[axis] + 1 >= dims[axis] : cell[axis] == 0) return true;  // rounding at the box
     cell[axis] = step[axis] > 0 ? cell[axis] + 1 : cell[axis] - 1;
     t_next[axis] = next_crossing(axis);
+    ++n;
   }
   return true;
 }
