@@ -271,6 +271,46 @@ TEST(HybridDetector, AHipHeldStillOnARimIsNotSearchedAgain) {
   EXPECT_TRUE(moved.rim_searched);
 }
 
+// The tick's budget of Algorithm 1 passes: a HIP moved far over a sheet in one tick (no
+// straight walk), away from its rims, is tracked over several ticks, each within the budget
+// and starting where the last stopped, and ends on the primitive a detector without the budget
+// finds in one.
+TEST(HybridDetector, TrackingWorkPerTickIsBoundedAndCarriesOverToTheNextTick) {
+  Scene s(test::make_sheet(64, 0, 0, 64, 0));
+  DetectorOptions bounded;
+  bounded.walk_trigger_edges = 0;
+  bounded.tick_iterations = 16;
+  DetectorOptions unbounded = bounded;
+  unbounded.tick_iterations = 0;
+  const std::vector<Vec3f> press = line(Vec3f(10.6f, 32.3f, 0.05f), Vec3f(10.6f, 32.3f, -0.01f), 6);
+  const Vec3f far_hip(50.6f, 32.3f, -0.01f);
+
+  HybridDetector one(s.model.mesh, s.model.grid, unbounded);
+  one.reset(press[0]);
+  for (const Vec3f& h : press) one.detect(h);
+  const ContactReport at_once = one.detect(far_hip);
+  ASSERT_TRUE(at_once.contact);
+  ASSERT_GT(at_once.iterations, 30u) << "the move needs a long crawl";
+  EXPECT_NEAR(at_once.proxy.x(), 50.6f, 1e-4f);
+
+  HybridDetector d(s.model.mesh, s.model.grid, bounded);
+  d.reset(press[0]);
+  for (const Vec3f& h : press) d.detect(h);
+  ContactReport r;
+  int ticks = 0;
+  for (; ticks < 40; ++ticks) {
+    const Vec3f last_proxy = d.proxy();
+    r = d.detect(far_hip);
+    ASSERT_TRUE(r.contact) << "tick " << ticks;
+    EXPECT_FALSE(s.oracle.is_pop_through(last_proxy, far_hip, r.contact, r.proxy)) << "tick " << ticks;
+    EXPECT_LE(r.iterations, 16u + 3u * bounded.constrained_iterations) << "tick " << ticks;
+    if (r.primitive == at_once.primitive) break;
+  }
+  EXPECT_GT(ticks, 1) << "one tick's budget was enough: the test shows nothing";
+  EXPECT_EQ(r.primitive, at_once.primitive);
+  EXPECT_EQ(r.proxy, at_once.proxy);
+}
+
 // Noisy sphere of radius 1 seen as 80 mm across (mm_per_world_unit = 40): 2.5 and 10 mm per
 // tick are 0.0625 and 0.25 world units, about 1.3 and 5 median edge lengths.
 TEST(HybridDetector, FastMotionIntoAndAlongANoisySphereNeverPopsThrough) {

@@ -107,10 +107,16 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
 
 bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference,
                                 ContactReport& report, std::uint32_t max_iterations) noexcept {
-  const TrackResult r = tracker_.track(start, hip, reference, max_iterations);
+  std::uint32_t bound = tracker_.options().max_iterations;
+  if (max_iterations > 0) bound = std::min(bound, max_iterations);
+  if (options_.tick_iterations > 0) {
+    const std::uint32_t left = options_.tick_iterations > iterations_used_ ? options_.tick_iterations - iterations_used_ : 0;
+    bound = std::min(bound, std::max(left, std::max(options_.constrained_iterations, 1u)));
+  }
+  const TrackResult r = tracker_.track(start, hip, reference, bound);
+  iterations_used_ += r.iterations;
   report.iterations += r.iterations;
-  report.iteration_bound_hit =
-      report.iteration_bound_hit || (!r.converged && !r.repeated && r.iterations >= tracker_.options().max_iterations);
+  report.iteration_bound_hit = report.iteration_bound_hit || (!r.converged && !r.repeated && r.iterations >= bound);
   if (!r.collision) return false;
   report.contact = true;
   report.primitive = r.primitive;
@@ -328,6 +334,7 @@ ContactReport HybridDetector::finish(ContactReport report) noexcept {
 ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
   ContactReport report;
   report.hip = hip;
+  iterations_used_ = 0;
   if (!hip.allFinite()) {
     report.proxy = proxy_;
     report.path = DetectPath::kInvalidInput;

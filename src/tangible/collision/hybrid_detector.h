@@ -45,7 +45,8 @@ struct ContactReport {
   std::uint32_t walk_steps = 0;      // faces crossed by the straight walk before tracking
   std::uint32_t cells_visited = 0;   // grid leaves walked this tick
   std::uint32_t faces_tested = 0;    // segment-triangle tests this tick
-  bool iteration_bound_hit = false;  // a tracker call stopped at max_iterations
+  bool iteration_bound_hit = false;  // a tracker call stopped at its bound (max_iterations or
+                                     // what was left of tick_iterations)
   bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
@@ -69,6 +70,13 @@ struct DetectorOptions {
   // while the HIP stays behind that face's plane. Keeps a HIP pushed deep through a thin
   // part from costing two full tracker runs every tick.
   std::uint32_t constrained_iterations = 8;
+  // Algorithm 1 passes per tick, all tracker calls together: each call gets what is left of
+  // this (and at most TrackerOptions::max_iterations), but never fewer than
+  // constrained_iterations, so the guard's own tracking still runs after a long one. A HIP
+  // pushed far behind a rough surface (a closest primitive tens of edges away) is then tracked
+  // over several ticks, each starting where the last stopped, instead of costing hundreds of
+  // passes (some hundreds of microseconds) in one. 0: no budget (each call max_iterations).
+  std::uint32_t tick_iterations = 64;
   // In contact, when the HIP is more than this many median edge lengths from the last proxy,
   // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
   // start toward the HIP first: a fast slide then costs a few face steps instead of many
@@ -139,7 +147,8 @@ struct DetectorOptions {
 // coarse bit map, conservative by half a cell) crosses nothing and is not walked; every grid
 // walk goes through the map's clear blocks in one step each.
 // Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
-// max_iterations each and 3 grid walks, each bounded by the cells its segment crosses (dims
+// tick_iterations passes in all (plus constrained_iterations for each call after the budget
+// is spent; without a budget, max_iterations each) and 3 grid walks, each bounded by the cells its segment crosses (dims
 // summed at most) with at most max_faces_per_cell tests per cell; nothing grows with the
 // face count. detect() is noexcept and allocates nothing (the
 // tracker's visited list is sized at construction; neighbourhoods are read straight from the
@@ -173,6 +182,7 @@ class HybridDetector {
   bool on_boundary(PrimitiveRef p) const noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
+  // Algorithm 1 from `start` within the tick's budget (and `max_iterations` when > 0).
   bool track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference, ContactReport& report,
                   std::uint32_t max_iterations = 0) noexcept;
   bool track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
@@ -195,6 +205,7 @@ class HybridDetector {
   Vec3f last_hip_ = Vec3f::Zero();
   Vec3f side_normal_ = Vec3f::Zero();  // normal of the side the proxy is on (contact only)
   FaceId held_face_ = kInvalidId;      // the face the proxy is held on (kConstrained), else invalid
+  std::uint32_t iterations_used_ = 0;  // Algorithm 1 passes so far this tick (tick_iterations)
   // The last rim search (guard step 4) that found no closer surface; exact equality only.
   struct RimSearch {
     Vec3f hip = Vec3f::Constant(std::numeric_limits<float>::quiet_NaN());  // NaN: matches nothing
