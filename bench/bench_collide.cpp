@@ -139,8 +139,11 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   fs::create_directories(options.out_dir);
   std::ofstream dat(fs::path(options.out_dir) / "collide.dat");
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
-  std::cout << fmt::format("# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory\n\n",
-                           options.base_mesh, options.ticks_back_to_back, options.ticks_paced);
+  std::cout << fmt::format(
+      "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
+      "passes per tick{}\n\n",
+      options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
+      options.hybrid.tick_iterations == 0 ? " (no budget)" : "");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -162,7 +165,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     }
     const PopThroughOracle oracle(model->mesh);
     std::vector<std::unique_ptr<CollisionMethod>> methods;
-    methods.push_back(make_hybrid_method(*model));
+    methods.push_back(make_hybrid_method(*model, options.hybrid));
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)

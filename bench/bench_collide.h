@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "tangible/collision/hybrid_detector.h"
+
 namespace tangible::bench {
 
 struct CollideBenchOptions {
@@ -18,6 +20,7 @@ struct CollideBenchOptions {
   double grid_scan_max_millions = 1e9;     // the grid scan only up to this size (tens of ms a tick at 10M)
   bool paced = true;
   bool plot = true;
+  DetectorOptions hybrid;  // the hybrid detector's options (default: the library's)
 };
 
 int run_collide_benchmark(const CollideBenchOptions& options);

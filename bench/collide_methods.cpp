@@ -70,7 +70,7 @@ MethodTick proxy_tick(const HapticMesh& mesh, bool& contact, Vec3f& proxy, const
 
 class HybridMethod final : public CollisionMethod {
  public:
-  explicit HybridMethod(const HapticModel& model) : detector_(model.mesh, model.grid) {}
+  HybridMethod(const HapticModel& model, const DetectorOptions& options) : detector_(model.mesh, model.grid, options) {}
   const char* name() const override { return "hybrid"; }
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
   MethodTick tick(const Vec3f& hip) override {
@@ -297,7 +297,9 @@ class EmbreeMethod final : public CollisionMethod {
 
 }  // namespace
 
-std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model) { return std::make_unique<HybridMethod>(model); }
+std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options) {
+  return std::make_unique<HybridMethod>(model, options);
+}
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model) {
   return std::make_unique<BruteForceMethod>(model);
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tangible/core/types.h"
+#include "tangible/collision/hybrid_detector.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::bench {
@@ -33,7 +34,7 @@ class CollisionMethod {
 
 // `model` must outlive the method. `max_travel` (world units) is the device's largest motion
 // per tick, the search radius of the grid scan.
-std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model);
+std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options = {});
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel);

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--paced-ticks", collide.ticks_paced, "Ticks per trajectory, paced at 1 kHz");
   collide_cmd->add_option("--grid-scan-max-millions", collide.grid_scan_max_millions,
                           "Run the grid-scan baseline only on meshes up to this many million triangles");
+  collide_cmd->add_option("--tick-iterations", collide.hybrid.tick_iterations,
+                          "The hybrid detector's budget of Algorithm 1 passes per tick (0: none)");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
