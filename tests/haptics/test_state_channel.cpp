@@ -59,8 +59,11 @@ TEST(StateChannel, ReaderNeverSeesATornValue) {
     for (std::uint64_t i = 1; !stop.load(std::memory_order_relaxed); ++i) channel.publish(make_stamp(i));
   });
   std::uint64_t reads = 0, torn = 0, last = 0, backwards = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
-  while (std::chrono::steady_clock::now() < until) {
+  // 0.3 s of reads, longer (up to 5 s) until there are 1,001: under TSan on a loaded machine
+  // a read can take 300 us; a reader the writer starves still ends the loop, at 5 s.
+  const auto start = std::chrono::steady_clock::now();
+  const auto enough = start + std::chrono::milliseconds(300), at_most = start + std::chrono::seconds(5);
+  for (auto now = start; now < enough || (reads <= 1000 && now < at_most); now = std::chrono::steady_clock::now()) {
     const Stamp s = channel.read();
     ++reads;
     if (!consistent(s)) ++torn;
@@ -69,7 +72,7 @@ TEST(StateChannel, ReaderNeverSeesATornValue) {
   }
   stop = true;
   writer.join();
-  EXPECT_GT(reads, 1000u);
+  EXPECT_GT(reads, 1000u) << "the reader was starved";
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);  // one writer: values only move forward
 }
