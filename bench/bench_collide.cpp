@@ -108,7 +108,7 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
   std::string rows;
   for (int path = 0; path <= static_cast<int>(DetectPath::kInvalidInput); ++path) {
     std::vector<double> ns;
-    double iterations = 0, steps = 0, cells = 0, tests = 0;
+    double iterations = 0, steps = 0, cells = 0, tests = 0, seeded = 0;
     for (const auto& [t, w] : stats.work) {
       if (w.path != path) continue;
       ns.push_back(t);
@@ -116,13 +116,15 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
       steps += w.walk_steps;
       cells += w.cells;
       tests += w.tests;
+      seeded += w.seeded ? 1 : 0;
     }
     if (ns.empty()) continue;
     std::sort(ns.begin(), ns.end());
     const double n = double(ns.size());
-    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} |\n", prefix,
-                        to_string(static_cast<DetectPath>(path)), 100.0 * n / double(stats.work.size()),
-                        percentile(ns, 0.5), percentile(ns, 0.99), iterations / n, steps / n, cells / n, tests / n);
+    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} |\n",
+                        prefix, to_string(static_cast<DetectPath>(path)), 100.0 * n / double(stats.work.size()),
+                        percentile(ns, 0.5), percentile(ns, 0.99), iterations / n, steps / n, cells / n, tests / n,
+                        100.0 * seeded / n);
   }
   return rows;
 }
@@ -141,9 +143,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
       "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
-      "passes per tick{}\n\n",
+      "passes per tick{}, grid seed after {} median edges{}\n\n",
       options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
-      options.hybrid.tick_iterations == 0 ? " (no budget)" : "");
+      options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
+      options.hybrid.seed_trigger_edges > 0 ? "" : " (off)");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -199,9 +202,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "median edge lengths of that mesh.\n";
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
-                 "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, segment-triangle tests.\n\n"
+                 "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
+                 "segment-triangle tests (the seed's walks included), % of ticks that started from a grid seed.\n\n"
                  "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
-                 "tests |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n"
+                 "tests | seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
               << breakdown;
   if (options.plot) {
     const fs::path gp = fs::path(options.out_dir) / "collide.gp";

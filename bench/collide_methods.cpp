@@ -75,7 +75,7 @@ class HybridMethod final : public CollisionMethod {
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = detector_.detect(hip);
-    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested}};
+    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested, r.seed_face != kInvalidId}};
   }
 
  private:

@@ -16,6 +16,7 @@ namespace tangible::bench {
 struct TickWork {
   int path = -1;  // DetectPath, or -1
   std::uint32_t iterations = 0, walk_steps = 0, cells = 0, tests = 0;
+  bool seeded = false;
 };
 
 struct MethodTick {

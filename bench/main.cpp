@@ -38,6 +38,10 @@ int main(int argc, char** argv) {
                           "Run the grid-scan baseline only on meshes up to this many million triangles");
   collide_cmd->add_option("--tick-iterations", collide.hybrid.tick_iterations,
                           "The hybrid detector's budget of Algorithm 1 passes per tick (0: none)");
+  collide_cmd->add_option("--seed-trigger-edges", collide.hybrid.seed_trigger_edges,
+                          "The hybrid detector's grid seed after a move of more median edges than this (0: off)");
+  collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
+                          "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });

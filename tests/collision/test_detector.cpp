@@ -279,6 +279,7 @@ TEST(HybridDetector, TrackingWorkPerTickIsBoundedAndCarriesOverToTheNextTick) {
   Scene s(test::make_sheet(64, 0, 0, 64, 0));
   DetectorOptions bounded;
   bounded.walk_trigger_edges = 0;
+  bounded.seed_trigger_edges = 0;
   bounded.tick_iterations = 16;
   DetectorOptions unbounded = bounded;
   unbounded.tick_iterations = 0;
@@ -353,43 +354,58 @@ TEST(HybridDetector, FastMotionIntoAndAlongANoisySphereNeverPopsThrough) {
   EXPECT_GT(contact, ticks / 3);
 }
 
+// A slide at `edges_per_tick` median edges per tick, `depth` under a smooth unit sphere, after
+// a first tick from outside.
+std::vector<Vec3f> sphere_slide(float edge, float edges_per_tick, float depth, int ticks) {
+  const Vec3f dir = Vec3f(1, 0.3f, 0.2f).normalized();
+  const Vec3f side = dir.cross(Vec3f(0.1f, 0.2f, 1)).normalized();
+  const float dphi = edges_per_tick * edge / (1 - depth);
+  std::vector<Vec3f> hips{1.3f * dir};
+  for (int k = 0; k < ticks; ++k) {
+    const float phi = dphi * static_cast<float>(k);
+    hips.push_back((1 - depth) * (std::cos(phi) * dir + std::sin(phi) * side));
+  }
+  return hips;
+}
+
+struct SlideTotals {
+  std::uint64_t iterations = 0, walk_steps = 0;
+  std::uint32_t contact = 0, seeded = 0, pop_throughs = 0, not_closest = 0;
+};
+
+// Runs the detector over `hips`, judging every tick by the oracle and every contact's depth by
+// the brute-force closest feature.
+SlideTotals run_slide(Scene& s, const std::vector<Vec3f>& hips, const DetectorOptions& o) {
+  HybridDetector d(s.model.mesh, s.model.grid, o);
+  d.reset(hips[0]);
+  SlideTotals t;
+  for (std::size_t i = 1; i < hips.size(); ++i) {
+    const Vec3f last = d.proxy();
+    const ContactReport r = d.detect(hips[i]);
+    t.iterations += r.iterations;
+    t.walk_steps += r.walk_steps;
+    t.contact += r.contact ? 1 : 0;
+    t.seeded += r.seed_face != kInvalidId ? 1 : 0;
+    t.pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
+    const test::ReferenceFeature ref = test::brute_force_closest(s.model.mesh, hips[i].cast<double>());
+    if (r.contact && std::abs(static_cast<double>(r.depth) - ref.distance) > 1e-5) ++t.not_closest;
+  }
+  return t;
+}
+
 // A fast slide (6 median edges per tick) just under a smooth sphere: with the straight walk
 // Algorithm 1 starts next to the HIP and needs far fewer passes than from the last active
 // primitive; the result is still the closest feature (brute force) and nothing pops through.
 TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
   Scene s(make_noisy_sphere(5, 0.0f, 1));
-  const float edge = s.model.mesh.median_edge_length();
-  const Vec3f dir = Vec3f(1, 0.3f, 0.2f).normalized();
-  const Vec3f side = dir.cross(Vec3f(0.1f, 0.2f, 1)).normalized();
-  const float depth = 0.02f, dphi = 6 * edge / (1 - depth);
-  std::vector<Vec3f> hips{1.3f * dir};
-  for (int k = 0; k < 300; ++k) {
-    const float phi = dphi * static_cast<float>(k);
-    hips.push_back((1 - depth) * (std::cos(phi) * dir + std::sin(phi) * side));
-  }
-  struct Totals {
-    std::uint64_t iterations = 0, walk_steps = 0;
-    std::uint32_t contact = 0, pop_throughs = 0, not_closest = 0;
-  };
+  const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300);
   auto run = [&](float trigger) {
     DetectorOptions o;
     o.walk_trigger_edges = trigger;
-    HybridDetector d(s.model.mesh, s.model.grid, o);
-    d.reset(hips[0]);
-    Totals t;
-    for (std::size_t i = 1; i < hips.size(); ++i) {
-      const Vec3f last = d.proxy();
-      const ContactReport r = d.detect(hips[i]);
-      t.iterations += r.iterations;
-      t.walk_steps += r.walk_steps;
-      t.contact += r.contact ? 1 : 0;
-      t.pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
-      const test::ReferenceFeature ref = test::brute_force_closest(s.model.mesh, hips[i].cast<double>());
-      if (r.contact && std::abs(static_cast<double>(r.depth) - ref.distance) > 1e-5) ++t.not_closest;
-    }
-    return t;
+    o.seed_trigger_edges = 0;
+    return run_slide(s, hips, o);
   };
-  const Totals off = run(0), on = run(1.5f);
+  const SlideTotals off = run(0), on = run(1.5f);
   std::printf("[ detector ] fast slide, %.1f median edges/tick: %llu tracker passes without the walk, %llu with "
               "(%llu face steps)\n", static_cast<double>(6), static_cast<unsigned long long>(off.iterations),
               static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
@@ -401,6 +417,62 @@ TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
   EXPECT_GE(on.contact, 295u);
   EXPECT_EQ(on.not_closest, 0u);
   EXPECT_LT(on.iterations * 3, off.iterations);
+}
+
+// Faster still (20 median edges per tick, past seed_trigger_edges): tracking starts from the
+// grid seed next to the HIP instead of walking the faces in between; the contacts are the
+// same closest features as with the walk alone, and nothing pops through.
+TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
+  Scene s(make_noisy_sphere(5, 0.0f, 1));
+  const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 20, 0.02f, 300);
+  DetectorOptions walk_only;
+  walk_only.seed_trigger_edges = 0;
+  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, DetectorOptions{});
+  std::printf("[ detector ] slide, 20 median edges/tick: %llu face steps with the walk alone, %llu after %u grid "
+              "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
+              static_cast<unsigned long long>(seeded.walk_steps), seeded.seeded);
+  EXPECT_EQ(walked.seeded, 0u);
+  EXPECT_GE(seeded.seeded, 290u);
+  EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
+  EXPECT_EQ(seeded.contact, walked.contact);
+  EXPECT_GE(seeded.contact, 295u);
+  EXPECT_EQ(seeded.pop_throughs, 0u);
+  EXPECT_EQ(walked.pop_throughs, 0u);
+  EXPECT_EQ(seeded.not_closest, 0u);
+}
+
+// A fast slide along the top of a slab thinner than the seed's reach, then on through it: the
+// seed never lands on the bottom face (the walk up from the HIP meets it from its front), even
+// where the HIP has gone below it, so the proxy stays on the top.
+TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
+  Scene s(test::make_slab(120, 1, 0.01f));
+  const float edge = s.model.mesh.median_edge_length();
+  std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.13f, 0.02f), Vec3f(0.1f, 0.13f, 0.001f), 4);
+  append(hips, line(hips.back(), Vec3f(0.9f, 0.87f, 0.001f), 8));  // about 16 median edges a tick
+  append(hips, line(hips.back(), Vec3f(0.12f, 0.5f, -0.003f), 6));
+  append(hips, line(hips.back(), Vec3f(0.8f, 0.3f, -0.003f), 6));
+  // One tick down past the bottom (z = -0.005): the walk up from the HIP meets the bottom first.
+  hips.push_back(Vec3f(0.6f, 0.35f, -0.012f));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  d.reset(hips[0]);
+  std::uint32_t seeded = 0, pop_throughs = 0;
+  for (std::size_t i = 1; i < hips.size(); ++i) {
+    const Vec3f last = d.proxy();
+    const ContactReport r = d.detect(hips[i]);
+    if (r.seed_face != kInvalidId) {
+      ++seeded;
+      EXPECT_GT(s.model.mesh.face_normal(r.seed_face).z(), 0.9f) << "tick " << i;
+    }
+    pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
+    if (i >= 4) {
+      ASSERT_TRUE(r.contact) << "tick " << i;
+      EXPECT_NEAR(r.proxy.z(), 0.005f, 1e-6f) << "tick " << i;
+    }
+  }
+  std::printf("[ detector ] thin slab, %.1f median edges/tick: %u grid seeds\n",
+              static_cast<double>((hips[10] - hips[9]).norm() / edge), seeded);
+  EXPECT_GE(seeded, 21u);  // the last tick too: its seed is the top face
+  EXPECT_EQ(pop_throughs, 0u);
 }
 
 TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {

@@ -32,6 +32,7 @@ ContactReport work_of(const ContactReport& r) {
   out.walk_steps = r.walk_steps;
   out.cells_visited = r.cells_visited;
   out.faces_tested = r.faces_tested;
+  out.seed_face = r.seed_face;
   out.iteration_bound_hit = r.iteration_bound_hit;
   out.rim_searched = r.rim_searched;
   return out;
@@ -136,14 +137,38 @@ bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3
   return true;
 }
 
+// A start near the HIP after a fast move, found through the grid instead of the faces in
+// between: the first face hit from behind on the way from the HIP out along the side normal,
+// as far as the last tick's depth plus seed_reach times the motion, at most seed_max_edges (the
+// surface right above the HIP: a segment from inside the solid leaves it through a face it meets
+// from behind, and the back of a thin wall, met from its front, is passed over). Algorithm 1
+// from the seed, with the same side preference, still decides.
+FaceId HybridDetector::grid_seed(const Vec3f& hip, ContactReport& report) const noexcept {
+  const float length = std::min((proxy_ - last_hip_).norm() + options_.seed_reach * (hip - last_hip_).norm(),
+                                options_.seed_max_edges * mesh_->median_edge_length());
+  if (!side_normal_.allFinite() || !(length > 0)) return kInvalidId;
+  Entry above;
+  if (!walk(hip, hip + length * side_normal_, Side::kBack, 0.0, 1.0, above, report)) return kInvalidId;
+  if (!(mesh_->face_normal(above.face).dot(side_normal_) >= options_.seed_min_normal_dot)) return kInvalidId;
+  return above.face;
+}
+
 // The contact branch's tracking: from the previous active primitive, or after a fast move from
-// where the straight walk toward the HIP ends (falling back to the previous primitive when
-// Algorithm 1 finds no collision from there, so the walk never ends a contact by itself).
+// where the straight walk toward the HIP ends (from a grid seed after a faster one), falling
+// back to the previous primitive when Algorithm 1 finds no collision from there, so neither
+// the walk nor the seed ends a contact by itself.
 bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {
-  const float trigger = options_.walk_trigger_edges * mesh_->median_edge_length();
+  const float edge = mesh_->median_edge_length();
+  const float trigger = options_.walk_trigger_edges * edge, seed_trigger = options_.seed_trigger_edges * edge;
   PrimitiveRef start = active_;
-  if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger)
+  FaceId seed = kInvalidId;
+  if (seed_trigger > 0 && (hip - last_hip_).squaredNorm() > seed_trigger * seed_trigger) seed = grid_seed(hip, report);
+  if (seed != kInvalidId) {
+    report.seed_face = seed;
+    start = tracker_.walk_toward({PrimitiveKind::kFace, seed}, hip, &side_normal_, &report.walk_steps);
+  } else if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger) {
     start = tracker_.walk_toward(active_, hip, &side_normal_, &report.walk_steps);
+  }
   if (track_into(start, hip, &side_normal_, report, max_iterations)) return true;
   return start != active_ && track_into(active_, hip, &side_normal_, report, max_iterations);
 }

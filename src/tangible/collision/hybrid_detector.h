@@ -48,6 +48,7 @@ struct ContactReport {
   bool iteration_bound_hit = false;  // a tracker call stopped at its bound (max_iterations or
                                      // what was left of tick_iterations)
   bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
+  FaceId seed_face = kInvalidId;     // the grid seed tracking started from (seed_trigger_edges)
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
 };
@@ -82,6 +83,21 @@ struct DetectorOptions {
   // start toward the HIP first: a fast slide then costs a few face steps instead of many
   // neighbourhood passes. <= 0 turns it off (Algorithm 1 from the active primitive, as Fig. 5).
   float walk_trigger_edges = 1.5f;
+  // In contact, when the HIP moved more than this many median edge lengths since the last tick,
+  // tracking starts from a grid seed instead of walking every face in between: the first face
+  // a grid walk from the HIP out along the side normal meets from behind (the surface right
+  // above the HIP), within the last tick's depth plus seed_reach times the motion (at most
+  // seed_max_edges median edges: a HIP deeper than that is not seeded), and turned
+  // less than acos(seed_min_normal_dot) from the side the proxy is on; then a straight walk
+  // and Algorithm 1 from it. The walk from the seed covers only how far the HIP's foot lies
+  // from the seed, not the whole motion, so it does not grow with the mesh's resolution. No
+  // such face: the straight walk from the active primitive, as below. 12: below that a
+  // straight walk is cheaper than the seed's grid leaves (each a chain of dependent loads:
+  // slot, face list, faces, corners; see docs/benchmarks.md). <= 0 turns seeding off.
+  float seed_trigger_edges = 12.0f;
+  float seed_reach = 0.5f;
+  float seed_max_edges = 64.0f;
+  float seed_min_normal_dot = 0.5f;
   // Guard step 5: a front face crossed this many median edge lengths or less before the end of
   // the path P0 -> new proxy is the surface the proxy lies on, not one it went behind (and
   // one as close before P0 is the surface P0 lies on).
@@ -95,9 +111,11 @@ struct DetectorOptions {
 //   walk stops at the first cell that has a hit lying inside that cell; the hit nearest P0
 //   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
 //   Contact before: Algorithm 1 from the previous active primitive, or, after a move of more
-//   than walk_trigger_edges, from the face a straight walk toward the HIP reaches (the walk
-//   only moves the start; Algorithm 1 still decides, and if it finds no collision from there
-//   it runs once more from the previous active primitive before the guard is asked).
+//   than walk_trigger_edges, from the face a straight walk toward the HIP reaches, or, after
+//   a move of more than seed_trigger_edges, from a grid seed next to the HIP (the walk and
+//   the seed only move the start; Algorithm 1 still decides, and if it finds no collision
+//   from there it runs once more from the previous active primitive before the guard is
+//   asked).
 //
 // The pop-through guard (on by default), in the spirit of god-object / proxy methods (Zilles
 // and Salisbury 1995; Ruspini et al. 1997): the proxy, not the HIP, is what may never pass
@@ -146,10 +164,11 @@ struct DetectorOptions {
 // In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
 // coarse bit map, conservative by half a cell) crosses nothing and is not walked; every grid
 // walk goes through the map's clear blocks in one step each.
-// Per tick: one straight walk of at most max_walk_steps faces, at most 4 tracker calls of
-// tick_iterations passes in all (plus constrained_iterations for each call after the budget
-// is spent; without a budget, max_iterations each) and 3 grid walks, each bounded by the cells its segment crosses (dims
-// summed at most) with at most max_faces_per_cell tests per cell; nothing grows with the
+// Per tick: one grid seed (a grid walk), one straight walk of at most max_walk_steps faces,
+// at most 4 tracker calls of tick_iterations passes in all (plus constrained_iterations for
+// each call after the budget is spent; without a budget, max_iterations each) and 3 grid walks
+// more; each grid walk is bounded by the cells its segment crosses (dims summed at most) with
+// at most max_faces_per_cell tests per cell; nothing grows with the
 // face count. detect() is noexcept and allocates nothing (the
 // tracker's visited list is sized at construction; neighbourhoods are read straight from the
 // CSR arrays); no virtual calls, no std::function. One detector per servo thread.
@@ -180,6 +199,7 @@ class HybridDetector {
   bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
             ContactReport& report) const noexcept;
   bool on_boundary(PrimitiveRef p) const noexcept;
+  FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
   // Algorithm 1 from `start` within the tick's budget (and `max_iterations` when > 0).
