@@ -244,6 +244,34 @@ TEST(HybridDetector, SlidingOverAHoleDoesNotFallIn) {
   EXPECT_GT(contact, 150);
 }
 
+// The same at 15 median edges a tick, past seed_trigger_edges: above the hole there is no face
+// for a grid seed, and the proxy still stays on the rim.
+TEST(HybridDetector, AFastSlideOverAHoleDoesNotFallIn) {
+  Scene s(test::make_sheet(96, 0, 0, 1, 0, 36, 60));  // hole [0.375, 0.625]^2
+  std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.05f), Vec3f(0.1f, 0.5f, -0.02f), 10);
+  append(hips, line(hips.back(), Vec3f(0.9f, 0.5f, -0.02f), 5));
+  for (const float trigger : {12.0f, 0.0f}) {
+    DetectorOptions o;
+    o.seed_trigger_edges = trigger;
+    HybridDetector d(s.model.mesh, s.model.grid, o);
+    d.reset(hips[0]);
+    int seeded = 0;
+    for (std::size_t i = 1; i < hips.size(); ++i) {
+      const Vec3f last = d.proxy();
+      const ContactReport r = d.detect(hips[i]);
+      EXPECT_FALSE(s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy)) << "tick " << i;
+      seeded += r.seed_face != kInvalidId ? 1 : 0;
+      if (hips[i].z() > 0) continue;
+      ASSERT_TRUE(r.contact) << "contact lost at tick " << i << ", seed trigger " << trigger;
+      EXPECT_GE(r.proxy.z(), -1e-6f) << "proxy fell in at tick " << i;
+      EXPECT_GE(r.normal.z(), 0.0f) << "force would pull down at tick " << i;
+    }
+    if (trigger > 0) {
+      EXPECT_GE(seeded, 2);  // the ticks that land on the far side are seeded
+    }
+  }
+}
+
 // Guard step 4 looks for the surface above a HIP held on a rim; held still, it does not walk
 // the same segment again, and the answer is the same.
 TEST(HybridDetector, AHipHeldStillOnARimIsNotSearchedAgain) {
