@@ -28,6 +28,9 @@ namespace {
 struct RunStats {
   double p50 = 0, p99 = 0, p999 = 0, max = 0;
   std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0;
+  // Against the closest face (EmbreeRayCaster::behind_closest_face), judged after the run:
+  std::uint64_t contact_in_front = 0;  // contact while the HIP is in front of its closest face
+  std::uint64_t free_behind = 0;       // no contact while the HIP is behind it
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
 };
 
@@ -65,11 +68,13 @@ class MemoryStreamer {
   std::thread thread_;
 };
 
-RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips, std::size_t ticks,
-             bool paced) {
+RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const EmbreeRayCaster& judge,
+             const std::vector<Vec3f>& hips, std::size_t ticks, bool paced) {
   RunStats stats;
   std::vector<double> ns;
   ns.reserve(ticks);
+  std::vector<char> contact;  // per tick, for the judge after the timed loop
+  contact.reserve(ticks);
   stats.work.reserve(ticks);
   method.reset(hips[0]);
   Vec3f last_proxy = hips[0];
@@ -91,8 +96,14 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const std:
     ns.push_back(double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
     if (t.work.path >= 0) stats.work.emplace_back(ns.back(), t.work);
     stats.contact_ticks += t.contact ? 1 : 0;
+    contact.push_back(t.contact ? 1 : 0);
     if (oracle.is_pop_through(last_proxy, hips[i], t.contact, t.proxy)) ++stats.pop_throughs;
     last_proxy = t.proxy;
+  }
+  for (std::size_t i = 0; i < contact.size(); ++i) {
+    const bool behind = judge.behind_closest_face(hips[i + 1]);
+    stats.contact_in_front += contact[i] && !behind ? 1 : 0;
+    stats.free_behind += !contact[i] && behind ? 1 : 0;
   }
   std::sort(ns.begin(), ns.end());
   stats.ticks = ns.size();
@@ -148,8 +159,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
       options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
       options.hybrid.seed_trigger_edges > 0 ? "" : " (off)");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
-               "p99 ns | p99.9 ns | max ns | pop-throughs |\n"
-               "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+               "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
+               "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::string breakdown;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
@@ -161,11 +172,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     TrajectoryOptions topt;
     topt.mm_per_world_unit = touch_scale_mm_per_unit(model->mesh);
     topt.ticks = std::max(options.ticks_back_to_back, options.ticks_paced) + 1;
-    std::vector<Trajectory> trajectories;
-    {
-      EmbreeRayCaster caster(*model);
-      trajectories = make_trajectories(*model, caster, topt);
-    }
+    const EmbreeRayCaster caster(*model);
+    const std::vector<Trajectory> trajectories = make_trajectories(*model, caster, topt);
     const PopThroughOracle oracle(model->mesh);
     std::vector<std::unique_ptr<CollisionMethod>> methods;
     methods.push_back(make_hybrid_method(*model, options.hybrid));
@@ -181,12 +189,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
         for (const Trajectory& t : trajectories) {
           if (t.hip.size() < 2) continue;
           const std::size_t ticks = (paced ? options.ticks_paced : options.ticks_back_to_back) / (brute ? 10 : 1);
-          const RunStats s = run(*method, oracle, t.hip, ticks + 1, paced);
-          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} |\n",
+          const RunStats s = run(*method, oracle, caster, t.hip, ticks + 1, paced);
+          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n",
                                    method->name(), faces, paced ? "paced 1 kHz" : "back to back", t.name,
                                    t.speed_mm_per_tick, t.speed_mm_per_tick / edge_mm, s.ticks,
                                    100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)), s.p50,
-                                   s.p99, s.p999, s.max, s.pop_throughs);
+                                   s.p99, s.p999, s.max, s.pop_throughs, s.contact_in_front, s.free_behind);
           std::cout.flush();
           if (!s.work.empty())
             breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, paced ? "paced 1 kHz" : "back to back", t.name), s);
@@ -199,7 +207,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   dat.close();
   std::cout << "\nTimes are per tick (collision query plus proxy update), steady_clock around the call. Paced: one "
                "tick per 1 ms deadline while another thread streams through 512 MB. speed edges/tick: the speed in "
-               "median edge lengths of that mesh.\n";
+               "median edge lengths of that mesh. contact, HIP in front / free, HIP behind: ticks whose contact flag "
+               "disagrees with the side of the mesh's closest face the HIP lies on (Embree's rtcPointQuery, judged "
+               "after the run; a rough judge on an open, rough mesh, and the rule the baselines' proxy keeps "
+               "contact by).\n";
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
                  "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "

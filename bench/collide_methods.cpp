@@ -321,5 +321,14 @@ bool EmbreeRayCaster::cast(const Vec3f& origin, const Vec3f& direction, float ma
   normal = Vec3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
   return true;
 }
+bool EmbreeRayCaster::behind_closest_face(const Vec3f& p) const {
+  Vec3d point;
+  const FaceId f = impl_->scene.closest(p, std::numeric_limits<float>::infinity(), point);
+  if (f == kInvalidId) return false;
+  const HapticMesh& m = impl_->scene.mesh_;
+  const Vec3d a = corner(m, f, 0).cast<double>();
+  const Vec3d n = (corner(m, f, 1).cast<double>() - a).cross(corner(m, f, 2).cast<double>() - a);
+  return (point - p.cast<double>()).dot(n) >= 0;
+}
 
 }  // namespace tangible::bench

@@ -40,7 +40,7 @@ std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& mode
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel);
 
-// First front hit of segment p -> q by Embree, for making trajectories. kInvalidId if none.
+// Embree queries for making trajectories and judging them (first hit along a ray, closest face).
 class EmbreeRayCaster {
  public:
   explicit EmbreeRayCaster(const HapticModel& model);
@@ -49,6 +49,9 @@ class EmbreeRayCaster {
   EmbreeRayCaster& operator=(const EmbreeRayCaster&) = delete;
   // Nearest hit along origin + t * direction for t in (0, max_t]; false when none.
   bool cast(const Vec3f& origin, const Vec3f& direction, float max_t, float& t_hit, Vec3f& normal) const;
+  // Whether p lies behind the face of the mesh closest to it (rtcPointQuery, no radius): a
+  // rough judge of inside on an open, rough mesh, for counting contacts against it.
+  bool behind_closest_face(const Vec3f& p) const;
 
  private:
   struct Impl;
