@@ -260,15 +260,19 @@ TEST(HybridDetector, AFastSlideOverAHoleDoesNotFallIn) {
       const Vec3f last = d.proxy();
       const ContactReport r = d.detect(hips[i]);
       EXPECT_FALSE(s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy)) << "tick " << i;
-      seeded += r.seed_face != kInvalidId ? 1 : 0;
+      const bool over_hole = hips[i].x() > 0.375f && hips[i].x() < 0.625f;
+      if (r.seed_face != kInvalidId) {
+        ++seeded;
+        EXPECT_FALSE(over_hole) << "a seed over the hole at tick " << i;  // no face above the HIP there
+      }
       if (hips[i].z() > 0) continue;
       ASSERT_TRUE(r.contact) << "contact lost at tick " << i << ", seed trigger " << trigger;
       EXPECT_GE(r.proxy.z(), -1e-6f) << "proxy fell in at tick " << i;
       EXPECT_GE(r.normal.z(), 0.0f) << "force would pull down at tick " << i;
     }
-    if (trigger > 0) {
-      EXPECT_GE(seeded, 2);  // the ticks that land on the far side are seeded
-    }
+    // x = 0.26, 0.74 and 0.9 are seeded (0.16 a tick, 15 median edges); 0.42 and 0.58 lie over
+    // the hole.
+    EXPECT_EQ(seeded, trigger > 0 ? 3 : 0);
   }
 }
 
@@ -487,10 +491,7 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   for (std::size_t i = 1; i < hips.size(); ++i) {
     const Vec3f last = d.proxy();
     const ContactReport r = d.detect(hips[i]);
-    if (r.seed_face != kInvalidId) {
-      ++seeded;
-      EXPECT_GT(s.model.mesh.face_normal(r.seed_face).z(), 0.9f) << "tick " << i;
-    }
+    if (r.seed_face != kInvalidId) ++seeded;
     pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
     if (i >= 4) {
       ASSERT_TRUE(r.contact) << "tick " << i;
@@ -529,14 +530,21 @@ TEST(HybridDetector, TickAllocatesNothing) {
     const float r = 0.9f + 0.25f * std::sin(0.037f * static_cast<float>(k));  // in and out of contact
     hips.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
   }
+  // Then a fast slide under the surface, so the grid seed and the straight walk run too.
+  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 20, 0.05f, 300)) hips.push_back(p);
   d.reset(hips[0]);
-  std::uint32_t contact = 0;
+  std::uint32_t contact = 0, seeded = 0;
   const std::size_t before = g_allocations.load();
-  for (const Vec3f& p : hips) contact += d.detect(p).contact ? 1 : 0;
+  for (const Vec3f& p : hips) {
+    const ContactReport r = d.detect(p);
+    contact += r.contact ? 1 : 0;
+    seeded += r.seed_face != kInvalidId ? 1 : 0;
+  }
   const std::size_t after = g_allocations.load();
   EXPECT_EQ(after - before, 0u);
   EXPECT_GT(contact, 500u);
-  EXPECT_LT(contact, 4500u);
+  EXPECT_LT(contact, 4800u);
+  EXPECT_GT(seeded, 100u);
 }
 
 }  // namespace

@@ -154,20 +154,26 @@ FaceId HybridDetector::grid_seed(const Vec3f& hip, ContactReport& report) const 
 }
 
 // The contact branch's tracking: from the previous active primitive, or after a fast move from
-// where the straight walk toward the HIP ends (from a grid seed after a faster one), falling
-// back to the previous primitive when Algorithm 1 finds no collision from there, so neither
-// the walk nor the seed ends a contact by itself.
+// where the straight walk toward the HIP ends, or after a faster one from a grid seed first;
+// when Algorithm 1 finds no collision from the seed, the straight walk and the previous
+// primitive are tried as without it, so neither the walk nor the seed ends a contact by itself.
 bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {
   const float edge = mesh_->median_edge_length();
   const float trigger = options_.walk_trigger_edges * edge, seed_trigger = options_.seed_trigger_edges * edge;
+  std::uint32_t steps = 0;
+  if (seed_trigger > 0 && (hip - last_hip_).squaredNorm() > seed_trigger * seed_trigger) {
+    const FaceId seed = grid_seed(hip, report);
+    if (seed != kInvalidId) {
+      report.seed_face = seed;
+      const PrimitiveRef from_seed = tracker_.walk_toward({PrimitiveKind::kFace, seed}, hip, &side_normal_, &steps);
+      report.walk_steps += steps;
+      if (track_into(from_seed, hip, &side_normal_, report, max_iterations)) return true;
+    }
+  }
   PrimitiveRef start = active_;
-  FaceId seed = kInvalidId;
-  if (seed_trigger > 0 && (hip - last_hip_).squaredNorm() > seed_trigger * seed_trigger) seed = grid_seed(hip, report);
-  if (seed != kInvalidId) {
-    report.seed_face = seed;
-    start = tracker_.walk_toward({PrimitiveKind::kFace, seed}, hip, &side_normal_, &report.walk_steps);
-  } else if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger) {
-    start = tracker_.walk_toward(active_, hip, &side_normal_, &report.walk_steps);
+  if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger) {
+    start = tracker_.walk_toward(active_, hip, &side_normal_, &steps);
+    report.walk_steps += steps;
   }
   if (track_into(start, hip, &side_normal_, report, max_iterations)) return true;
   return start != active_ && track_into(active_, hip, &side_normal_, report, max_iterations);
@@ -325,6 +331,8 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
   candidate.faces_tested += report.faces_tested;
   candidate.iterations += report.iterations;
   candidate.iteration_bound_hit = candidate.iteration_bound_hit || report.iteration_bound_hit;
+  candidate.walk_steps = report.walk_steps;
+  candidate.seed_face = report.seed_face;
   if (blocked) {
     report.cells_visited = candidate.cells_visited;
     report.faces_tested = candidate.faces_tested;

@@ -48,7 +48,8 @@ struct ContactReport {
   bool iteration_bound_hit = false;  // a tracker call stopped at its bound (max_iterations or
                                      // what was left of tick_iterations)
   bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
-  FaceId seed_face = kInvalidId;     // the grid seed tracking started from (seed_trigger_edges)
+  FaceId seed_face = kInvalidId;     // the grid seed this tick found and tracked from first
+                                     // (seed_trigger_edges), kInvalidId when none
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
 };
@@ -81,7 +82,8 @@ struct DetectorOptions {
   // In contact, when the HIP is more than this many median edge lengths from the last proxy,
   // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
   // start toward the HIP first: a fast slide then costs a few face steps instead of many
-  // neighbourhood passes. <= 0 turns it off (Algorithm 1 from the active primitive, as Fig. 5).
+  // neighbourhood passes. <= 0 turns it off (and with seed_trigger_edges <= 0 too, Algorithm 1
+  // runs from the active primitive, as Fig. 5).
   float walk_trigger_edges = 1.5f;
   // In contact, when the HIP moved more than this many median edge lengths since the last tick,
   // tracking starts from a grid seed instead of walking every face in between: the first face
@@ -91,9 +93,10 @@ struct DetectorOptions {
   // less than acos(seed_min_normal_dot) from the side the proxy is on; then a straight walk
   // and Algorithm 1 from it. The walk from the seed covers only how far the HIP's foot lies
   // from the seed, not the whole motion, so it does not grow with the mesh's resolution. No
-  // such face: the straight walk from the active primitive, as below. 12: below that a
-  // straight walk is cheaper than the seed's grid leaves (each a chain of dependent loads:
-  // slot, face list, faces, corners; see docs/benchmarks.md). <= 0 turns seeding off.
+  // such face, or no collision from it: the straight walk from the active primitive, as
+  // above. 12: a grid leaf costs a chain of dependent loads (slot, face list, faces, corners)
+  // where a face step costs one, so a short move walks (chosen so, not from a sweep; see
+  // docs/benchmarks.md). <= 0 turns seeding off.
   float seed_trigger_edges = 12.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
@@ -112,10 +115,12 @@ struct DetectorOptions {
 //   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
 //   Contact before: Algorithm 1 from the previous active primitive, or, after a move of more
 //   than walk_trigger_edges, from the face a straight walk toward the HIP reaches, or, after
-//   a move of more than seed_trigger_edges, from a grid seed next to the HIP (the walk and
-//   the seed only move the start; Algorithm 1 still decides, and if it finds no collision
-//   from there it runs once more from the previous active primitive before the guard is
-//   asked).
+//   a move of more than seed_trigger_edges, from a grid seed next to the HIP first (the walk
+//   and the seed only move the start; Algorithm 1 still decides; if it finds no collision
+//   from the seed it runs from where the straight walk ends, and then once more from the
+//   previous active primitive, before the guard is asked). The seed is not on a path along
+//   the surface from the last proxy; like the straight walk's end on a fast slide over a
+//   ridge, the proxy can land on a face the chord from the last proxy passes behind.
 //
 // The pop-through guard (on by default), in the spirit of god-object / proxy methods (Zilles
 // and Salisbury 1995; Ruspini et al. 1997): the proxy, not the HIP, is what may never pass
@@ -164,8 +169,8 @@ struct DetectorOptions {
 // In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
 // coarse bit map, conservative by half a cell) crosses nothing and is not walked; every grid
 // walk goes through the map's clear blocks in one step each.
-// Per tick: one grid seed (a grid walk), one straight walk of at most max_walk_steps faces,
-// at most 4 tracker calls of tick_iterations passes in all (plus constrained_iterations for
+// Per tick: one grid seed (a grid walk), two straight walks of at most max_walk_steps faces,
+// at most 5 tracker calls of tick_iterations passes in all (plus constrained_iterations for
 // each call after the budget is spent; without a budget, max_iterations each) and 3 grid walks
 // more; each grid walk is bounded by the cells its segment crosses (dims summed at most) with
 // at most max_faces_per_cell tests per cell; nothing grows with the
