@@ -119,7 +119,7 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
   std::string rows;
   for (int path = 0; path <= static_cast<int>(DetectPath::kInvalidInput); ++path) {
     std::vector<double> ns;
-    double iterations = 0, steps = 0, cells = 0, tests = 0, seeded = 0;
+    double iterations = 0, steps = 0, cells = 0, tests = 0, seeded = 0, foot = 0;
     for (const auto& [t, w] : stats.work) {
       if (w.path != path) continue;
       ns.push_back(t);
@@ -128,14 +128,15 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
       cells += w.cells;
       tests += w.tests;
       seeded += w.seeded ? 1 : 0;
+      foot += w.foot_seeded ? 1 : 0;
     }
     if (ns.empty()) continue;
     std::sort(ns.begin(), ns.end());
     const double n = double(ns.size());
-    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} |\n",
+    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} | {:.0f} |\n",
                         prefix, to_string(static_cast<DetectPath>(path)), 100.0 * n / double(stats.work.size()),
                         percentile(ns, 0.5), percentile(ns, 0.99), iterations / n, steps / n, cells / n, tests / n,
-                        100.0 * seeded / n);
+                        100.0 * seeded / n, 100.0 * foot / n);
   }
   return rows;
 }
@@ -154,14 +155,15 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
       "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
-      "passes per tick{}, grid seed after {} median edges{}\n\n",
+      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{}\n\n",
       options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
       options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
-      options.hybrid.seed_trigger_edges > 0 ? "" : " (off)");
+      options.hybrid.seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_trigger_edges,
+      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string breakdown;
+  std::string breakdown, setup;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
     if (!model) {
@@ -176,7 +178,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     const std::vector<Trajectory> trajectories = make_trajectories(*model, caster, topt);
     const PopThroughOracle oracle(model->mesh);
     std::vector<std::unique_ptr<CollisionMethod>> methods;
+    methods.push_back(make_empty_tick_method());
+    const auto built_at = std::chrono::steady_clock::now();
     methods.push_back(make_hybrid_method(*model, options.hybrid));
+    setup += fmt::format("| {} | {:.0f} | {} |\n", faces,
+                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count(),
+                         methods.back()->built());
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)
@@ -186,15 +193,18 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
       if (paced && !options.paced) continue;
       for (auto& method : methods) {
         const bool brute = std::string(method->name()) == "brute-force";
+        const bool empty = std::string(method->name()) == "empty-tick";  // its times only: it reports no contact
         for (const Trajectory& t : trajectories) {
           if (t.hip.size() < 2) continue;
           const std::size_t ticks = (paced ? options.ticks_paced : options.ticks_back_to_back) / (brute ? 10 : 1);
           const RunStats s = run(*method, oracle, caster, t.hip, ticks + 1, paced);
-          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n",
+          const auto count = [&](auto n) { return empty ? std::string("-") : fmt::format("{}", n); };
+          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n",
                                    method->name(), faces, paced ? "paced 1 kHz" : "back to back", t.name,
                                    t.speed_mm_per_tick, t.speed_mm_per_tick / edge_mm, s.ticks,
-                                   100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)), s.p50,
-                                   s.p99, s.p999, s.max, s.pop_throughs, s.contact_in_front, s.free_behind);
+                                   count(fmt::format("{:.0f}", 100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)))),
+                                   s.p50, s.p99, s.p999, s.max, count(s.pop_throughs), count(s.contact_in_front),
+                                   count(s.free_behind));
           std::cout.flush();
           if (!s.work.empty())
             breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, paced ? "paced 1 kHz" : "back to back", t.name), s);
@@ -210,13 +220,18 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "median edge lengths of that mesh. contact, HIP in front / free, HIP behind: ticks whose contact flag "
                "disagrees with the side of the mesh's closest face the HIP lies on (Embree's rtcPointQuery, judged "
                "after the run; a rough judge on an open, rough mesh, and the rule the baselines' proxy keeps "
-               "contact by).\n";
+               "contact by). empty-tick: a method that does nothing, timed the same way: the floor the clock, the "
+               "call and the machine put under every row.\n";
+  std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks and surface cells, on top of the "
+               "loaded model):\n\n| faces | built in ms | what |\n|---:|---:|---|\n"
+            << setup;
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
                  "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
-                 "segment-triangle tests (the seed's walks included), % of ticks that started from a grid seed.\n\n"
+                 "segment-triangle tests (the seed's walks included), % of ticks that started from a grid seed, and of them "
+                 "from the cube of the HIP's expected foot (SurfaceCells).\n\n"
                  "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
-                 "tests | seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+                 "tests | seeded % | foot-seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
               << breakdown;
   if (options.plot) {
     const fs::path gp = fs::path(options.out_dir) / "collide.gp";

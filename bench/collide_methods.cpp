@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "tangible/collision/closest_feature.h"
 #include "tangible/collision/hybrid_detector.h"
@@ -72,10 +75,15 @@ class HybridMethod final : public CollisionMethod {
  public:
   HybridMethod(const HapticModel& model, const DetectorOptions& options) : detector_(model.mesh, model.grid, options) {}
   const char* name() const override { return "hybrid"; }
+  std::string built() const override {
+    const SurfaceCells& cells = detector_.surface_cells();
+    return fmt::format("surface cells {} cubes of {:.3g} units, {:.1f} MiB", cells.cubes(), cells.cell_size(),
+                       double(cells.bytes()) / (1 << 20));
+  }
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = detector_.detect(hip);
-    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested, r.seed_face != kInvalidId}};
+    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested, r.seed_face != kInvalidId, r.foot_seeded}};
   }
 
  private:
@@ -295,8 +303,16 @@ class EmbreeMethod final : public CollisionMethod {
   Vec3f proxy_ = Vec3f::Zero();
 };
 
+class EmptyTickMethod final : public CollisionMethod {
+ public:
+  const char* name() const override { return "empty-tick"; }
+  void reset(const Vec3f&) override {}
+  MethodTick tick(const Vec3f& hip) override { return {false, hip, {}}; }
+};
+
 }  // namespace
 
+std::unique_ptr<CollisionMethod> make_empty_tick_method() { return std::make_unique<EmptyTickMethod>(); }
 std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options) {
   return std::make_unique<HybridMethod>(model, options);
 }

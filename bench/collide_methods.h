@@ -17,6 +17,7 @@ struct TickWork {
   int path = -1;  // DetectPath, or -1
   std::uint32_t iterations = 0, walk_steps = 0, cells = 0, tests = 0;
   bool seeded = false;
+  bool foot_seeded = false;  // seeded from the cube of the HIP's expected foot (SurfaceCells)
 };
 
 struct MethodTick {
@@ -31,6 +32,8 @@ class CollisionMethod {
   virtual const char* name() const = 0;
   virtual void reset(const Vec3f& hip) = 0;
   virtual MethodTick tick(const Vec3f& hip) = 0;
+  // What the method built at start-up beyond the shared model, for the run's notes (or empty).
+  virtual std::string built() const { return {}; }
 };
 
 // `model` must outlive the method. `max_travel` (world units) is the device's largest motion
@@ -39,6 +42,9 @@ std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, co
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel);
+// Does nothing and reports no contact: what the harness and the machine add to every tick (the
+// clock, the virtual call, a process descheduled), the floor under the other rows' times.
+std::unique_ptr<CollisionMethod> make_empty_tick_method();
 
 // Embree queries for making trajectories and judging them (first hit along a ray, closest face).
 class EmbreeRayCaster {

@@ -24,7 +24,8 @@ tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
 
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
-tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp)
+tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp
+                  spatial/test_surface_cells.cpp)
 
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
 tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test_ray_triangle.cpp collision/test_closest_feature.cpp collision/test_tracker.cpp collision/test_detector.cpp collision/test_force_model.cpp collision/test_oracle.cpp collision/test_real_mesh.cpp collision/test_stress_regression.cpp)

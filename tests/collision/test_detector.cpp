@@ -250,12 +250,16 @@ TEST(HybridDetector, AFastSlideOverAHoleDoesNotFallIn) {
   Scene s(test::make_sheet(96, 0, 0, 1, 0, 36, 60));  // hole [0.375, 0.625]^2
   std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.05f), Vec3f(0.1f, 0.5f, -0.02f), 10);
   append(hips, line(hips.back(), Vec3f(0.9f, 0.5f, -0.02f), 5));
-  for (const float trigger : {12.0f, 0.0f}) {
+  struct Seeds {
+    float above, foot;  // seed_trigger_edges, foot_seed_trigger_edges
+  };
+  for (const Seeds seeds : {Seeds{12, 0}, Seeds{0, 4}, Seeds{12, 4}, Seeds{0, 0}}) {
     DetectorOptions o;
-    o.seed_trigger_edges = trigger;
+    o.seed_trigger_edges = seeds.above;
+    o.foot_seed_trigger_edges = seeds.foot;
     HybridDetector d(s.model.mesh, s.model.grid, o);
     d.reset(hips[0]);
-    int seeded = 0;
+    int seeded = 0, foot_seeded = 0;
     for (std::size_t i = 1; i < hips.size(); ++i) {
       const Vec3f last = d.proxy();
       const ContactReport r = d.detect(hips[i]);
@@ -263,16 +267,20 @@ TEST(HybridDetector, AFastSlideOverAHoleDoesNotFallIn) {
       const bool over_hole = hips[i].x() > 0.375f && hips[i].x() < 0.625f;
       if (r.seed_face != kInvalidId) {
         ++seeded;
+        foot_seeded += r.foot_seeded ? 1 : 0;
         EXPECT_FALSE(over_hole) << "a seed over the hole at tick " << i;  // no face above the HIP there
       }
       if (hips[i].z() > 0) continue;
-      ASSERT_TRUE(r.contact) << "contact lost at tick " << i << ", seed trigger " << trigger;
+      ASSERT_TRUE(r.contact) << "contact lost at tick " << i << ", seed triggers " << seeds.above << ", " << seeds.foot;
       EXPECT_GE(r.proxy.z(), -1e-6f) << "proxy fell in at tick " << i;
       EXPECT_GE(r.normal.z(), 0.0f) << "force would pull down at tick " << i;
     }
-    // x = 0.26, 0.74 and 0.9 are seeded (0.16 a tick, 15 median edges); 0.42 and 0.58 lie over
-    // the hole.
-    EXPECT_EQ(seeded, trigger > 0 ? 3 : 0);
+    // x = 0.26, 0.74 and 0.9 (0.16 a tick, 15 median edges) are seeded by the walk above the HIP;
+    // 0.26 and 0.9 by the foot's cube too (at 0.74 the last depth is that of the proxy held on
+    // the near rim, 0.2 behind it, so the expected foot lies far above the sheet, in an empty
+    // cube); 0.42 and 0.58 lie over the hole.
+    EXPECT_EQ(seeded, seeds.above > 0 ? 3 : seeds.foot > 0 ? 2 : 0);
+    EXPECT_EQ(foot_seeded, seeds.foot > 0 ? 2 : 0);
   }
 }
 
@@ -312,6 +320,7 @@ TEST(HybridDetector, TrackingWorkPerTickIsBoundedAndCarriesOverToTheNextTick) {
   DetectorOptions bounded;
   bounded.walk_trigger_edges = 0;
   bounded.seed_trigger_edges = 0;
+  bounded.foot_seed_trigger_edges = 0;
   bounded.tick_iterations = 16;
   DetectorOptions unbounded = bounded;
   unbounded.tick_iterations = 0;
@@ -402,7 +411,7 @@ std::vector<Vec3f> sphere_slide(float edge, float edges_per_tick, float depth, i
 
 struct SlideTotals {
   std::uint64_t iterations = 0, walk_steps = 0;
-  std::uint32_t contact = 0, seeded = 0, pop_throughs = 0, not_closest = 0;
+  std::uint32_t contact = 0, seeded = 0, foot_seeded = 0, pop_throughs = 0, not_closest = 0;
 };
 
 // Runs the detector over `hips`, judging every tick by the oracle and every contact's depth by
@@ -418,6 +427,7 @@ SlideTotals run_slide(Scene& s, const std::vector<Vec3f>& hips, const DetectorOp
     t.walk_steps += r.walk_steps;
     t.contact += r.contact ? 1 : 0;
     t.seeded += r.seed_face != kInvalidId ? 1 : 0;
+    t.foot_seeded += r.foot_seeded ? 1 : 0;
     t.pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
     const test::ReferenceFeature ref = test::brute_force_closest(s.model.mesh, hips[i].cast<double>());
     if (r.contact && std::abs(static_cast<double>(r.depth) - ref.distance) > 1e-5) ++t.not_closest;
@@ -435,6 +445,7 @@ TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
     DetectorOptions o;
     o.walk_trigger_edges = trigger;
     o.seed_trigger_edges = 0;
+    o.foot_seed_trigger_edges = 0;
     return run_slide(s, hips, o);
   };
   const SlideTotals off = run(0), on = run(1.5f);
@@ -457,14 +468,40 @@ TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
 TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
   Scene s(make_noisy_sphere(5, 0.0f, 1));
   const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 20, 0.02f, 300);
-  DetectorOptions walk_only;
+  DetectorOptions walk_only, seed_above;  // the foot's cube off in both: this is the walk's seed
   walk_only.seed_trigger_edges = 0;
-  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, DetectorOptions{});
+  walk_only.foot_seed_trigger_edges = 0;
+  seed_above.foot_seed_trigger_edges = 0;
+  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, seed_above);
   std::printf("[ detector ] slide, 20 median edges/tick: %llu face steps with the walk alone, %llu after %u grid "
               "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
               static_cast<unsigned long long>(seeded.walk_steps), seeded.seeded);
   EXPECT_EQ(walked.seeded, 0u);
   EXPECT_GE(seeded.seeded, 290u);
+  EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
+  EXPECT_EQ(seeded.contact, walked.contact);
+  EXPECT_GE(seeded.contact, 295u);
+  EXPECT_EQ(seeded.pop_throughs, 0u);
+  EXPECT_EQ(walked.pop_throughs, 0u);
+  EXPECT_EQ(seeded.not_closest, 0u);
+}
+
+// A slide of 6 median edges per tick (a slow hand on a fine mesh: past foot_seed_trigger_edges,
+// below seed_trigger_edges) under a smooth sphere: tracking starts from the face SurfaceCells
+// keeps for the cube of the HIP's expected foot, instead of walking every face in between; the
+// contacts are the same closest features as with the walk alone, and nothing pops through.
+TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
+  Scene s(make_noisy_sphere(5, 0.0f, 1));
+  const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300);
+  DetectorOptions walk_only;
+  walk_only.foot_seed_trigger_edges = 0;
+  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, DetectorOptions{});
+  std::printf("[ detector ] slide, 6 median edges/tick: %llu face steps with the walk alone, %llu after %u foot "
+              "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
+              static_cast<unsigned long long>(seeded.walk_steps), seeded.foot_seeded);
+  EXPECT_EQ(walked.seeded, 0u);
+  EXPECT_GE(seeded.foot_seeded, 290u);
+  EXPECT_EQ(seeded.seeded, seeded.foot_seeded);  // 6 edges: the walk along the normal never starts
   EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
   EXPECT_EQ(seeded.contact, walked.contact);
   EXPECT_GE(seeded.contact, 295u);
@@ -501,6 +538,50 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   std::printf("[ detector ] thin slab, %.1f median edges/tick: %u grid seeds\n",
               static_cast<double>((hips[10] - hips[9]).norm() / edge), seeded);
   EXPECT_GE(seeded, 21u);  // the last tick too: its seed is the top face
+  EXPECT_EQ(pop_throughs, 0u);
+}
+
+// A slide of 6 median edges a tick 0.002 under the top of a slab 0.01 thick, thinner than the
+// foot seed's cubes, placed (by a lone triangle below it that sets the cubes' origin) so that
+// every cube along the way keeps a bottom face, its centroid nearer the cube's centre than the
+// top's. The seed turned away from the side is refused, so the proxy stays on the top; taken,
+// it would put the proxy on the bottom, through the slab.
+TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
+  const float thickness = 0.01f, zb = -0.5f * thickness, zt = 0.5f * thickness;
+  TriangleMesh slab = test::make_slab(120, 1, thickness);
+  const float cube = DetectorOptions{}.foot_cell_edges * Scene(slab).model.mesh.median_edge_length();
+  ASSERT_LT(thickness, cube);
+  // The cubes' layer [L, L + cube) then holds both faces, its centre nearer the bottom.
+  const float layer = zb + 0.75f * thickness - 0.75f * cube;
+  const auto v = static_cast<std::uint32_t>(slab.positions.size() / 3);
+  for (const float p : {-2.0f, -2.0f, layer, -1.9f, -2.0f, layer, -2.0f, -1.9f, layer}) slab.positions.push_back(p);
+  for (const std::uint32_t i : {v, v + 1, v + 2}) slab.faces.push_back(i);
+  Scene s(slab);
+  ASSERT_EQ(DetectorOptions{}.foot_cell_edges * s.model.mesh.median_edge_length(), cube);
+  const float edge = s.model.mesh.median_edge_length();
+  std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.02f), Vec3f(0.1f, 0.5f, zt - 0.002f), 4);
+  append(hips, line(hips.back(), Vec3f(0.1f + 14 * 6 * edge, 0.5f, zt - 0.002f), 14));
+  HybridDetector d(s.model.mesh, s.model.grid);
+  std::uint32_t back_kept = 0;
+  for (std::size_t i = 5; i < hips.size(); ++i) {
+    const FaceId f = d.surface_cells().face_near(Vec3f(hips[i].x(), hips[i].y(), zt));
+    back_kept += f != kInvalidId && s.model.mesh.face_normal(f).z() < -0.9f ? 1 : 0;
+  }
+  ASSERT_EQ(back_kept, 14u);  // the cubes at the top's foot points keep bottom faces
+  d.reset(hips[0]);
+  std::uint32_t pop_throughs = 0, foot_seeded = 0;
+  for (std::size_t i = 1; i < hips.size(); ++i) {
+    const Vec3f last = d.proxy();
+    const ContactReport r = d.detect(hips[i]);
+    pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
+    foot_seeded += r.foot_seeded ? 1 : 0;
+    if (i >= 4) {
+      ASSERT_TRUE(r.contact) << "tick " << i;
+      EXPECT_NEAR(r.proxy.z(), zt, 1e-6f) << "tick " << i;
+    }
+  }
+  std::printf("[ detector ] thin slab under cubes of %.4f: %u of %zu foot points keep a bottom face, %u foot seeds\n",
+              static_cast<double>(cube), back_kept, hips.size() - 5, foot_seeded);
   EXPECT_EQ(pop_throughs, 0u);
 }
 

@@ -33,6 +33,7 @@ ContactReport work_of(const ContactReport& r) {
   out.cells_visited = r.cells_visited;
   out.faces_tested = r.faces_tested;
   out.seed_face = r.seed_face;
+  out.foot_seeded = r.foot_seeded;
   out.iteration_bound_hit = r.iteration_bound_hit;
   out.rim_searched = r.rim_searched;
   return out;
@@ -60,7 +61,10 @@ bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
 }  // namespace
 
 HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options)
-    : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker), clear_(grid) {}
+    : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker), clear_(grid) {
+  if (options_.foot_seed_trigger_edges > 0)
+    feet_ = SurfaceCells(mesh.arrays().positions, mesh.arrays().faces, options_.foot_cell_edges * mesh.median_edge_length());
+}
 
 void HybridDetector::reset(const Vec3f& hip) noexcept {
   started_ = true;
@@ -153,23 +157,48 @@ FaceId HybridDetector::grid_seed(const Vec3f& hip, ContactReport& report) const 
   return above.face;
 }
 
+// A start after a move, in one hash probe: the face SurfaceCells keeps for the cube of the HIP's
+// expected foot (the HIP out along the side normal by the last depth), if it is turned less
+// than acos(seed_min_normal_dot) from the side. The walk and Algorithm 1 from it decide; the
+// normal test keeps the back of a thin wall (turned the other way) from being a start.
+FaceId HybridDetector::foot_seed(const Vec3f& hip) const noexcept {
+  if (!side_normal_.allFinite()) return kInvalidId;
+  const FaceId f = feet_.face_near(hip + (proxy_ - last_hip_).norm() * side_normal_);
+  if (f == kInvalidId || !(mesh_->face_normal(f).dot(side_normal_) >= options_.seed_min_normal_dot)) return kInvalidId;
+  return f;
+}
+
+bool HybridDetector::track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report,
+                                     std::uint32_t max_iterations) noexcept {
+  report.seed_face = seed;
+  report.foot_seeded = at_foot;
+  std::uint32_t steps = 0;
+  const PrimitiveRef from_seed = tracker_.walk_toward({PrimitiveKind::kFace, seed}, hip, &side_normal_, &steps);
+  report.walk_steps += steps;
+  return track_into(from_seed, hip, &side_normal_, report, max_iterations);
+}
+
 // The contact branch's tracking: from the previous active primitive, or after a fast move from
-// where the straight walk toward the HIP ends, or after a faster one from a grid seed first;
-// when Algorithm 1 finds no collision from the seed, the straight walk and the previous
-// primitive are tried as without it, so neither the walk nor the seed ends a contact by itself.
+// where the straight walk toward the HIP ends, or from a seed first (after a move of
+// foot_seed_trigger_edges the face kept for the cube of the HIP's expected foot, after one of
+// seed_trigger_edges the walk out along the side normal); when Algorithm 1 finds no collision
+// from a seed, the next one, the straight walk and the previous primitive are tried as without
+// it, so neither the walk nor a seed ends a contact by itself.
 bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {
   const float edge = mesh_->median_edge_length();
   const float trigger = options_.walk_trigger_edges * edge, seed_trigger = options_.seed_trigger_edges * edge;
-  std::uint32_t steps = 0;
-  if (seed_trigger > 0 && (hip - last_hip_).squaredNorm() > seed_trigger * seed_trigger) {
-    const FaceId seed = grid_seed(hip, report);
-    if (seed != kInvalidId) {
-      report.seed_face = seed;
-      const PrimitiveRef from_seed = tracker_.walk_toward({PrimitiveKind::kFace, seed}, hip, &side_normal_, &steps);
-      report.walk_steps += steps;
-      if (track_into(from_seed, hip, &side_normal_, report, max_iterations)) return true;
-    }
+  const float foot_trigger = options_.foot_seed_trigger_edges * edge;
+  const float moved2 = (hip - last_hip_).squaredNorm();
+  FaceId foot = kInvalidId;
+  if (foot_trigger > 0 && moved2 > foot_trigger * foot_trigger) {
+    foot = foot_seed(hip);
+    if (foot != kInvalidId && track_from_seed(foot, true, hip, report, max_iterations)) return true;
   }
+  if (seed_trigger > 0 && moved2 > seed_trigger * seed_trigger) {
+    const FaceId seed = grid_seed(hip, report);
+    if (seed != kInvalidId && seed != foot && track_from_seed(seed, false, hip, report, max_iterations)) return true;
+  }
+  std::uint32_t steps = 0;
   PrimitiveRef start = active_;
   if (trigger > 0 && (hip - proxy_).squaredNorm() > trigger * trigger) {
     start = tracker_.walk_toward(active_, hip, &side_normal_, &steps);
@@ -333,6 +362,7 @@ void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) no
   candidate.iteration_bound_hit = candidate.iteration_bound_hit || report.iteration_bound_hit;
   candidate.walk_steps = report.walk_steps;
   candidate.seed_face = report.seed_face;
+  candidate.foot_seeded = report.foot_seeded;
   if (blocked) {
     report.cells_visited = candidate.cells_visited;
     report.faces_tested = candidate.faces_tested;

@@ -10,6 +10,7 @@
 #include "tangible/core/types.h"
 #include "tangible/mesh/haptic_mesh.h"
 #include "tangible/spatial/clear_blocks.h"
+#include "tangible/spatial/surface_cells.h"
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
@@ -50,6 +51,8 @@ struct ContactReport {
   bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
   FaceId seed_face = kInvalidId;     // the grid seed this tick found and tracked from first
                                      // (seed_trigger_edges), kInvalidId when none
+  bool foot_seeded = false;          // seed_face came from the cube of the HIP's expected foot
+                                     // (foot_seed_trigger_edges), not from the walk above it
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
 };
@@ -98,6 +101,18 @@ struct DetectorOptions {
   // where a face step costs one, so a short move walks (chosen so, not from a sweep; see
   // docs/benchmarks.md). <= 0 turns seeding off.
   float seed_trigger_edges = 12.0f;
+  // In contact, when the HIP moved more than this many median edge lengths since the last tick,
+  // a cheaper seed is tried before the one above: the HIP's expected foot (the HIP moved out
+  // along the side normal by the last tick's depth: where the proxy lands if the surface goes
+  // on as it did) is looked up in SurfaceCells, cubes of foot_cell_edges median edges that
+  // each keep one face, and that face, if it is turned less than acos(seed_min_normal_dot)
+  // from the side the proxy is on, starts the straight walk and Algorithm 1. One hash probe
+  // instead of a walk over every face the motion crossed (a face step each, a memory latency
+  // each when the caches are cold), so a slow slide on a fine mesh costs about what it does on
+  // a coarse one. An empty cube, a face turned away, or no collision from it: the seed above,
+  // then the straight walk, as without it. <= 0 turns it off (and SurfaceCells is not built).
+  float foot_seed_trigger_edges = 4.0f;
+  float foot_cell_edges = 2.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
   float seed_min_normal_dot = 0.5f;
@@ -115,12 +130,13 @@ struct DetectorOptions {
 //   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
 //   Contact before: Algorithm 1 from the previous active primitive, or, after a move of more
 //   than walk_trigger_edges, from the face a straight walk toward the HIP reaches, or, after
-//   a move of more than seed_trigger_edges, from a grid seed next to the HIP first (the walk
-//   and the seed only move the start; Algorithm 1 still decides; if it finds no collision
-//   from the seed it runs from where the straight walk ends, and then once more from the
-//   previous active primitive, before the guard is asked). The seed is not on a path along
-//   the surface from the last proxy; like the straight walk's end on a fast slide over a
-//   ridge, the proxy can land on a face the chord from the last proxy passes behind.
+//   a move of more than foot_seed_trigger_edges or seed_trigger_edges, from a seed next to
+//   the HIP first (the walk and the seeds only move the start; Algorithm 1 still decides; if
+//   it finds no collision from a seed it runs from the next, then from where the straight walk
+//   ends, and then once more from the previous active primitive, before the guard is asked).
+//   A seed is not on a path along the surface from the last proxy; like the straight walk's
+//   end on a fast slide over a ridge, the proxy can land on a face the chord from the last
+//   proxy passes behind.
 //
 // The pop-through guard (on by default), in the spirit of god-object / proxy methods (Zilles
 // and Salisbury 1995; Ruspini et al. 1997): the proxy, not the HIP, is what may never pass
@@ -169,12 +185,12 @@ struct DetectorOptions {
 // In free space, a motion whose box lies where the grid has no face at all (ClearBlocks: a
 // coarse bit map, conservative by half a cell) crosses nothing and is not walked; every grid
 // walk goes through the map's clear blocks in one step each.
-// Per tick: one grid seed (a grid walk), two straight walks of at most max_walk_steps faces,
-// at most 5 tracker calls of tick_iterations passes in all (plus constrained_iterations for
-// each call after the budget is spent; without a budget, max_iterations each) and 3 grid walks
-// more; each grid walk is bounded by the cells its segment crosses (dims summed at most) with
-// at most max_faces_per_cell tests per cell; nothing grows with the
-// face count. detect() is noexcept and allocates nothing (the
+// Per tick: one SurfaceCells probe, one grid seed (a grid walk), three straight walks of at
+// most max_walk_steps faces, at most 6 tracker calls of tick_iterations passes in all (plus
+// constrained_iterations for each call after the budget is spent; without a budget,
+// max_iterations each) and 3 grid walks more; each grid walk is bounded by the cells its
+// segment crosses (dims summed at most) with at most max_faces_per_cell tests per cell;
+// nothing grows with the face count. detect() is noexcept and allocates nothing (the
 // tracker's visited list is sized at construction; neighbourhoods are read straight from the
 // CSR arrays); no virtual calls, no std::function. One detector per servo thread.
 class HybridDetector {
@@ -194,6 +210,7 @@ class HybridDetector {
   Vec3f last_hip() const { return last_hip_; }
   const DetectorOptions& options() const { return options_; }
   const HapticMesh& mesh() const { return *mesh_; }
+  const SurfaceCells& surface_cells() const { return feet_; }
 
  private:
   struct Entry {
@@ -205,6 +222,8 @@ class HybridDetector {
             ContactReport& report) const noexcept;
   bool on_boundary(PrimitiveRef p) const noexcept;
   FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
+  FaceId foot_seed(const Vec3f& hip) const noexcept;
+  bool track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
   // Algorithm 1 from `start` within the tick's budget (and `max_iterations` when > 0).
@@ -223,6 +242,7 @@ class HybridDetector {
   DetectorOptions options_;
   ActivePrimitiveTracker tracker_;
   ClearBlocks clear_;  // built at construction from the grid
+  SurfaceCells feet_;  // built at construction when foot_seed_trigger_edges > 0
   bool started_ = false;
   bool in_contact_ = false;
   PrimitiveRef active_;
