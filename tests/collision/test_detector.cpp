@@ -493,9 +493,9 @@ TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
 TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
   Scene s(make_noisy_sphere(5, 0.0f, 1));
   const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300);
-  DetectorOptions walk_only;
-  walk_only.foot_seed_trigger_edges = 0;
-  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, DetectorOptions{});
+  DetectorOptions walk_only, foot;
+  foot.foot_seed_trigger_edges = 4;
+  const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, foot);
   std::printf("[ detector ] slide, 6 median edges/tick: %llu face steps with the walk alone, %llu after %u foot "
               "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
               static_cast<unsigned long long>(seeded.walk_steps), seeded.foot_seeded);
@@ -549,7 +549,9 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
 TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
   const float thickness = 0.01f, zb = -0.5f * thickness, zt = 0.5f * thickness;
   TriangleMesh slab = test::make_slab(120, 1, thickness);
-  const float cube = DetectorOptions{}.foot_cell_edges * Scene(slab).model.mesh.median_edge_length();
+  DetectorOptions o;
+  o.foot_seed_trigger_edges = 4;
+  const float cube = o.foot_cell_edges * Scene(slab).model.mesh.median_edge_length();
   ASSERT_LT(thickness, cube);
   // The cubes' layer [L, L + cube) then holds both faces, its centre nearer the bottom.
   const float layer = zb + 0.75f * thickness - 0.75f * cube;
@@ -557,11 +559,11 @@ TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
   for (const float p : {-2.0f, -2.0f, layer, -1.9f, -2.0f, layer, -2.0f, -1.9f, layer}) slab.positions.push_back(p);
   for (const std::uint32_t i : {v, v + 1, v + 2}) slab.faces.push_back(i);
   Scene s(slab);
-  ASSERT_EQ(DetectorOptions{}.foot_cell_edges * s.model.mesh.median_edge_length(), cube);
+  ASSERT_EQ(o.foot_cell_edges * s.model.mesh.median_edge_length(), cube);
   const float edge = s.model.mesh.median_edge_length();
   std::vector<Vec3f> hips = line(Vec3f(0.1f, 0.5f, 0.02f), Vec3f(0.1f, 0.5f, zt - 0.002f), 4);
   append(hips, line(hips.back(), Vec3f(0.1f + 14 * 6 * edge, 0.5f, zt - 0.002f), 14));
-  HybridDetector d(s.model.mesh, s.model.grid);
+  HybridDetector d(s.model.mesh, s.model.grid, o);
   std::uint32_t back_kept = 0;
   for (std::size_t i = 5; i < hips.size(); ++i) {
     const FaceId f = d.surface_cells().face_near(Vec3f(hips[i].x(), hips[i].y(), zt));
@@ -604,28 +606,35 @@ TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {
 
 TEST(HybridDetector, TickAllocatesNothing) {
   Scene s(make_noisy_sphere(3, 0.05f, 2));
-  HybridDetector d(s.model.mesh, s.model.grid);
+  DetectorOptions o;
+  o.foot_seed_trigger_edges = 4;  // off by default; its probe runs in the tick too
+  HybridDetector d(s.model.mesh, s.model.grid, o);
   std::vector<Vec3f> hips;
   for (int k = 0; k < 5000; ++k) {
     const float phi = 0.01f * static_cast<float>(k);
     const float r = 0.9f + 0.25f * std::sin(0.037f * static_cast<float>(k));  // in and out of contact
     hips.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
   }
-  // Then a fast slide under the surface, so the grid seed and the straight walk run too.
+  // Then a fast slide under the surface, so the seeds and the straight walk run too.
   for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 20, 0.05f, 300)) hips.push_back(p);
+  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300)) hips.push_back(p);
   d.reset(hips[0]);
-  std::uint32_t contact = 0, seeded = 0;
+  std::uint32_t contact = 0, seeded = 0, foot_seeded = 0;
   const std::size_t before = g_allocations.load();
   for (const Vec3f& p : hips) {
     const ContactReport r = d.detect(p);
     contact += r.contact ? 1 : 0;
     seeded += r.seed_face != kInvalidId ? 1 : 0;
+    foot_seeded += r.foot_seeded ? 1 : 0;
   }
   const std::size_t after = g_allocations.load();
   EXPECT_EQ(after - before, 0u);
   EXPECT_GT(contact, 500u);
   EXPECT_LT(contact, 4800u);
   EXPECT_GT(seeded, 100u);
+  std::printf("[ detector ] %u seeded ticks, %u of them from the foot's cube\n", seeded, foot_seeded);
+  EXPECT_GT(foot_seeded, 50u);
+  EXPECT_LT(foot_seeded, seeded);  // the walk above the HIP seeds the others
 }
 
 }  // namespace

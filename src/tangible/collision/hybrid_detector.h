@@ -111,7 +111,11 @@ struct DetectorOptions {
   // each when the caches are cold), so a slow slide on a fine mesh costs about what it does on
   // a coarse one. An empty cube, a face turned away, or no collision from it: the seed above,
   // then the straight walk, as without it. <= 0 turns it off (and SurfaceCells is not built).
-  float foot_seed_trigger_edges = 4.0f;
+  // Off by default: the detector builds its SurfaceCells at construction (1.1 s and 64 MiB at
+  // 10M faces), and a servo world, with its detector, is built at every view switch and zoom
+  // step, for a gain of 6-19 % on the p50 of slides at 10M (docs/benchmarks.md). 4 is the
+  // value measured there.
+  float foot_seed_trigger_edges = 0.0f;
   float foot_cell_edges = 2.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
