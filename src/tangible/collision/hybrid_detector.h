@@ -113,8 +113,9 @@ struct DetectorOptions {
   // then the straight walk, as without it. <= 0 turns it off (and SurfaceCells is not built).
   // Off by default: the detector builds its SurfaceCells at construction (1.1 s and 64 MiB at
   // 10M faces), and a servo world, with its detector, is built at every view switch and zoom
-  // step, for a gain of 6-19 % on the p50 of slides at 10M (docs/benchmarks.md). 4 is the
-  // value measured there.
+  // step, and on the benchmark's slides at 10M it cut the face steps of a slow slide 2.6x
+  // but moved the time by less than the machine's noise (docs/benchmarks.md). 4 is the value
+  // measured there.
   float foot_seed_trigger_edges = 0.0f;
   float foot_cell_edges = 2.0f;
   float seed_reach = 0.5f;
