@@ -228,8 +228,9 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
                  "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
-                 "segment-triangle tests (the seed's walks included), % of ticks that started from a grid seed, and of them "
-                 "from the cube of the HIP's expected foot (SurfaceCells).\n\n"
+                 "segment-triangle tests (the seed's walks included), % of ticks that tracked from a seed (ContactReport::"
+                 "seed_face, whether or not the contact came from it), and % that tracked from the cube of the HIP's "
+                 "expected foot (SurfaceCells) last.\n\n"
                  "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
                  "tests | seeded % | foot-seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
               << breakdown;

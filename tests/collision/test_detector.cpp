@@ -277,8 +277,9 @@ TEST(HybridDetector, AFastSlideOverAHoleDoesNotFallIn) {
     }
     // x = 0.26, 0.74 and 0.9 (0.16 a tick, 15 median edges) are seeded by the walk above the HIP;
     // 0.26 and 0.9 by the foot's cube too (at 0.74 the last depth is that of the proxy held on
-    // the near rim, 0.2 behind it, so the expected foot lies far above the sheet, in an empty
-    // cube); 0.42 and 0.58 lie over the hole.
+    // the near rim, 0.2 behind it, so the expected foot lies far above the sheet, beyond the
+    // cubes);
+    // 0.42 and 0.58 lie over the hole.
     EXPECT_EQ(seeded, seeds.above > 0 ? 3 : seeds.foot > 0 ? 2 : 0);
     EXPECT_EQ(foot_seeded, seeds.foot > 0 ? 2 : 0);
   }
@@ -508,6 +509,7 @@ TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
   EXPECT_EQ(seeded.pop_throughs, 0u);
   EXPECT_EQ(walked.pop_throughs, 0u);
   EXPECT_EQ(seeded.not_closest, 0u);
+  EXPECT_EQ(walked.not_closest, 0u);
 }
 
 // A fast slide along the top of a slab thinner than the seed's reach, then on through it: the
@@ -553,10 +555,12 @@ TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
   o.foot_seed_trigger_edges = 4;
   const float cube = o.foot_cell_edges * Scene(slab).model.mesh.median_edge_length();
   ASSERT_LT(thickness, cube);
-  // The cubes' layer [L, L + cube) then holds both faces, its centre nearer the bottom.
-  const float layer = zb + 0.75f * thickness - 0.75f * cube;
+  // The cubes' layer [L, L + cube) then holds both faces, its centre nearer the bottom. The
+  // cubes start half a cube below the lowest vertex: the lone triangle at L - cube / 2 puts a
+  // layer boundary at L.
+  const float layer = zb + 0.75f * thickness - 0.75f * cube, lowest = layer - 0.5f * cube;
   const auto v = static_cast<std::uint32_t>(slab.positions.size() / 3);
-  for (const float p : {-2.0f, -2.0f, layer, -1.9f, -2.0f, layer, -2.0f, -1.9f, layer}) slab.positions.push_back(p);
+  for (const float p : {-2.0f, -2.0f, lowest, -1.9f, -2.0f, lowest, -2.0f, -1.9f, lowest}) slab.positions.push_back(p);
   for (const std::uint32_t i : {v, v + 1, v + 2}) slab.faces.push_back(i);
   Scene s(slab);
   ASSERT_EQ(o.foot_cell_edges * s.model.mesh.median_edge_length(), cube);
@@ -584,6 +588,7 @@ TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
   }
   std::printf("[ detector ] thin slab under cubes of %.4f: %u of %zu foot points keep a bottom face, %u foot seeds\n",
               static_cast<double>(cube), back_kept, hips.size() - 5, foot_seeded);
+  EXPECT_EQ(foot_seeded, 0u);  // every one refused
   EXPECT_EQ(pop_throughs, 0u);
 }
 

@@ -1,9 +1,9 @@
 #include "tangible/spatial/surface_cells.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
-#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@ Vec3f centroid(const TriangleMesh& m, std::uint32_t f) {
 }
 
 // The cube of p and its centre, computed here from the index's own origin rule (the box of the
-// vertices) and cell size.
+// vertices less half a cube) and cell size.
 struct Cube {
   std::int64_t x, y, z;
   auto operator<=>(const Cube&) const = default;
@@ -38,12 +38,12 @@ struct Frame {
 Frame frame_of(const TriangleMesh& m, float size) {
   Vec3d lo = Vec3d::Constant(std::numeric_limits<double>::infinity());
   for (std::uint32_t v = 0; v < m.vertex_count(); ++v) lo = lo.cwiseMin(m.position(v).cast<double>());
-  return {lo, size};
+  return {lo - Vec3d::Constant(0.5 * static_cast<double>(size)), size};
 }
 
 // Every cube that holds a centroid answers with the face whose centroid is nearest its centre
-// (brute force), at two sizes: one with about ten centroids a cube, and one so fine that
-// nearly every face has its own cube (the table grows several times on the way).
+// (brute force), at two sizes: one with a few centroids a cube, and one so fine that every
+// face has its own cube (the table grows several times on the way).
 TEST(SurfaceCells, EachCubeKeepsTheFaceWhoseCentroidIsNearestItsCentre) {
   const TriangleMesh m = make_noisy_sphere(4, 0.02f, 3);
   for (const float size : {0.08f, 0.004f}) {
@@ -103,6 +103,13 @@ TEST(SurfaceCells, EmptyCubesOutsidePointsAndBadInputFindNothing) {
   broken[0] = m.vertex_count() + 7;  // a face that names a vertex that does not exist
   const SurfaceCells skipped(m.positions, broken, 0.05f);
   EXPECT_GT(skipped.cubes(), 0u);
+  for (std::uint32_t f = 0; f < m.face_count(); ++f) EXPECT_NE(skipped.face_near(centroid(m, f)), 0u);
+  // A point on a flat sheet's plane (the low end of its box), a hair either side of it: the
+  // cubes start half a cube below the box, so both find the sheet's cube.
+  const std::vector<float> sheet = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const SurfaceCells flat(sheet, std::vector<std::uint32_t>{0, 1, 2}, 0.5f);
+  EXPECT_EQ(flat.face_near(Vec3f(0.3f, 0.3f, -1e-7f)), 0u);
+  EXPECT_EQ(flat.face_near(Vec3f(0.3f, 0.3f, 1e-7f)), 0u);
   // A box wider than 2^21 cubes on an axis: the size doubles until it fits.
   const std::vector<float> far = {0, 0, 0, 1e6f, 0, 0, 0, 1, 0};
   const SurfaceCells coarse(far, std::vector<std::uint32_t>{0, 1, 2}, 0.01f);

@@ -63,7 +63,7 @@ bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
 HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options)
     : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker), clear_(grid) {
   if (options_.foot_seed_trigger_edges > 0)
-    feet_ = SurfaceCells(mesh.arrays().positions, mesh.arrays().faces, options_.foot_cell_edges * mesh.median_edge_length());
+    surface_cells_ = SurfaceCells(mesh.arrays().positions, mesh.arrays().faces, options_.foot_cell_edges * mesh.median_edge_length());
 }
 
 void HybridDetector::reset(const Vec3f& hip) noexcept {
@@ -153,19 +153,22 @@ FaceId HybridDetector::grid_seed(const Vec3f& hip, ContactReport& report) const 
   if (!side_normal_.allFinite() || !(length > 0)) return kInvalidId;
   Entry above;
   if (!walk(hip, hip + length * side_normal_, Side::kBack, 0.0, 1.0, above, report)) return kInvalidId;
-  if (!(mesh_->face_normal(above.face).dot(side_normal_) >= options_.seed_min_normal_dot)) return kInvalidId;
-  return above.face;
+  return faces_the_side(above.face) ? above.face : kInvalidId;
+}
+
+bool HybridDetector::faces_the_side(FaceId f) const noexcept {
+  return mesh_->face_normal(f).dot(side_normal_) >= options_.seed_min_normal_dot;
 }
 
 // A start after a move, in one hash probe: the face SurfaceCells keeps for the cube of the HIP's
-// expected foot (the HIP out along the side normal by the last depth), if it is turned less
-// than acos(seed_min_normal_dot) from the side. The walk and Algorithm 1 from it decide; the
+// expected foot (the HIP out along the side normal by the last depth, at most seed_max_edges
+// median edges), if it is turned less than acos(seed_min_normal_dot) from the side. The walk and Algorithm 1 from it decide; the
 // normal test keeps the back of a thin wall (turned the other way) from being a start.
 FaceId HybridDetector::foot_seed(const Vec3f& hip) const noexcept {
-  if (!side_normal_.allFinite()) return kInvalidId;
-  const FaceId f = feet_.face_near(hip + (proxy_ - last_hip_).norm() * side_normal_);
-  if (f == kInvalidId || !(mesh_->face_normal(f).dot(side_normal_) >= options_.seed_min_normal_dot)) return kInvalidId;
-  return f;
+  const float depth = (proxy_ - last_hip_).norm();
+  if (!side_normal_.allFinite() || !(depth <= options_.seed_max_edges * mesh_->median_edge_length())) return kInvalidId;
+  const FaceId f = surface_cells_.face_near(hip + depth * side_normal_);
+  return f != kInvalidId && faces_the_side(f) ? f : kInvalidId;
 }
 
 bool HybridDetector::track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report,

@@ -49,10 +49,10 @@ struct ContactReport {
   bool iteration_bound_hit = false;  // a tracker call stopped at its bound (max_iterations or
                                      // what was left of tick_iterations)
   bool rim_searched = false;         // guard step 4 looked for the surface above the HIP
-  FaceId seed_face = kInvalidId;     // the grid seed this tick found and tracked from first
-                                     // (seed_trigger_edges), kInvalidId when none
-  bool foot_seeded = false;          // seed_face came from the cube of the HIP's expected foot
-                                     // (foot_seed_trigger_edges), not from the walk above it
+  FaceId seed_face = kInvalidId;     // the last seed this tick tracked from, whether or not the
+                                     // contact came from it; kInvalidId when none
+  bool foot_seeded = false;          // seed_face is the face of the cube of the HIP's expected
+                                     // foot (foot_seed_trigger_edges), not the grid seed
   bool reseated = false;             // guard step 4 moved the proxy off a rim
   DetectPath path = DetectPath::kFree;
 };
@@ -117,6 +117,8 @@ struct DetectorOptions {
   // but moved the time by less than the machine's noise (docs/benchmarks.md). 4 is the value
   // measured there.
   float foot_seed_trigger_edges = 0.0f;
+  // The edge of SurfaceCells' cubes, in median edge lengths (<= 0: no cubes, no foot seed).
+  // A foot deeper than seed_max_edges is not looked up, as for the seed below.
   float foot_cell_edges = 2.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
@@ -215,7 +217,7 @@ class HybridDetector {
   Vec3f last_hip() const { return last_hip_; }
   const DetectorOptions& options() const { return options_; }
   const HapticMesh& mesh() const { return *mesh_; }
-  const SurfaceCells& surface_cells() const { return feet_; }
+  const SurfaceCells& surface_cells() const { return surface_cells_; }
 
  private:
   struct Entry {
@@ -228,6 +230,7 @@ class HybridDetector {
   bool on_boundary(PrimitiveRef p) const noexcept;
   FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
   FaceId foot_seed(const Vec3f& hip) const noexcept;
+  bool faces_the_side(FaceId f) const noexcept;  // a seed's normal test (seed_min_normal_dot)
   bool track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
@@ -247,7 +250,7 @@ class HybridDetector {
   DetectorOptions options_;
   ActivePrimitiveTracker tracker_;
   ClearBlocks clear_;  // built at construction from the grid
-  SurfaceCells feet_;  // built at construction when foot_seed_trigger_edges > 0
+  SurfaceCells surface_cells_;  // built at construction when foot_seed_trigger_edges > 0
   bool started_ = false;
   bool in_contact_ = false;
   PrimitiveRef active_;

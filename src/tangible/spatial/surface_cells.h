@@ -11,9 +11,9 @@
 
 namespace tangible {
 
-// Cubes of cell_size from the box of the referenced vertices; a cube is kept when some face's
-// centroid lies in it, with the face whose centroid is nearest the cube's centre (ties to the
-// smaller id), so the result does not depend on the face order. Open addressing, power-of-two
+// Cubes of cell_size over the box of the referenced vertices, from half a cube below it; a cube
+// is kept when some face's centroid lies in it, with the face whose centroid is nearest the
+// cube's centre (ties to the smaller id), so the result does not depend on the face order. Open addressing, power-of-two
 // capacity, load factor <= 0.5; 16 bytes a slot (figures for the benchmark meshes in
 // docs/benchmarks.md).
 class SurfaceCells {
@@ -39,8 +39,10 @@ class SurfaceCells {
     float centre_distance2;  // of the face's centroid to the cube's centre (the build's choice)
   };
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  bool key_of(const Vec3f& p, std::uint64_t& key) const noexcept;
+  // The key of p's cube (and its centre, when asked); false outside the cubes or for NaN.
+  bool key_of(const Vec3f& p, std::uint64_t& key, Vec3f* centre = nullptr) const noexcept;
   void insert(std::uint64_t key, FaceId face, float distance2);
+  void grow();  // doubles the table
 
   std::vector<Slot> slots_;
   std::size_t cubes_ = 0;
