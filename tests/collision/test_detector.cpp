@@ -436,6 +436,17 @@ SlideTotals run_slide(Scene& s, const std::vector<Vec3f>& hips, const DetectorOp
   return t;
 }
 
+// A seeded 300-tick slide against the same slide walked: at most a quarter of the face steps,
+// the same contacts, every depth the closest feature's, and nothing popped through.
+void expect_seeded_slide_as_good(const SlideTotals& seeded, const SlideTotals& walked) {
+  EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
+  EXPECT_EQ(seeded.contact, walked.contact);
+  EXPECT_GE(seeded.contact, 295u);
+  EXPECT_EQ(seeded.pop_throughs, 0u);
+  EXPECT_EQ(walked.pop_throughs, 0u);
+  EXPECT_EQ(seeded.not_closest, 0u);
+}
+
 // A fast slide (6 median edges per tick) just under a smooth sphere: with the straight walk
 // Algorithm 1 starts next to the HIP and needs far fewer passes than from the last active
 // primitive; the result is still the closest feature (brute force) and nothing pops through.
@@ -479,12 +490,7 @@ TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
               static_cast<unsigned long long>(seeded.walk_steps), seeded.seeded);
   EXPECT_EQ(walked.seeded, 0u);
   EXPECT_GE(seeded.seeded, 290u);
-  EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
-  EXPECT_EQ(seeded.contact, walked.contact);
-  EXPECT_GE(seeded.contact, 295u);
-  EXPECT_EQ(seeded.pop_throughs, 0u);
-  EXPECT_EQ(walked.pop_throughs, 0u);
-  EXPECT_EQ(seeded.not_closest, 0u);
+  expect_seeded_slide_as_good(seeded, walked);
 }
 
 // A slide of 6 median edges per tick (a slow hand on a fine mesh: past foot_seed_trigger_edges,
@@ -503,12 +509,7 @@ TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
   EXPECT_EQ(walked.seeded, 0u);
   EXPECT_GE(seeded.foot_seeded, 290u);
   EXPECT_EQ(seeded.seeded, seeded.foot_seeded);  // 6 edges: the walk along the normal never starts
-  EXPECT_LT(seeded.walk_steps * 4, walked.walk_steps);
-  EXPECT_EQ(seeded.contact, walked.contact);
-  EXPECT_GE(seeded.contact, 295u);
-  EXPECT_EQ(seeded.pop_throughs, 0u);
-  EXPECT_EQ(walked.pop_throughs, 0u);
-  EXPECT_EQ(seeded.not_closest, 0u);
+  expect_seeded_slide_as_good(seeded, walked);
   EXPECT_EQ(walked.not_closest, 0u);
 }
 

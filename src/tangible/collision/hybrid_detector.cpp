@@ -162,8 +162,9 @@ bool HybridDetector::faces_the_side(FaceId f) const noexcept {
 
 // A start after a move, in one hash probe: the face SurfaceCells keeps for the cube of the HIP's
 // expected foot (the HIP out along the side normal by the last depth, at most seed_max_edges
-// median edges), if it is turned less than acos(seed_min_normal_dot) from the side. The walk and Algorithm 1 from it decide; the
-// normal test keeps the back of a thin wall (turned the other way) from being a start.
+// median edges), if it is turned less than acos(seed_min_normal_dot) from the side. The walk
+// and Algorithm 1 from it decide; the normal test keeps the back of a thin wall (turned the
+// other way) from being a start.
 FaceId HybridDetector::foot_seed(const Vec3f& hip) const noexcept {
   const float depth = (proxy_ - last_hip_).norm();
   if (!side_normal_.allFinite() || !(depth <= options_.seed_max_edges * mesh_->median_edge_length())) return kInvalidId;
