@@ -73,6 +73,12 @@ int main(int argc, char** argv) {
   std::uint64_t ticks = 0, force_ticks = 0, dropped = 0;
   float max_force = 0;
   double min_z = 1e30;
+  // The longest run of ticks without a fresh force while the hand was pressed (the last fresh
+  // force was not zero): a stall of either process or of the loopback path. Over it the hand
+  // moves on a held, then faded, force and sinks in, so the peak force measures the loop
+  // only when this stays short.
+  std::uint64_t stale_run = 0, longest_pressed_stale_run = 0;
+  bool pressed = false;
   const auto start = std::chrono::steady_clock::now();
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(period_ms * 1e6));
   auto deadline = start;
@@ -80,7 +86,11 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_until(deadline);
     deadline += period;
     const Vec3f target = sample_trajectory(script, script.t_ms.front() + t, &hint);
-    const Vec3f force = endpoint->receive_force();
+    bool fresh = false;
+    const Vec3f force = endpoint->receive_force(&fresh);
+    if (fresh) pressed = force.norm() > 0;
+    stale_run = fresh || !pressed ? 0 : stale_run + 1;
+    longest_pressed_stale_run = std::max(longest_pressed_stale_run, stale_run);
     if (ticks == 0 || kinematic) {
       hand.reset(target);
     } else {
@@ -112,6 +122,7 @@ int main(int argc, char** argv) {
         {"forces_lost", endpoint->forces_lost()},
         {"force_ticks", force_ticks},
         {"max_force_N", max_force},
+        {"longest_pressed_stale_ticks", longest_pressed_stale_run},
         {"final_position_mm", {p.x(), p.y(), p.z()}},
         {"min_z_mm", min_z},
     };
