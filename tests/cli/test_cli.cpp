@@ -144,7 +144,12 @@ TEST_F(Cli, RunHoldsTheRealTimeLoopForHalfASecond) {
   for (const char* key : {"ticks", "rate_hz", "tick_ns", "late_100us", "late_1ms", "lost_trace_samples", "contact_ticks",
                           "pop_throughs"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_NEAR(j["rate_hz"].get<double>(), 1000.0, 5.0);
+  // The deadlines are absolute: the loop holds 1 kHz, and on a loaded machine (a sanitizer
+  // build beside a benchmark: 994 Hz) gives up, and counts, the whole periods it overran.
+  const double ticks = j["ticks"].get<double>(), skipped = j["skipped_deadlines"].get<double>();
+  ASSERT_GT(ticks, 400);
+  EXPECT_NEAR(j["rate_hz"].get<double>() * (ticks - 1 + skipped) / (ticks - 1), 1000.0, 5.0) << skipped << " skipped";
+  EXPECT_LE(skipped, 0.02 * ticks);
   EXPECT_EQ(j["lost_trace_samples"].get<int>(), 0);
   EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
 }
