@@ -12,6 +12,7 @@ add_executable(tangible-bench
   bench_inputs.cpp
   bench_prep.cpp
   bench_collide.cpp
+  bench_latency.cpp
   bench_servo.cpp
   bench_stress.cpp
   collide_methods.cpp
@@ -31,5 +32,7 @@ if(TANGIBLE_BUILD_TESTS)
   endif()
   # Pop-through stress on a small budget: fails on a pop-through, a NaN force or a force step
   # above its bound (the monstree part skips itself without ../shared).
+  # The latency table on a small buffer, both page sizes (a second or so).
+  add_test(NAME bench_latency_smoke COMMAND tangible-bench latency --sizes-mib 8 --paced-chains 50)
   add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000 --check-force-step)
 endif()

@@ -16,7 +16,9 @@
 #include <fmt/format.h>
 
 #include "bench_inputs.h"
+#include "bench_latency.h"
 #include "collide_methods.h"
+#include "paced_load.h"
 #include "tangible/collision/hybrid_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "trajectories.h"
@@ -32,40 +34,6 @@ struct RunStats {
   std::uint64_t contact_in_front = 0;  // contact while the HIP is in front of its closest face
   std::uint64_t free_behind = 0;       // no contact while the HIP is behind it
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
-};
-
-double percentile(std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0;
-  const std::size_t i = std::min(sorted.size() - 1, static_cast<std::size_t>(q * double(sorted.size())));
-  return sorted[i];
-}
-
-// Streams through a buffer much larger than the caches while a paced run goes on, as the
-// renderer does in the real program, so the collision data is cold between ticks.
-class MemoryStreamer {
- public:
-  explicit MemoryStreamer(bool on) {
-    if (!on) return;
-    thread_ = std::thread([this] {
-      std::vector<std::uint64_t> buffer(64u << 20);  // 512 MB
-      std::uint64_t sum = 0;
-      while (!stop_.load(std::memory_order_relaxed))
-        for (std::size_t i = 0; i < buffer.size() && !stop_.load(std::memory_order_relaxed); i += 8) {
-          sum += buffer[i];
-          buffer[i] = sum;
-        }
-      sink_.store(sum);
-    });
-  }
-  ~MemoryStreamer() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  std::atomic<bool> stop_{false};
-  std::atomic<std::uint64_t> sink_{0};
-  std::thread thread_;
 };
 
 RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const EmbreeRayCaster& judge,
@@ -163,7 +131,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string breakdown, setup;
+  std::string breakdown, setup, cold_rows, in_cold_loads;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
     if (!model) {
@@ -189,6 +157,18 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     if (millions <= options.grid_scan_max_millions)
       methods.push_back(make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
     const double edge_mm = model->mesh.median_edge_length() * topt.mm_per_world_unit;
+    // This machine's cold load over as many bytes as the model holds, in the same run: the
+    // paced rows below divided by it.
+    ColdLoadCost cold;
+    if (options.paced) {
+      LatencyBenchOptions lo;
+      lo.paced_chains = 1000;
+      lo.back_to_back_chains = 50;
+      const std::size_t bytes = model->mesh.bytes() + model->grid.bytes();
+      cold = measure_cold_load(bytes, false, lo);
+      cold_rows += fmt::format("| {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", faces, double(bytes) / (1 << 20),
+                               cold.back_to_back_p50, cold.paced_p50, cold.paced_p90);
+    }
     for (bool paced : {false, true}) {
       if (paced && !options.paced) continue;
       for (auto& method : methods) {
@@ -206,6 +186,9 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                                    s.p50, s.p99, s.p999, s.max, count(s.pop_throughs), count(s.contact_in_front),
                                    count(s.free_behind));
           std::cout.flush();
+          if (paced && cold.paced_p50 > 0)
+            in_cold_loads += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} |\n", method->name(), faces, t.name, s.p50,
+                                         s.p50 / cold.paced_p50);
           if (!s.work.empty())
             breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, paced ? "paced 1 kHz" : "back to back", t.name), s);
           dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", method->name(), faces,
@@ -225,6 +208,16 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks and surface cells, on top of the "
                "loaded model):\n\n| faces | built in ms | what |\n|---:|---:|---|\n"
             << setup;
+  if (!cold_rows.empty())
+    std::cout << "\nThis machine's cold load (tangible-bench latency, in this run): ns per load of a chain of "
+                 "dependent loads at random over a buffer of the model's size, 4 KiB pages, paced as the rows "
+                 "above:\n\n| faces | buffer MiB | back to back p50 ns | paced p50 ns | paced p90 ns |\n"
+                 "|---:|---:|---:|---:|---:|\n"
+              << cold_rows
+              << "\nThe paced p50 of each row in those loads: about how many cold loads the tick waited for one "
+                 "after another (a figure that carries over to another machine where the times do not):\n\n"
+                 "| method | faces | trajectory | paced p50 ns | in cold loads |\n|---|---:|---|---:|---:|\n"
+              << in_cold_loads;
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
                  "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "

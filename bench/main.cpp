@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_collide.h"
+#include "bench_latency.h"
 #include "bench_prep.h"
 #include "bench_servo.h"
 #include "bench_stress.h"
@@ -38,6 +39,9 @@ int main(int argc, char** argv) {
                           "Run the grid-scan baseline only on meshes up to this many million triangles");
   collide_cmd->add_option("--tick-iterations", collide.hybrid.tick_iterations,
                           "The hybrid detector's budget of Algorithm 1 passes per tick (0: none)");
+  collide_cmd->add_option("--walk-trigger-edges", collide.hybrid.walk_trigger_edges,
+                          "The hybrid detector's straight walk over the faces when the HIP is more median edges than "
+                          "this from the last proxy (0: off)");
   collide_cmd->add_option("--seed-trigger-edges", collide.hybrid.seed_trigger_edges,
                           "The hybrid detector's grid seed after a move of more median edges than this (0: off)");
   collide_cmd->add_option("--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
@@ -48,6 +52,13 @@ int main(int argc, char** argv) {
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
+
+  LatencyBenchOptions latency;
+  CLI::App* latency_cmd = app.add_subcommand("latency", "This machine's cost of a cold load, by buffer size and page size");
+  latency_cmd->add_option("--sizes-mib", latency.sizes_mib, "Buffer sizes in MiB")->delimiter(',');
+  latency_cmd->add_option("--paced-chains", latency.paced_chains, "Paced ticks (one chain each)")->check(CLI::Range(1u, 1000000u));
+  latency_cmd->add_option("--loads-per-paced-chain", latency.loads_per_paced_chain, "Dependent loads per paced tick");
+  latency_cmd->callback([&] { exit_code = run_latency_benchmark(latency); });
 
   ServoBenchOptions servo;
   servo.base_mesh = prep.base_mesh;

@@ -1,0 +1,158 @@
+#include "bench_latency.h"
+
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "paced_load.h"
+
+namespace tangible::bench {
+
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kLine = 64;
+std::atomic<std::uint64_t> chain_end{0};
+
+// An anonymous buffer on 2 MiB boundaries, advised onto huge pages or kept off them.
+class PageBuffer {
+ public:
+  PageBuffer(std::size_t bytes, bool huge) : bytes_(bytes) {
+    raw_ = ::mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw_ == MAP_FAILED) {
+      raw_ = nullptr;
+      return;
+    }
+    const auto at = (reinterpret_cast<std::uintptr_t>(raw_) + kHugePage - 1) & ~(kHugePage - 1);
+    data_ = reinterpret_cast<std::uint64_t*>(at);
+    ::madvise(data_, bytes, huge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
+  }
+  ~PageBuffer() {
+    if (raw_ != nullptr) ::munmap(raw_, bytes_ + kHugePage);
+  }
+  PageBuffer(const PageBuffer&) = delete;
+  PageBuffer& operator=(const PageBuffer&) = delete;
+  std::uint64_t* data() const { return data_; }
+
+ private:
+  std::size_t bytes_;
+  void* raw_ = nullptr;
+  std::uint64_t* data_ = nullptr;
+};
+
+// MiB of the mapping that holds `p` that the kernel backs with huge pages (/proc/self/smaps).
+double huge_mib_at(const void* p) {
+  std::ifstream smaps("/proc/self/smaps");
+  const auto addr = reinterpret_cast<std::uintptr_t>(p);
+  std::string line;
+  bool inside = false;
+  while (std::getline(smaps, line)) {
+    std::uintptr_t lo = 0, hi = 0;
+    char dash = 0;
+    std::istringstream head(line);
+    if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
+      inside = lo <= addr && addr < hi;
+      continue;
+    }
+    if (inside && line.rfind("AnonHugePages:", 0) == 0) return std::stod(line.substr(14)) / 1024.0;
+  }
+  return 0;
+}
+
+}  // namespace
+
+ColdLoadCost measure_cold_load(std::size_t bytes, bool huge, const LatencyBenchOptions& o) {
+  ColdLoadCost row;
+  bytes = std::max(bytes / kHugePage, std::size_t{1}) * kHugePage;
+  PageBuffer buffer(bytes, huge);
+  std::uint64_t* a = buffer.data();
+  if (a == nullptr || o.loads_per_paced_chain == 0 || o.loads_per_back_to_back_chain == 0) return row;
+  // One random cycle through every line of the buffer, so each load goes to a line (and
+  // mostly a page) the chain has not just read.
+  const std::size_t lines = bytes / kLine, step = kLine / sizeof(std::uint64_t);
+  std::vector<std::uint32_t> order(lines);
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(42));
+  for (std::size_t i = 0; i < lines; ++i) a[order[i] * step] = order[(i + 1) % lines] * step;
+  order = {};
+  row.huge_mib = huge_mib_at(a);
+
+  std::uint64_t at = 0;
+  std::vector<double> ns;
+  auto chain = [&](unsigned loads) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (unsigned k = 0; k < loads; ++k) at = a[at];
+    const auto t1 = std::chrono::steady_clock::now();
+    ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / loads);
+  };
+  for (unsigned c = 0; c < o.back_to_back_chains; ++c) chain(o.loads_per_back_to_back_chain);
+  std::sort(ns.begin(), ns.end());
+  row.back_to_back_p50 = percentile(ns, 0.5);
+
+  ns.clear();
+  {
+    MemoryStreamer streamer(true);
+    timespec deadline{};
+    clock_gettime(CLOCK_MONOTONIC, &deadline);
+    for (unsigned c = 0; c < o.paced_chains; ++c) {
+      deadline.tv_nsec += 1000000;
+      if (deadline.tv_nsec >= 1000000000) {
+        deadline.tv_nsec -= 1000000000;
+        ++deadline.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
+      chain(o.loads_per_paced_chain);
+    }
+  }
+  std::sort(ns.begin(), ns.end());
+  row.paced_p50 = percentile(ns, 0.5);
+  row.paced_p90 = percentile(ns, 0.9);
+  row.paced_p99 = percentile(ns, 0.99);
+  chain_end.store(at, std::memory_order_relaxed);  // the loads have a use
+  return row;
+}
+
+int run_latency_benchmark(const LatencyBenchOptions& o) {
+  if (o.loads_per_paced_chain == 0 || o.loads_per_back_to_back_chain == 0) {
+    std::cerr << "tangible-bench latency: loads per chain must be at least 1\n";
+    return 2;
+  }
+  std::cout << fmt::format(
+      "# latency benchmark: ns per load of a chain of dependent loads at random over a buffer, one per 64 B "
+      "line; back to back: {} chains of {}; paced: one chain of {} per 1 ms tick, {} ticks, while another "
+      "thread streams through 512 MB\n\n",
+      o.back_to_back_chains, o.loads_per_back_to_back_chain, o.loads_per_paced_chain, o.paced_chains);
+  std::cout << "| buffer MiB | pages asked | MiB on huge pages | back to back p50 ns | paced p50 ns | paced p90 ns | "
+               "paced p99 ns |\n|---:|---|---:|---:|---:|---:|---:|\n";
+  for (const double mib : o.sizes_mib) {
+    const auto bytes = static_cast<std::size_t>(mib * 1024 * 1024) / kHugePage * kHugePage;
+    if (bytes == 0 || bytes / kLine > std::size_t{1} << 32) {
+      std::cerr << fmt::format("tangible-bench latency: {} MiB is out of range (2 MiB to 256 GiB)\n", mib);
+      return 2;
+    }
+    for (const bool huge : {false, true}) {
+      const ColdLoadCost r = measure_cold_load(bytes, huge, o);
+      std::cout << fmt::format("| {:.0f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", double(bytes) / (1 << 20),
+                               huge ? "2 MiB" : "4 KiB", r.huge_mib, r.back_to_back_p50, r.paced_p50, r.paced_p90,
+                               r.paced_p99)
+                << std::flush;
+    }
+  }
+  std::cout << "\nA paced tick of the collide benchmark divided by the paced p50 at its mesh's size (a 10M-face "
+               "model is about 1.3 GB) is about how many loads it waited for one after another.\n";
+  return 0;
+}
+
+}  // namespace tangible::bench
