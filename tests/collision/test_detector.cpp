@@ -474,6 +474,31 @@ TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
   EXPECT_LT(on.iterations * 3, off.iterations);
 }
 
+// A slow slide (half a median edge per tick): with the default trigger the walk crosses onto
+// the next face by its neighbour id, where Algorithm 1 alone goes face, edge, face; fewer
+// passes, the same contacts, every depth the closest feature's.
+TEST(HybridDetector, ASlowSlideWalksOntoTheNextFaceWithFewerTrackerPasses) {
+  Scene s(make_noisy_sphere(5, 0.0f, 1));
+  const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 0.5f, 0.02f, 300);
+  auto run = [&](float trigger) {
+    DetectorOptions o;
+    if (trigger >= 0) o.walk_trigger_edges = trigger;
+    return run_slide(s, hips, o);
+  };
+  const SlideTotals off = run(0), on = run(-1);  // -1: the default trigger
+  std::printf("[ detector ] slow slide, 0.5 median edges/tick: %llu tracker passes without the walk, %llu with "
+              "(%llu face steps)\n", static_cast<unsigned long long>(off.iterations),
+              static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
+  EXPECT_EQ(off.walk_steps, 0u);
+  EXPECT_GT(on.walk_steps, 100u);
+  EXPECT_EQ(on.contact, off.contact);
+  EXPECT_GE(on.contact, 295u);
+  EXPECT_EQ(on.pop_throughs, 0u);
+  EXPECT_EQ(on.not_closest, 0u);
+  EXPECT_EQ(off.not_closest, 0u);
+  EXPECT_LT(on.iterations * 2, off.iterations);
+}
+
 // Faster still (20 median edges per tick, past seed_trigger_edges): tracking starts from the
 // grid seed next to the HIP instead of walking the faces in between; the contacts are the
 // same closest features as with the walk alone, and nothing pops through.

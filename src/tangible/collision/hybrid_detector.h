@@ -86,8 +86,13 @@ struct DetectorOptions {
   // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
   // start toward the HIP first: a fast slide then costs a few face steps instead of many
   // neighbourhood passes. <= 0 turns it off (and with seed_trigger_edges <= 0 too, Algorithm 1
-  // runs from the active primitive, as Fig. 5).
-  float walk_trigger_edges = 1.5f;
+  // runs from the active primitive, as Fig. 5). A tenth of an edge: nearly every contact tick
+  // walks, a slow slide too. A walk that stays on its face costs nothing the tracker does not
+  // read anyway, and one face step (a neighbour id, then its corners) is a shorter chain of
+  // loads than Algorithm 1's way onto the next face (an edge's faces through its CSR list,
+  // then their corners): on the benchmark's slow slide at 100k faces, tracker passes fell
+  // from 2.7 to 1.2 a tick and the paced p50 by about 40 % against 1.5 (docs/benchmarks.md).
+  float walk_trigger_edges = 0.1f;
   // In contact, when the HIP moved more than this many median edge lengths since the last tick,
   // tracking starts from a grid seed instead of walking every face in between: the first face
   // a grid walk from the HIP out along the side normal meets from behind (the surface right
