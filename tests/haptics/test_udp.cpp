@@ -219,11 +219,13 @@ TEST_F(UdpPath, SilentDeviceIsReportedAndComesBack) {
   EXPECT_EQ(device_->stats().silent_episodes, 1u);
 }
 
+// The longest stall while pressed (tangible-device-sim's longest_pressed_stale_ticks) after
+// which the peak force still says how the loop behaves.
+constexpr std::uint64_t kMostStaleTicksForThePeak = 8;
+
 // The whole path through real sockets: tangible-device-sim (another process) presses its
 // simulated hand into a sheet through the servo thread at 1 kHz; the forces that come back
 // stop the hand at the balance of the two springs.
-constexpr std::uint64_t kMostStaleTicksForThePeak = 8;
-
 TEST(UdpEndToEnd, DeviceSimIsHeldOnTheSurfaceThroughTheLoop) {
   UdpDeviceOptions o;
   o.port = 0;
