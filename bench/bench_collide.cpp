@@ -1,6 +1,5 @@
 #include "bench_collide.h"
 
-#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -47,17 +46,9 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   method.reset(hips[0]);
   Vec3f last_proxy = hips[0];
   MemoryStreamer streamer(paced);
-  timespec deadline{};
-  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  MillisecondTicks clock;
   for (std::size_t i = 1; i < std::min(ticks, hips.size()); ++i) {
-    if (paced) {
-      deadline.tv_nsec += 1000000;
-      if (deadline.tv_nsec >= 1000000000) {
-        deadline.tv_nsec -= 1000000000;
-        ++deadline.tv_sec;
-      }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
-    }
+    if (paced) clock.wait_next();
     const auto t0 = std::chrono::steady_clock::now();
     const MethodTick t = method.tick(hips[i]);
     const auto t1 = std::chrono::steady_clock::now();

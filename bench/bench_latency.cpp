@@ -1,7 +1,6 @@
 #include "bench_latency.h"
 
 #include <sys/mman.h>
-#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -104,15 +103,9 @@ ColdLoadCost measure_cold_load(std::size_t bytes, bool huge, const LatencyBenchO
   ns.clear();
   {
     MemoryStreamer streamer(true);
-    timespec deadline{};
-    clock_gettime(CLOCK_MONOTONIC, &deadline);
+    MillisecondTicks clock;
     for (unsigned c = 0; c < o.paced_chains; ++c) {
-      deadline.tv_nsec += 1000000;
-      if (deadline.tv_nsec >= 1000000000) {
-        deadline.tv_nsec -= 1000000000;
-        ++deadline.tv_sec;
-      }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
+      clock.wait_next();
       chain(o.loads_per_paced_chain);
     }
   }

@@ -1,6 +1,8 @@
 // What the paced benchmarks share: a thread that keeps the caches cold, as the renderer does
-// in the real program, and the percentile of a sorted sample.
+// in the real program, the 1 kHz deadlines, and the percentile of a sorted sample.
 #pragma once
+
+#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -38,6 +40,23 @@ class MemoryStreamer {
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> sink_{0};
   std::thread thread_;
+};
+
+// A 1 kHz clock of absolute deadlines (CLOCK_MONOTONIC): wait_next() sleeps to the next one.
+class MillisecondTicks {
+ public:
+  MillisecondTicks() { clock_gettime(CLOCK_MONOTONIC, &deadline_); }
+  void wait_next() {
+    deadline_.tv_nsec += 1000000;
+    if (deadline_.tv_nsec >= 1000000000) {
+      deadline_.tv_nsec -= 1000000000;
+      ++deadline_.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline_, nullptr);
+  }
+
+ private:
+  timespec deadline_{};
 };
 
 // The q-quantile of an ascending sample (0 when empty).
