@@ -1,6 +1,5 @@
 #include "bench_collide.h"
 
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
