@@ -635,6 +635,44 @@ TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {
   EXPECT_EQ(r.path, DetectPath::kTracked);
 }
 
+// warm() is a tick whose result is thrown away: a detector warmed before every tick, at the
+// extrapolated HIP and at a wrong guess (the mirror image through the origin, inside the
+// sphere or far out), reports every tick exactly as one never warmed, and allocates nothing.
+TEST(HybridDetector, WarmingLeavesEveryTickAsItWas) {
+  Scene s(make_noisy_sphere(3, 0.05f, 2));
+  std::vector<Vec3f> hips;
+  for (int k = 0; k < 3000; ++k) {
+    const float phi = 0.01f * static_cast<float>(k);
+    const float r = 0.9f + 0.25f * std::sin(0.037f * static_cast<float>(k));  // in and out of contact
+    hips.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
+  }
+  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 20, 0.05f, 300)) hips.push_back(p);
+  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 0.5f, 0.02f, 300)) hips.push_back(p);
+  for (const bool good_guess : {true, false}) {
+    HybridDetector plain(s.model.mesh, s.model.grid), warmed(s.model.mesh, s.model.grid);
+    plain.reset(hips[0]);
+    warmed.reset(hips[0]);
+    std::uint32_t contact = 0, differ = 0;
+    const std::size_t before = g_allocations.load();
+    for (std::size_t i = 1; i < hips.size(); ++i) {
+      const Vec3f guess = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
+      warmed.warm(good_guess ? guess : Vec3f(-3 * guess));
+      const ContactReport a = plain.detect(hips[i]), b = warmed.detect(hips[i]);
+      contact += a.contact ? 1 : 0;
+      differ += a.contact != b.contact || a.primitive != b.primitive || a.proxy != b.proxy || a.depth != b.depth ||
+                        a.normal != b.normal || a.path != b.path || a.iterations != b.iterations ||
+                        a.walk_steps != b.walk_steps || a.cells_visited != b.cells_visited || a.seed_face != b.seed_face
+                    ? 1
+                    : 0;
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0u);
+    EXPECT_EQ(differ, 0u) << (good_guess ? "extrapolated" : "wrong") << " guesses";
+    EXPECT_GT(contact, 500u);
+    EXPECT_EQ(warmed.in_contact(), plain.in_contact());
+    EXPECT_EQ(warmed.proxy(), plain.proxy());
+  }
+}
+
 TEST(HybridDetector, TickAllocatesNothing) {
   Scene s(make_noisy_sphere(3, 0.05f, 2));
   DetectorOptions o;

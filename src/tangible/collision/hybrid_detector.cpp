@@ -398,6 +398,19 @@ ContactReport HybridDetector::finish(ContactReport report) noexcept {
   return report;
 }
 
+void HybridDetector::warm(const Vec3f& predicted_hip) noexcept {
+  const TickState saved{started_, in_contact_, active_, proxy_, last_hip_, side_normal_, held_face_, last_rim_miss_};
+  [[maybe_unused]] const ContactReport thrown_away = detect(predicted_hip);
+  started_ = saved.started;
+  in_contact_ = saved.in_contact;
+  active_ = saved.active;
+  proxy_ = saved.proxy;
+  last_hip_ = saved.last_hip;
+  side_normal_ = saved.side_normal;
+  held_face_ = saved.held_face;
+  last_rim_miss_ = saved.last_rim_miss;
+}
+
 ContactReport HybridDetector::detect(const Vec3f& hip) noexcept {
   ContactReport report;
   report.hip = hip;

@@ -216,6 +216,14 @@ class HybridDetector {
   // One tick: the HIP in world coordinates. The first call after construction acts as reset.
   ContactReport detect(const Vec3f& hip) noexcept;
 
+  // A tick at `predicted_hip` whose result is thrown away: the detector is left exactly as it
+  // was (only the caches change). The servo loop runs it in the spin before a deadline, with
+  // the HIP extrapolated from the last two, so that the lines the real tick reads (the active
+  // primitive, its neighbourhood, the faces on the way) are in the caches when the device's
+  // position comes: at 1 kHz, with the renderer streaming through memory, every one of them
+  // is a cold load otherwise (docs/benchmarks.md). Same bounds as detect(); allocation-free.
+  void warm(const Vec3f& predicted_hip) noexcept;
+
   bool in_contact() const { return in_contact_; }
   PrimitiveRef active_primitive() const { return active_; }
   Vec3f proxy() const { return proxy_; }
@@ -275,6 +283,15 @@ class HybridDetector {
     }
   };
   RimSearch last_rim_miss_;
+
+  // Everything detect() changes, for warm() to put back.
+  struct TickState {
+    bool started, in_contact;
+    PrimitiveRef active;
+    Vec3f proxy, last_hip, side_normal;
+    FaceId held_face;
+    RimSearch last_rim_miss;
+  };
 };
 
 }  // namespace tangible
