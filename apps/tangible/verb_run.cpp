@@ -223,6 +223,8 @@ void register_run(CLI::App& app, int& exit_code) {
           {"contact_ticks", loop.contact_ticks()},
           {"pop_throughs", trace.pop_throughs},
           {"lateness_ns", summary_json(lateness)},
+          {"warm_ns", summary_json(summarize(timing.warm_ns))},
+          {"warm_overruns", timing.warm_overruns},
           {"skipped_deadlines", timing.skipped_deadlines},
           {"seconds", seconds},
           {"realtime", sched.realtime ? "SCHED_FIFO" : "normal"},

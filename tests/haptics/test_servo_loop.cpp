@@ -284,6 +284,38 @@ TEST(ServoLoop, RealThreadRunsAtOneKilohertzAndStopsSafely) {
   EXPECT_TRUE(loop.scheduling().started);
 }
 
+// The real thread warms the detector in its spin before each deadline (ServoConfig::
+// warm_detector) once it has two positions, and not when told not to; the ticks are the same
+// either way (warm() leaves the detector as it was: HybridDetector.WarmingLeavesEveryTickAsItWas).
+TEST(ServoLoop, TheRealThreadWarmsTheDetectorInItsSpin) {
+  for (const bool warm : {true, false}) {
+    RecordingDevice device;
+    for (int k = 0; k <= 400; ++k)  // in through the sheet, then a slide 1 mm under it
+      device.script.push_back(k < 20 ? Vec3f(0, 0, 1.0f - 0.1f * static_cast<float>(k))
+                                     : Vec3f(0.002f * static_cast<float>(k - 20), 0, -1.0f));
+    ServoConfig c = quiet_config();
+    c.warm_detector = warm;
+    ServoLoop loop(device, c);
+    loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+    ASSERT_TRUE(loop.start());
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    loop.stop();
+    const std::uint64_t warmed = loop.timing().warm_ns.count();
+    std::printf("[ servo ] warm %s: %llu ticks, %llu warm-ups, %llu past the deadline, %llu in contact\n",
+                warm ? "on" : "off", static_cast<unsigned long long>(loop.ticks()),
+                static_cast<unsigned long long>(warmed), static_cast<unsigned long long>(loop.timing().warm_overruns),
+                static_cast<unsigned long long>(loop.contact_ticks()));
+    EXPECT_GT(loop.ticks(), 150u);
+    EXPECT_GT(loop.contact_ticks(), 100u);
+    if (warm) {
+      EXPECT_GT(warmed, loop.ticks() / 10);  // skipped only where the sleep overshot the deadline
+      EXPECT_LT(warmed, loop.ticks());       // never before the first two positions
+    } else {
+      EXPECT_EQ(warmed, 0u);
+    }
+  }
+}
+
 TEST(ServoLoop, WorldSwapWhileRunningIsAcknowledged) {
   RecordingDevice device;
   device.next = at(Vec3f(0, 0, 2.0f));

@@ -121,6 +121,7 @@ void ServoLoop::prepare(const DeviceLimits& limits) {
   ticks_in_contact_ = 0;
   was_contact_ = false;
   had_position_ = false;
+  had_two_positions_ = false;
   state_.publish(ServoSnapshot{});
   prepared_ = true;
 }
@@ -162,6 +163,7 @@ void ServoLoop::adopt_pending() noexcept {
   contact_ramp_ms_ = std::max(config_.contact_ramp_ms, current_->force_params.ramp_ms);
   was_contact_ = false;
   had_position_ = false;  // the new world's detector starts where the device is
+  had_two_positions_ = false;
   acknowledged_.store(current_->generation, std::memory_order_release);
 }
 
@@ -212,7 +214,10 @@ void ServoLoop::tick(const DeviceState& in, DeviceCommand& out) noexcept {
     ServoWorld& w = *current_;
     const Vec3f hip = w.mapping.world_from_device(in.position_mm);
     if (!had_position_) w.detector.reset(hip);  // no walk from a position that was never real
+    had_two_positions_ = had_position_;
     had_position_ = true;
+    hip_before_ = last_hip_;
+    last_hip_ = hip;
     const std::int64_t q0 = monotonic_ns();
     const ContactReport report = w.detector.detect(hip);
     const std::int64_t q1 = monotonic_ns();
@@ -243,11 +248,22 @@ void ServoLoop::tick(const DeviceState& in, DeviceCommand& out) noexcept {
     if (in.valid && !in.position_mm.allFinite()) invalid_positions_.fetch_add(1, std::memory_order_relaxed);
     was_contact_ = false;
     had_position_ = false;
+    had_two_positions_ = false;
   }
   out.force_N = force_device;
   state_.publish(snap);
   if (trace_) trace_->push(sample);
   ticks_.store(tick_index_, std::memory_order_release);
+}
+
+void ServoLoop::warm_detector(std::int64_t deadline_ns) noexcept {
+  if (!config_.warm_detector || current_ == nullptr || !had_two_positions_) return;
+  const std::int64_t t0 = monotonic_ns();
+  if (t0 >= deadline_ns) return;  // the sleep overshot: the tick is due now
+  current_->detector.warm(last_hip_ + (last_hip_ - hip_before_));
+  const std::int64_t t1 = monotonic_ns();
+  timing_.warm_ns.record(static_cast<std::uint64_t>(t1 - t0));
+  if (t1 > deadline_ns) ++timing_.warm_overruns;
 }
 
 void ServoLoop::run() noexcept {
@@ -280,7 +296,9 @@ void ServoLoop::run() noexcept {
   std::int64_t window_start = start;
   window_cost_.clear();
   while (!stop_requested_.load(std::memory_order_acquire)) {
-    sleep_until_deadline(deadline, config_.spin_ns);
+    sleep_until_deadline(deadline - config_.spin_ns, 0);
+    warm_detector(deadline);
+    sleep_until_deadline(deadline, config_.spin_ns);  // the rest of the spin
     const std::int64_t wake = monotonic_ns();
     tick_time_ns_ = wake - start;
     device_.read(in);

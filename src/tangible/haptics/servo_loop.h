@@ -73,6 +73,13 @@ struct ServoConfig {
   int realtime_priority = 80;
   int cpu = -1;                     // pin the servo thread to this CPU; -1: no pinning
   std::int64_t spin_ns = 100'000;   // sleep until this long before a deadline, then spin
+  // At the start of that spin, a detector tick at the HIP extrapolated from the last two,
+  // result thrown away (HybridDetector::warm): the lines the real tick reads are then in the
+  // caches when the device's position comes, not cold loads after a millisecond of the
+  // renderer's memory traffic. It runs only when the sleep ended before the deadline; its cost
+  // is the spin's (TickTiming::warm_ns), and one that runs past the deadline delays that tick
+  // (TickTiming::warm_overruns).
+  bool warm_detector = true;
   float start_ramp_ms = 250.0f;     // force rises linearly over this time after start()
   float contact_ramp_ms = 5.0f;     // at least this ramp when a contact begins
   std::size_t trace_capacity = 1u << 16;  // samples (65 s at 1 kHz)
@@ -165,6 +172,7 @@ class ServoLoop {
  private:
   void run() noexcept;
   void adopt_pending() noexcept;
+  void warm_detector(std::int64_t deadline_ns) noexcept;  // ServoConfig::warm_detector, in the spin
   Vec3f make_safe(Vec3f force_device, bool contact) noexcept;
 
   Device& device_;
@@ -188,6 +196,8 @@ class ServoLoop {
   std::uint64_t ticks_in_contact_ = 0;
   bool was_contact_ = false;
   bool had_position_ = false;  // the last tick had a usable device position in this world
+  bool had_two_positions_ = false;  // ... and the one before too (warm_detector extrapolates)
+  Vec3f last_hip_ = Vec3f::Zero(), hip_before_ = Vec3f::Zero();  // world, of those two ticks
   float stiffness_scale_ = 1.0f;
   float contact_ramp_ms_ = 0.0f;
   TickTiming timing_;
