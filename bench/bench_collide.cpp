@@ -32,10 +32,22 @@ struct RunStats {
   std::uint64_t contact_in_front = 0;  // contact while the HIP is in front of its closest face
   std::uint64_t free_behind = 0;       // no contact while the HIP is behind it
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
+  double warm_p50 = 0, warm_p99 = 0;  // the warm-up's own time (warmed pacing)
+  std::uint64_t woke_late = 0;        // warmed pacing: ticks not warmed, the sleep ended past the deadline
+  std::uint64_t overran = 0;          // warmed pacing: warm-ups that ran past the deadline
 };
 
+enum class Pacing { kBackToBack, kPaced, kPacedWarmed };
+const char* to_string(Pacing p) {
+  return p == Pacing::kBackToBack ? "back to back" : p == Pacing::kPaced ? "paced 1 kHz" : "paced, warmed";
+}
+
+// kPacedWarmed waits as the servo loop does (ServoConfig::spin_ns before each deadline it
+// stops sleeping and spins) and warms the method there at the HIP extrapolated from the last
+// two; the tick's time is measured from the deadline, as in the other pacings.
 RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const EmbreeRayCaster& judge,
-             const std::vector<Vec3f>& hips, std::size_t ticks, bool paced) {
+             const std::vector<Vec3f>& hips, std::size_t ticks, Pacing pacing, std::int64_t spin_ns) {
+  const bool paced = pacing != Pacing::kBackToBack;
   RunStats stats;
   std::vector<double> ns;
   ns.reserve(ticks);
@@ -46,8 +58,15 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   Vec3f last_proxy = hips[0];
   MemoryStreamer streamer(paced);
   MillisecondTicks clock;
+  std::vector<double> warm_ns;
+  warm_ns.reserve(ticks);
   for (std::size_t i = 1; i < std::min(ticks, hips.size()); ++i) {
-    if (paced) clock.wait_next();
+    if (pacing == Pacing::kPaced) clock.wait_next();
+    if (pacing == Pacing::kPacedWarmed) {
+      const Vec3f predicted = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
+      const std::int64_t warm = clock.wait_next_spinning(spin_ns, [&] { method.warm(predicted); });
+      if (warm >= 0) warm_ns.push_back(double(warm));
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const MethodTick t = method.tick(hips[i]);
     const auto t1 = std::chrono::steady_clock::now();
@@ -64,6 +83,11 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
     stats.free_behind += !contact[i] && behind ? 1 : 0;
   }
   std::sort(ns.begin(), ns.end());
+  std::sort(warm_ns.begin(), warm_ns.end());
+  stats.warm_p50 = percentile(warm_ns, 0.5);
+  stats.warm_p99 = percentile(warm_ns, 0.99);
+  stats.woke_late = clock.woke_late();
+  stats.overran = clock.overran();
   stats.ticks = ns.size();
   stats.p50 = percentile(ns, 0.5);
   stats.p99 = percentile(ns, 0.99);
@@ -121,7 +145,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string breakdown, setup, cold_rows, in_cold_loads;
+  std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
     if (!model) {
@@ -156,33 +180,43 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
       lo.back_to_back_chains = 50;
       const std::size_t bytes = model->mesh.bytes() + model->grid.bytes();
       cold = measure_cold_load(bytes, false, lo);
-      cold_rows += fmt::format("| {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", faces, double(bytes) / (1 << 20),
-                               cold.back_to_back_p50, cold.paced_p50, cold.paced_p90);
+      cold_rows += fmt::format("| {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", faces, double(bytes) / (1 << 20),
+                               cold.back_to_back_p50, cold.paced_p50, cold.paced_p90, cold.warmed_p50);
     }
-    for (bool paced : {false, true}) {
+    for (Pacing pacing : {Pacing::kBackToBack, Pacing::kPaced, Pacing::kPacedWarmed}) {
+      const bool paced = pacing != Pacing::kBackToBack;
       if (paced && !options.paced) continue;
+      if (pacing == Pacing::kPacedWarmed && options.warm_spin_us <= 0) continue;
+      const char* dat_pacing = pacing == Pacing::kBackToBack ? "b2b" : pacing == Pacing::kPaced ? "paced" : "warmed";
       for (auto& method : methods) {
-        const bool brute = std::string(method->name()) == "brute-force";
-        const bool empty = std::string(method->name()) == "empty-tick";  // its times only: it reports no contact
+        const std::string name = method->name();
+        const bool brute = name == "brute-force";
+        const bool empty = name == "empty-tick";  // its times only: it reports no contact
+        // Brute force and the grid scan take longer than the spin: not run warmed.
+        if (pacing == Pacing::kPacedWarmed && (brute || name == "grid-scan")) continue;
         for (const Trajectory& t : trajectories) {
           if (t.hip.size() < 2) continue;
           const std::size_t ticks = (paced ? options.ticks_paced : options.ticks_back_to_back) / (brute ? 10 : 1);
-          const RunStats s = run(*method, oracle, caster, t.hip, ticks + 1, paced);
+          const RunStats s = run(*method, oracle, caster, t.hip, ticks + 1, pacing,
+                                 static_cast<std::int64_t>(options.warm_spin_us * 1000.0));
           const auto count = [&](auto n) { return empty ? std::string("-") : fmt::format("{}", n); };
           std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n",
-                                   method->name(), faces, paced ? "paced 1 kHz" : "back to back", t.name,
+                                   name, faces, to_string(pacing), t.name,
                                    t.speed_mm_per_tick, t.speed_mm_per_tick / edge_mm, s.ticks,
                                    count(fmt::format("{:.0f}", 100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)))),
                                    s.p50, s.p99, s.p999, s.max, count(s.pop_throughs), count(s.contact_in_front),
                                    count(s.free_behind));
           std::cout.flush();
-          if (paced && cold.paced_p50 > 0)
-            in_cold_loads += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} |\n", method->name(), faces, t.name, s.p50,
+          if (pacing == Pacing::kPaced && cold.paced_p50 > 0)
+            in_cold_loads += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} |\n", name, faces, t.name, s.p50,
                                          s.p50 / cold.paced_p50);
+          if (pacing == Pacing::kPacedWarmed)
+            warm_rows += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {} |\n", name, faces, t.name,
+                                     s.p50, s.warm_p50, s.warm_p99, s.woke_late, s.overran);
           if (!s.work.empty())
-            breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, paced ? "paced 1 kHz" : "back to back", t.name), s);
-          dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", method->name(), faces,
-                             paced ? "paced" : "b2b", t.name, s.p50, s.p99, s.p999, s.max, s.pop_throughs);
+            breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, to_string(pacing), t.name), s);
+          dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", name, faces, dat_pacing, t.name, s.p50,
+                             s.p99, s.p999, s.max, s.pop_throughs);
         }
       }
     }
@@ -201,13 +235,25 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   if (!cold_rows.empty())
     std::cout << "\nThis machine's cold load (tangible-bench latency, in this run): ns per load of a chain of "
                  "dependent loads at random over a buffer of the model's size, 4 KiB pages, paced as the rows "
-                 "above:\n\n| faces | buffer MiB | back to back p50 ns | paced p50 ns | paced p90 ns |\n"
-                 "|---:|---:|---:|---:|---:|\n"
+                 "above (warmed: the chain walked first in the spin 100 us before the deadline, then timed from "
+                 "it):\n\n| faces | buffer MiB | back to back p50 ns | paced p50 ns | paced p90 ns | warmed p50 ns |\n"
+                 "|---:|---:|---:|---:|---:|---:|\n"
               << cold_rows
               << "\nThe paced p50 of each row in those loads: about how many cold loads the tick waited for one "
                  "after another (a figure that carries over to another machine where the times do not):\n\n"
                  "| method | faces | trajectory | paced p50 ns | in cold loads |\n|---|---:|---|---:|---:|\n"
               << in_cold_loads;
+  if (!warm_rows.empty())
+    std::cout << fmt::format("\nThe warmed rows' warm-up (paced, warmed: as the servo loop waits, the last {:.0f} us before "
+                             "each deadline spinning instead of asleep, and in that spin a tick at the HIP extrapolated from "
+                             "the last two, its result thrown away; the tick is timed from the deadline as in the other rows): "
+                             "its own time, the ticks not warmed because the sleep itself ended past the deadline, and the "
+                             "warm-ups that ran past it (their tick started late by the overrun, which its time does not "
+                             "count):\n\n",
+                             options.warm_spin_us)
+              << "| method | faces | trajectory | tick p50 ns | warm-up p50 ns | warm-up p99 ns | woke past the deadline | "
+                 "warm-up past the deadline |\n|---|---:|---|---:|---:|---:|---:|---:|\n"
+              << warm_rows;
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
                  "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "

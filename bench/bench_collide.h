@@ -19,6 +19,9 @@ struct CollideBenchOptions {
   double brute_force_max_millions = 0.15;  // brute force only on meshes up to this size
   double grid_scan_max_millions = 1e9;     // the grid scan only up to this size (tens of ms a tick at 10M)
   bool paced = true;
+  // The warmed rows: this long before each deadline the loop spins instead of sleeping and warms
+  // the method at the extrapolated HIP there (ServoConfig::spin_ns); <= 0: no warmed rows.
+  double warm_spin_us = 100.0;
   bool plot = true;
   DetectorOptions hybrid;  // the hybrid detector's options (default: the library's)
 };

@@ -113,6 +113,23 @@ ColdLoadCost measure_cold_load(std::size_t bytes, bool huge, const LatencyBenchO
   row.paced_p50 = percentile(ns, 0.5);
   row.paced_p90 = percentile(ns, 0.9);
   row.paced_p99 = percentile(ns, 0.99);
+
+  ns.clear();
+  {
+    MemoryStreamer streamer(true);
+    MillisecondTicks clock;
+    for (unsigned c = 0; c < o.paced_chains; ++c) {
+      const std::uint64_t start = at;
+      clock.wait_next_spinning(100000, [&] {
+        for (unsigned k = 0; k < o.loads_per_paced_chain; ++k) at = a[at];
+      });
+      at = start;
+      chain(o.loads_per_paced_chain);
+    }
+  }
+  std::sort(ns.begin(), ns.end());
+  row.warmed_p50 = percentile(ns, 0.5);
+  row.warmed_p90 = percentile(ns, 0.9);
   chain_end.store(at, std::memory_order_relaxed);  // the loads have a use
   return row;
 }
@@ -125,10 +142,11 @@ int run_latency_benchmark(const LatencyBenchOptions& o) {
   std::cout << fmt::format(
       "# latency benchmark: ns per load of a chain of dependent loads at random over a buffer, one per 64 B "
       "line; back to back: {} chains of {}; paced: one chain of {} per 1 ms tick, {} ticks, while another "
-      "thread streams through 512 MB\n\n",
+      "thread streams through 512 MB; warmed: paced, the same chain walked first in a spin 100 us before each "
+      "deadline, then timed from the deadline\n\n",
       o.back_to_back_chains, o.loads_per_back_to_back_chain, o.loads_per_paced_chain, o.paced_chains);
   std::cout << "| buffer MiB | pages asked | MiB on huge pages | back to back p50 ns | paced p50 ns | paced p90 ns | "
-               "paced p99 ns |\n|---:|---|---:|---:|---:|---:|---:|\n";
+               "paced p99 ns | warmed p50 ns | warmed p90 ns |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const double mib : o.sizes_mib) {
     const auto bytes = static_cast<std::size_t>(mib * 1024 * 1024) / kHugePage * kHugePage;
     if (bytes == 0 || bytes / kLine > std::size_t{1} << 32) {
@@ -137,9 +155,9 @@ int run_latency_benchmark(const LatencyBenchOptions& o) {
     }
     for (const bool huge : {false, true}) {
       const ColdLoadCost r = measure_cold_load(bytes, huge, o);
-      std::cout << fmt::format("| {:.0f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", double(bytes) / (1 << 20),
-                               huge ? "2 MiB" : "4 KiB", r.huge_mib, r.back_to_back_p50, r.paced_p50, r.paced_p90,
-                               r.paced_p99)
+      std::cout << fmt::format("| {:.0f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n",
+                               double(bytes) / (1 << 20), huge ? "2 MiB" : "4 KiB", r.huge_mib, r.back_to_back_p50,
+                               r.paced_p50, r.paced_p90, r.paced_p99, r.warmed_p50, r.warmed_p90)
                 << std::flush;
     }
   }

@@ -23,6 +23,10 @@ struct ColdLoadCost {
   double huge_mib = 0;
   double back_to_back_p50 = 0;
   double paced_p50 = 0, paced_p90 = 0, paced_p99 = 0;
+  // Paced as the collide benchmark's warmed rows: the tick's chain first walked in the spin
+  // 100 us before the deadline (untimed), then timed again from the deadline: a line warmed
+  // there and read back, while the other thread streams.
+  double warmed_p50 = 0, warmed_p90 = 0;
 };
 
 // One row of the table: a buffer of `bytes` (rounded down to 2 MiB, at least 2 MiB), on huge

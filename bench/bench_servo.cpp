@@ -132,6 +132,7 @@ int run_servo_benchmark(const ServoBenchOptions& o) {
   config.cpu = o.cpu;
   config.trace_capacity = 1u << 16;
   config.lock_memory = true;
+  config.warm_detector = o.warm_detector;
   ServoLoop loop(device, config);
   loop.publish(std::make_unique<ServoWorld>(model, mapping, ForceParams::paper()));
   const PopThroughOracle oracle(mesh);
@@ -204,6 +205,12 @@ int run_servo_benchmark(const ServoBenchOptions& o) {
                            ns(cost.p999), ns(cost.max));
   std::cout << fmt::format("| collision query p50 / p99 / p99.9 / max, us | {} / {} / {} / {} | | |\n", ns(query.p50),
                            ns(query.p99), ns(query.p999), ns(query.max));
+  const LatencySummary warm = summarize(timing.warm_ns);
+  std::cout << fmt::format("| detector warm-up in the spin p50 / p99 / p99.9 / max, us | {} | | |\n",
+                           o.warm_detector ? fmt::format("{} / {} / {} / {} ({} warm-ups, {} past the deadline)", ns(warm.p50),
+                                                         ns(warm.p99), ns(warm.p999), ns(warm.max), timing.warm_ns.count(),
+                                                         timing.warm_overruns)
+                                           : std::string("off (--no-warm)"));
   std::cout << fmt::format("| contact ticks | {} ({:.1f} %) | | |\n", loop.contact_ticks(),
                            ticks > 0 ? 100.0 * static_cast<double>(loop.contact_ticks()) / static_cast<double>(ticks) : 0.0);
   std::cout << fmt::format("| pop-throughs | {} (of {} ticks judged) | 0 {} | |\n", trace.pop_throughs, trace.judged_ticks,

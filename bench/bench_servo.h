@@ -20,6 +20,7 @@ struct ServoBenchOptions {
   int cpu = -1;                  // pin the servo thread; -1: no pinning
   std::string trace_path;        // optional TRACE.csv of the run
   std::uint64_t seed = 1;        // the strike positions
+  bool warm_detector = true;     // ServoConfig::warm_detector
 };
 
 // Prints the setting and a markdown table (ticks, rate, late > 100 us in % and count, late

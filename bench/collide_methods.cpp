@@ -81,6 +81,7 @@ class HybridMethod final : public CollisionMethod {
                        double(cells.bytes()) / (1 << 20));
   }
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
+  void warm(const Vec3f& predicted_hip) override { detector_.warm(predicted_hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = detector_.detect(hip);
     return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested, r.seed_face != kInvalidId, r.foot_seeded}};
@@ -282,6 +283,13 @@ class EmbreeMethod final : public CollisionMethod {
   void reset(const Vec3f& hip) override {
     contact_ = false;
     proxy_ = hip;
+  }
+  void warm(const Vec3f& predicted_hip) override {
+    const bool contact = contact_;
+    const Vec3f proxy = proxy_;
+    [[maybe_unused]] const MethodTick thrown_away = tick(predicted_hip);
+    contact_ = contact;
+    proxy_ = proxy;
   }
   MethodTick tick(const Vec3f& hip) override {
     const float radius = (hip - proxy_).norm() * 1.001f + 1e-6f;

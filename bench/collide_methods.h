@@ -32,6 +32,11 @@ class CollisionMethod {
   virtual const char* name() const = 0;
   virtual void reset(const Vec3f& hip) = 0;
   virtual MethodTick tick(const Vec3f& hip) = 0;
+  // A tick at a predicted HIP whose result is thrown away, leaving the method's state as it was:
+  // what the servo loop does in its spin before a deadline (HybridDetector::warm). The baselines
+  // get the same, so that the warmed rows compare like with like; brute force and the grid scan
+  // take longer than the spin and are not run warmed (this default does nothing).
+  virtual void warm(const Vec3f& predicted_hip) { (void)predicted_hip; }
   // What the method built at start-up beyond the shared model, for the run's notes (or empty).
   virtual std::string built() const { return {}; }
 };

@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
                           "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
+  collide_cmd->add_option("--warm-spin-us", collide.warm_spin_us,
+                          "Warmed rows: spin this long before each deadline and warm the method there (0: no warmed rows)");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
 
@@ -71,6 +73,7 @@ int main(int argc, char** argv) {
   servo_cmd->add_option("--baseline-seconds", servo.baseline_seconds, "Length of the bare timer run");
   servo_cmd->add_option("--load-threads", servo.load_threads, "Memory-streaming threads (-1: one per core)");
   servo_cmd->add_option("--trace", servo.trace_path, "Write the loop's TRACE.csv here");
+  servo_cmd->add_flag("!--no-warm", servo.warm_detector, "No detector warm-up in the spin before each deadline");
   servo_cmd->callback([&] { exit_code = run_servo_benchmark(servo); });
 
   StressBenchOptions stress;

@@ -47,16 +47,52 @@ class MillisecondTicks {
  public:
   MillisecondTicks() { clock_gettime(CLOCK_MONOTONIC, &deadline_); }
   void wait_next() {
+    advance();
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline_, nullptr);
+  }
+  // As the servo loop waits: sleeps to `lead_ns` before the next deadline, runs `in_spin`
+  // there (the loop's warm-up) unless the sleep overshot the deadline, then spins on the clock
+  // to the deadline. Returns how long `in_spin` took in ns, or -1 when it was skipped.
+  template <typename F>
+  std::int64_t wait_next_spinning(std::int64_t lead_ns, F&& in_spin) {
+    advance();
+    const std::int64_t deadline = ns(deadline_);
+    const std::int64_t wake = deadline - lead_ns;
+    const timespec wake_ts{static_cast<time_t>(wake / 1000000000), static_cast<long>(wake % 1000000000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake_ts, nullptr);
+    const std::int64_t t0 = now();
+    if (t0 >= deadline) {
+      ++woke_late_;
+      return -1;
+    }
+    in_spin();
+    const std::int64_t t1 = now();
+    overran_ += t1 > deadline ? 1 : 0;
+    while (now() < deadline) {
+    }
+    return t1 - t0;
+  }
+  // Ticks whose sleep ended past the deadline (no warm-up), and warm-ups that ran past it
+  // (the tick started late by the overrun).
+  std::uint64_t woke_late() const { return woke_late_; }
+  std::uint64_t overran() const { return overran_; }
+
+ private:
+  void advance() {
     deadline_.tv_nsec += 1000000;
     if (deadline_.tv_nsec >= 1000000000) {
       deadline_.tv_nsec -= 1000000000;
       ++deadline_.tv_sec;
     }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline_, nullptr);
   }
-
- private:
+  static std::int64_t ns(const timespec& ts) { return std::int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec; }
+  static std::int64_t now() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ns(ts);
+  }
   timespec deadline_{};
+  std::uint64_t woke_late_ = 0, overran_ = 0;
 };
 
 // The q-quantile of an ascending sample (0 when empty).
