@@ -34,6 +34,7 @@ struct RunStats {
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
   double warm_p50 = 0, warm_p99 = 0;  // the warm-up's own time (warmed pacing)
   std::uint64_t woke_late = 0;        // warmed pacing: ticks not warmed, the sleep ended past the deadline
+  std::uint64_t skipped = 0;          // warmed pacing: ticks not warmed, less time left than the last warm-up took
   std::uint64_t overran = 0;          // warmed pacing: warm-ups that ran past the deadline
 };
 
@@ -87,6 +88,7 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   stats.warm_p50 = percentile(warm_ns, 0.5);
   stats.warm_p99 = percentile(warm_ns, 0.99);
   stats.woke_late = clock.woke_late();
+  stats.skipped = clock.skipped();
   stats.overran = clock.overran();
   stats.ticks = ns.size();
   stats.p50 = percentile(ns, 0.5);
@@ -211,8 +213,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
             in_cold_loads += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} |\n", name, faces, t.name, s.p50,
                                          s.p50 / cold.paced_p50);
           if (pacing == Pacing::kPacedWarmed)
-            warm_rows += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {} |\n", name, faces, t.name,
-                                     s.p50, s.warm_p50, s.warm_p99, s.woke_late, s.overran);
+            warm_rows += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n", name, faces, t.name,
+                                     s.p50, s.warm_p50, s.warm_p99, s.woke_late, s.skipped, s.overran);
           if (!s.work.empty())
             breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, to_string(pacing), t.name), s);
           dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", name, faces, dat_pacing, t.name, s.p50,
@@ -247,12 +249,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     std::cout << fmt::format("\nThe warmed rows' warm-up (paced, warmed: as the servo loop waits, the last {:.0f} us before "
                              "each deadline spinning instead of asleep, and in that spin a tick at the HIP extrapolated from "
                              "the last two, its result thrown away; the tick is timed from the deadline as in the other rows): "
-                             "its own time, the ticks not warmed because the sleep itself ended past the deadline, and the "
-                             "warm-ups that ran past it (their tick started late by the overrun, which its time does not "
-                             "count):\n\n",
+                             "its own time, the ticks not warmed because the sleep itself ended past the deadline or "
+                             "closer to it than the last warm-up took, and the warm-ups that ran past it (their tick "
+                             "started late by the overrun, which its time does not count):\n\n",
                              options.warm_spin_us)
               << "| method | faces | trajectory | tick p50 ns | warm-up p50 ns | warm-up p99 ns | woke past the deadline | "
-                 "warm-up past the deadline |\n|---|---:|---|---:|---:|---:|---:|---:|\n"
+                 "skipped, no time | warm-up past the deadline |\n|---|---:|---|---:|---:|---:|---:|---:|---:|\n"
               << warm_rows;
   if (!breakdown.empty())
     std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "

@@ -207,9 +207,9 @@ int run_servo_benchmark(const ServoBenchOptions& o) {
                            ns(query.p99), ns(query.p999), ns(query.max));
   const LatencySummary warm = summarize(timing.warm_ns);
   std::cout << fmt::format("| detector warm-up in the spin p50 / p99 / p99.9 / max, us | {} | | |\n",
-                           o.warm_detector ? fmt::format("{} / {} / {} / {} ({} warm-ups, {} past the deadline)", ns(warm.p50),
-                                                         ns(warm.p99), ns(warm.p999), ns(warm.max), timing.warm_ns.count(),
-                                                         timing.warm_overruns)
+                           o.warm_detector ? fmt::format("{} / {} / {} / {} ({} warm-ups, {} skipped, {} past the deadline)",
+                                                         ns(warm.p50), ns(warm.p99), ns(warm.p999), ns(warm.max),
+                                                         timing.warm_ns.count(), timing.warm_skips, timing.warm_overruns)
                                            : std::string("off (--no-warm)"));
   std::cout << fmt::format("| contact ticks | {} ({:.1f} %) | | |\n", loop.contact_ticks(),
                            ticks > 0 ? 100.0 * static_cast<double>(loop.contact_ticks()) / static_cast<double>(ticks) : 0.0);

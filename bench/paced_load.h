@@ -2,6 +2,7 @@
 // in the real program, the 1 kHz deadlines, and the percentile of a sorted sample.
 #pragma once
 
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
@@ -43,16 +44,23 @@ class MemoryStreamer {
 };
 
 // A 1 kHz clock of absolute deadlines (CLOCK_MONOTONIC): wait_next() sleeps to the next one.
+// The calling thread's timer slack is set to 1 ns, as the servo thread's is: the kernel's
+// default of 50 us would make a sleep end that late past its deadline on purpose.
 class MillisecondTicks {
  public:
-  MillisecondTicks() { clock_gettime(CLOCK_MONOTONIC, &deadline_); }
+  MillisecondTicks() {
+    prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+    clock_gettime(CLOCK_MONOTONIC, &deadline_);
+  }
   void wait_next() {
     advance();
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline_, nullptr);
   }
   // As the servo loop waits: sleeps to `lead_ns` before the next deadline, runs `in_spin`
-  // there (the loop's warm-up) unless the sleep overshot the deadline, then spins on the clock
-  // to the deadline. Returns how long `in_spin` took in ns, or -1 when it was skipped.
+  // there (the loop's warm-up), then spins on the clock to the deadline. Like the loop, it
+  // skips the warm-up when the sleep ended past the deadline, or closer to it than the last
+  // warm-up took (that estimate halves at each skip). Returns how long `in_spin` took in ns,
+  // or -1 when it was skipped.
   template <typename F>
   std::int64_t wait_next_spinning(std::int64_t lead_ns, F&& in_spin) {
     advance();
@@ -65,16 +73,25 @@ class MillisecondTicks {
       ++woke_late_;
       return -1;
     }
+    if (deadline - t0 < expected_spin_ns_) {
+      ++skipped_;
+      expected_spin_ns_ /= 2;
+      while (now() < deadline) {
+      }
+      return -1;
+    }
     in_spin();
     const std::int64_t t1 = now();
+    expected_spin_ns_ = t1 - t0;
     overran_ += t1 > deadline ? 1 : 0;
     while (now() < deadline) {
     }
     return t1 - t0;
   }
-  // Ticks whose sleep ended past the deadline (no warm-up), and warm-ups that ran past it
-  // (the tick started late by the overrun).
+  // Ticks whose sleep ended past the deadline, warm-ups skipped for want of time, and warm-ups
+  // that ran past the deadline (that tick started late by the overrun).
   std::uint64_t woke_late() const { return woke_late_; }
+  std::uint64_t skipped() const { return skipped_; }
   std::uint64_t overran() const { return overran_; }
 
  private:
@@ -92,7 +109,8 @@ class MillisecondTicks {
     return ns(ts);
   }
   timespec deadline_{};
-  std::uint64_t woke_late_ = 0, overran_ = 0;
+  std::uint64_t woke_late_ = 0, skipped_ = 0, overran_ = 0;
+  std::int64_t expected_spin_ns_ = 0;
 };
 
 // The q-quantile of an ascending sample (0 when empty).

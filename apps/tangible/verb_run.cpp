@@ -224,6 +224,7 @@ void register_run(CLI::App& app, int& exit_code) {
           {"pop_throughs", trace.pop_throughs},
           {"lateness_ns", summary_json(lateness)},
           {"warm_ns", summary_json(summarize(timing.warm_ns))},
+          {"warm_skips", timing.warm_skips},
           {"warm_overruns", timing.warm_overruns},
           {"skipped_deadlines", timing.skipped_deadlines},
           {"seconds", seconds},

@@ -301,17 +301,20 @@ TEST(ServoLoop, TheRealThreadWarmsTheDetectorInItsSpin) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     loop.stop();
     const std::uint64_t warmed = loop.timing().warm_ns.count();
-    std::printf("[ servo ] warm %s: %llu ticks, %llu warm-ups, %llu past the deadline, %llu in contact\n",
+    std::printf("[ servo ] warm %s: %llu ticks, %llu warm-ups, %llu skipped, %llu past the deadline, %llu in contact\n",
                 warm ? "on" : "off", static_cast<unsigned long long>(loop.ticks()),
-                static_cast<unsigned long long>(warmed), static_cast<unsigned long long>(loop.timing().warm_overruns),
+                static_cast<unsigned long long>(warmed), static_cast<unsigned long long>(loop.timing().warm_skips),
+                static_cast<unsigned long long>(loop.timing().warm_overruns),
                 static_cast<unsigned long long>(loop.contact_ticks()));
     EXPECT_GT(loop.ticks(), 150u);
     EXPECT_GT(loop.contact_ticks(), 100u);
     if (warm) {
-      EXPECT_GT(warmed, loop.ticks() / 10);  // skipped only where the sleep overshot the deadline
+      EXPECT_GT(warmed, loop.ticks() / 10);  // skipped only where the sleep overshot or left too little time
       EXPECT_LT(warmed, loop.ticks());       // never before the first two positions
+      EXPECT_LE(warmed + loop.timing().warm_skips, loop.ticks());
     } else {
       EXPECT_EQ(warmed, 0u);
+      EXPECT_EQ(loop.timing().warm_skips, 0u);
     }
   }
 }

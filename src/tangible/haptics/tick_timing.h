@@ -89,6 +89,7 @@ struct TickTiming {
   std::uint64_t late_100us = 0;  // ticks that started more than 100 us after their deadline
   std::uint64_t late_1ms = 0;    // ... more than 1 ms
   std::uint64_t skipped_deadlines = 0;  // deadlines given up after an overrun of a whole period
+  std::uint64_t warm_skips = 0;         // warm-ups skipped: the tick was due, or less time was left than the last took
   std::uint64_t warm_overruns = 0;      // warm-ups that ended past their deadline
 
   void record(std::uint64_t cost, std::uint64_t lateness) noexcept {
