@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include "tangible/haptics/tick_timing.h"
+
 namespace tangible::bench {
 
 // Streams through a buffer much larger than the caches while a paced run goes on, so the data
@@ -58,9 +60,8 @@ class MillisecondTicks {
   }
   // As the servo loop waits: sleeps to `lead_ns` before the next deadline, runs `in_spin`
   // there (the loop's warm-up), then spins on the clock to the deadline. Like the loop, it
-  // skips the warm-up when the sleep ended past the deadline, or closer to it than the last
-  // warm-up took (that estimate halves at each skip). Returns how long `in_spin` took in ns,
-  // or -1 when it was skipped.
+  // skips the warm-up when the sleep ended past the deadline, or closer to it than recent
+  // warm-ups took (WarmGate). Returns how long `in_spin` took in ns, or -1 when it was skipped.
   template <typename F>
   std::int64_t wait_next_spinning(std::int64_t lead_ns, F&& in_spin) {
     advance();
@@ -73,16 +74,15 @@ class MillisecondTicks {
       ++woke_late_;
       return -1;
     }
-    if (deadline - t0 < expected_spin_ns_) {
+    if (!gate_.fits(deadline - t0)) {
       ++skipped_;
-      expected_spin_ns_ /= 2;
       while (now() < deadline) {
       }
       return -1;
     }
     in_spin();
     const std::int64_t t1 = now();
-    expected_spin_ns_ = t1 - t0;
+    gate_.ran(t1 - t0);
     overran_ += t1 > deadline ? 1 : 0;
     while (now() < deadline) {
     }
@@ -110,7 +110,7 @@ class MillisecondTicks {
   }
   timespec deadline_{};
   std::uint64_t woke_late_ = 0, skipped_ = 0, overran_ = 0;
-  std::int64_t expected_spin_ns_ = 0;
+  WarmGate gate_;
 };
 
 // The q-quantile of an ascending sample (0 when empty).

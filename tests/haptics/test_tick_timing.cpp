@@ -84,5 +84,22 @@ TEST(DeviceMapping, RejectsNonSimilarities) {
   EXPECT_FALSE(m.valid());
 }
 
+// The warm-up gate: nothing fits a tick that is due; a warm-up of 80 us holds back the next
+// one where 50 us are left, until its guess has decayed by an eighth a tick below 50 us (4
+// ticks); one that fits after a shorter warm-up still keeps the longer recent cost in mind.
+TEST(WarmGate, HoldsAWarmUpBackWhereRecentOnesWouldOverrun) {
+  WarmGate gate;
+  EXPECT_TRUE(gate.fits(1000));
+  EXPECT_FALSE(gate.fits(0));
+  gate.reset();
+  gate.ran(80'000);
+  int held = 0;
+  while (!gate.fits(50'000) && held < 100) ++held;
+  EXPECT_EQ(held, 4);  // 80 -> 70 -> 61.25 -> 53.6 -> 46.9 us
+  gate.ran(10'000);    // the guess is the larger of the decayed one and this
+  EXPECT_FALSE(gate.fits(40'000));
+  EXPECT_TRUE(gate.fits(45'000));
+}
+
 }  // namespace
 }  // namespace tangible

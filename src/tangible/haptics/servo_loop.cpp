@@ -123,7 +123,7 @@ void ServoLoop::prepare(const DeviceLimits& limits) {
   was_contact_ = false;
   had_position_ = false;
   had_two_positions_ = false;
-  expected_warm_ns_ = 0;
+  warm_gate_.reset();
   state_.publish(ServoSnapshot{});
   prepared_ = true;
 }
@@ -166,7 +166,7 @@ void ServoLoop::adopt_pending() noexcept {
   was_contact_ = false;
   had_position_ = false;  // the new world's detector starts where the device is
   had_two_positions_ = false;
-  expected_warm_ns_ = 0;  // its detector costs what it costs
+  warm_gate_.reset();  // its detector costs what it costs
   acknowledged_.store(current_->generation, std::memory_order_release);
 }
 
@@ -262,17 +262,13 @@ void ServoLoop::tick(const DeviceState& in, DeviceCommand& out) noexcept {
 void ServoLoop::warm_detector(std::int64_t deadline_ns) noexcept {
   if (!config_.warm_detector || current_ == nullptr || !had_two_positions_) return;
   const std::int64_t t0 = monotonic_ns();
-  // Not when the tick is due already, nor when less time is left than the last warm-up took
-  // (the best guess of this one's cost; halved at each skip, so one long warm-up does not
-  // stop them for good): a warm-up that runs past the deadline delays the tick it is for.
-  if (t0 >= deadline_ns || deadline_ns - t0 < expected_warm_ns_) {
-    expected_warm_ns_ /= 2;
+  if (!warm_gate_.fits(deadline_ns - t0)) {  // the tick is due, or a warm-up would likely overrun
     ++timing_.warm_skips;
     return;
   }
   current_->detector.warm(last_hip_ + (last_hip_ - hip_before_));
   const std::int64_t t1 = monotonic_ns();
-  expected_warm_ns_ = t1 - t0;
+  warm_gate_.ran(t1 - t0);
   timing_.warm_ns.record(static_cast<std::uint64_t>(t1 - t0));
   if (t1 > deadline_ns) ++timing_.warm_overruns;
 }

@@ -77,7 +77,7 @@ struct ServoConfig {
   // result thrown away (HybridDetector::warm): the lines the real tick reads are then in the
   // caches when the device's position comes, not cold loads after a millisecond of the
   // renderer's memory traffic. It is skipped when the sleep ended past the deadline or closer
-  // to it than the last warm-up took (TickTiming::warm_skips); its cost is the spin's
+  // to it than recent warm-ups took (WarmGate, TickTiming::warm_skips); its cost is the spin's
   // (TickTiming::warm_ns), and one that runs past the deadline delays that tick
   // (TickTiming::warm_overruns).
   bool warm_detector = true;
@@ -199,7 +199,7 @@ class ServoLoop {
   bool had_position_ = false;  // the last tick had a usable device position in this world
   bool had_two_positions_ = false;  // ... and the one before too (warm_detector extrapolates)
   Vec3f last_hip_ = Vec3f::Zero(), hip_before_ = Vec3f::Zero();  // world, of those two ticks
-  std::int64_t expected_warm_ns_ = 0;  // what the last warm-up took (warm_detector)
+  WarmGate warm_gate_;  // whether the next warm-up fits before its deadline
   float stiffness_scale_ = 1.0f;
   float contact_ramp_ms_ = 0.0f;
   TickTiming timing_;

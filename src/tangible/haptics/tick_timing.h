@@ -78,6 +78,28 @@ inline LatencySummary summarize(const LatencyHistogram& h) {
   return {h.quantile(0.5), h.quantile(0.99), h.quantile(0.999), h.max(), h.mean()};
 }
 
+// Whether a warm-up fits in the time left before a deadline (ServoConfig::warm_detector): its
+// cost is guessed from the recent ones, a maximum that decays by an eighth a tick, so one long
+// warm-up holds the next few back and a run of long ones (a fast slide on a fine mesh, where
+// a warm-up costs tens of us and its guess of the next HIP is poor) holds them all back. A
+// warm-up that ran past its deadline would delay the very tick it is for.
+class WarmGate {
+ public:
+  bool fits(std::int64_t time_left_ns) noexcept {
+    const bool ok = time_left_ns > 0 && time_left_ns >= expected_ns_;
+    if (!ok) expected_ns_ -= expected_ns_ / 8;
+    return ok;
+  }
+  void ran(std::int64_t took_ns) noexcept {
+    expected_ns_ -= expected_ns_ / 8;
+    if (took_ns > expected_ns_) expected_ns_ = took_ns;
+  }
+  void reset() noexcept { expected_ns_ = 0; }
+
+ private:
+  std::int64_t expected_ns_ = 0;
+};
+
 // Per-tick timing of the loop, recorded by the servo thread.
 struct TickTiming {
   static constexpr std::uint64_t kLate100us = 100'000;
