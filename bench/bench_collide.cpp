@@ -34,7 +34,7 @@ struct RunStats {
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
   double warm_p50 = 0, warm_p99 = 0;  // the warm-up's own time (warmed pacing)
   std::uint64_t woke_late = 0;        // warmed pacing: ticks not warmed, the sleep ended past the deadline
-  std::uint64_t skipped = 0;          // warmed pacing: ticks not warmed, less time left than the last warm-up took
+  std::uint64_t skipped = 0;          // warmed pacing: ticks not warmed, WarmGate said it would not fit
   std::uint64_t overran = 0;          // warmed pacing: warm-ups that ran past the deadline
 };
 
@@ -45,7 +45,8 @@ const char* to_string(Pacing p) {
 
 // kPacedWarmed waits as the servo loop does (ServoConfig::spin_ns before each deadline it
 // stops sleeping and spins) and warms the method there at the HIP extrapolated from the last
-// two; the tick's time is measured from the deadline, as in the other pacings.
+// two. In every pacing the clock starts when the wait returns: at the deadline, or later when
+// the sleep (or, warmed, a warm-up) ran past it; that lateness is not in the tick's time.
 RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const EmbreeRayCaster& judge,
              const std::vector<Vec3f>& hips, std::size_t ticks, Pacing pacing, std::int64_t spin_ns) {
   const bool paced = pacing != Pacing::kBackToBack;
@@ -64,8 +65,11 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   for (std::size_t i = 1; i < std::min(ticks, hips.size()); ++i) {
     if (pacing == Pacing::kPaced) clock.wait_next();
     if (pacing == Pacing::kPacedWarmed) {
+      // As the loop: no warm-up before it has two positions.
       const Vec3f predicted = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
-      const std::int64_t warm = clock.wait_next_spinning(spin_ns, [&] { method.warm(predicted); });
+      const std::int64_t warm = clock.wait_next_spinning(spin_ns, [&] {
+        if (i >= 2) method.warm(predicted);
+      });
       if (warm >= 0) warm_ns.push_back(double(warm));
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -248,10 +252,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   if (!warm_rows.empty())
     std::cout << fmt::format("\nThe warmed rows' warm-up (paced, warmed: as the servo loop waits, the last {:.0f} us before "
                              "each deadline spinning instead of asleep, and in that spin a tick at the HIP extrapolated from "
-                             "the last two, its result thrown away; the tick is timed from the deadline as in the other rows): "
+                             "the last two, its result thrown away; the tick is timed from the end of the wait as in the other rows): "
                              "its own time, the ticks not warmed because the sleep itself ended past the deadline or "
-                             "closer to it than the last warm-up took, and the warm-ups that ran past it (their tick "
-                             "started late by the overrun, which its time does not count):\n\n",
+                             "WarmGate judged that a warm-up would not fit, and the warm-ups that ran past it (their "
+                             "tick started late by the overrun, which its time does not count):\n\n",
                              options.warm_spin_us)
               << "| method | faces | trajectory | tick p50 ns | warm-up p50 ns | warm-up p99 ns | woke past the deadline | "
                  "skipped, no time | warm-up past the deadline |\n|---|---:|---|---:|---:|---:|---:|---:|---:|\n"

@@ -74,6 +74,7 @@ void stream_memory(std::vector<std::uint64_t>& buffer, const std::atomic<bool>& 
 TickTiming bare_timer(double seconds, const ServoConfig& config) {
   TickTiming timing;
   std::thread t([&] {
+    use_least_timer_slack();  // as the servo thread
     if (config.realtime) {
       sched_param param{};
       param.sched_priority = config.realtime_priority;

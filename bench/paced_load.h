@@ -2,7 +2,6 @@
 // in the real program, the 1 kHz deadlines, and the percentile of a sorted sample.
 #pragma once
 
-#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "tangible/haptics/servo_loop.h"
 #include "tangible/haptics/tick_timing.h"
 
 namespace tangible::bench {
@@ -51,7 +51,7 @@ class MemoryStreamer {
 class MillisecondTicks {
  public:
   MillisecondTicks() {
-    prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+    use_least_timer_slack();
     clock_gettime(CLOCK_MONOTONIC, &deadline_);
   }
   void wait_next() {
@@ -70,19 +70,15 @@ class MillisecondTicks {
     const timespec wake_ts{static_cast<time_t>(wake / 1000000000), static_cast<long>(wake % 1000000000)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake_ts, nullptr);
     const std::int64_t t0 = now();
-    if (t0 >= deadline) {
-      ++woke_late_;
-      return -1;
-    }
-    if (!gate_.fits(deadline - t0)) {
-      ++skipped_;
+    if (!gate_.fits(deadline - t0)) {  // as ServoLoop's warm_detector
+      ++(t0 >= deadline ? woke_late_ : skipped_);
       while (now() < deadline) {
       }
       return -1;
     }
     in_spin();
     const std::int64_t t1 = now();
-    gate_.ran(t1 - t0);
+    gate_.ran(t1 - t0, deadline - t0);
     overran_ += t1 > deadline ? 1 : 0;
     while (now() < deadline) {
     }

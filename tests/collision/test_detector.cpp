@@ -635,42 +635,87 @@ TEST(HybridDetector, InvalidHipReportsNoContactAndKeepsTheState) {
   EXPECT_EQ(r.path, DetectPath::kTracked);
 }
 
-// warm() is a tick whose result is thrown away: a detector warmed before every tick, at the
-// extrapolated HIP and at a wrong guess (the mirror image through the origin, inside the
-// sphere or far out), reports every tick exactly as one never warmed, and allocates nothing.
+bool same_report(const ContactReport& a, const ContactReport& b) {
+  return a.contact == b.contact && a.primitive == b.primitive && a.hip == b.hip && a.proxy == b.proxy &&
+         a.depth == b.depth && a.normal == b.normal && a.primitive_normal == b.primitive_normal &&
+         a.support_vertices == b.support_vertices && a.support_weights == b.support_weights &&
+         a.iterations == b.iterations && a.walk_steps == b.walk_steps && a.cells_visited == b.cells_visited &&
+         a.faces_tested == b.faces_tested && a.iteration_bound_hit == b.iteration_bound_hit &&
+         a.rim_searched == b.rim_searched && a.seed_face == b.seed_face && a.foot_seeded == b.foot_seeded &&
+         a.reseated == b.reseated && a.path == b.path;
+}
+
+struct WarmedRun {
+  std::uint32_t differ = 0, contact = 0, rim_searched = 0, constrained = 0;
+  std::size_t allocations = 0;
+};
+
+// `hips` through a detector never warmed and one warmed before every tick, at the HIP
+// extrapolated from the last two or at a wrong guess (the mirror image through the origin,
+// tripled): every report compared field by field.
+WarmedRun run_warmed(Scene& s, const std::vector<Vec3f>& hips, bool good_guess) {
+  HybridDetector plain(s.model.mesh, s.model.grid), warmed(s.model.mesh, s.model.grid);
+  plain.reset(hips[0]);
+  warmed.reset(hips[0]);
+  WarmedRun r;
+  const std::size_t before = g_allocations.load();
+  for (std::size_t i = 1; i < hips.size(); ++i) {
+    const Vec3f guess = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
+    warmed.warm(good_guess ? guess : Vec3f(-3 * guess));
+    const ContactReport a = plain.detect(hips[i]), b = warmed.detect(hips[i]);
+    r.differ += same_report(a, b) ? 0 : 1;
+    r.contact += a.contact ? 1 : 0;
+    r.rim_searched += a.rim_searched ? 1 : 0;
+    r.constrained += a.path == DetectPath::kConstrained ? 1 : 0;
+  }
+  r.allocations = g_allocations.load() - before;
+  if (warmed.in_contact() != plain.in_contact() || warmed.proxy() != plain.proxy()) ++r.differ;
+  return r;
+}
+
+// warm() is a tick whose result is thrown away: a detector warmed before every tick reports
+// every tick exactly as one never warmed, and allocates nothing. The paths cover every piece of
+// state warm() puts back: contact in and out and slides under a noisy sphere (seeds, the
+// straight walk), a slide onto a hole's rim (the rim search and its memory), and a press
+// through a thin slab and along it (the proxy held on a crossed face).
 TEST(HybridDetector, WarmingLeavesEveryTickAsItWas) {
-  Scene s(make_noisy_sphere(3, 0.05f, 2));
-  std::vector<Vec3f> hips;
+  Scene sphere(make_noisy_sphere(3, 0.05f, 2));
+  std::vector<Vec3f> round;
   for (int k = 0; k < 3000; ++k) {
     const float phi = 0.01f * static_cast<float>(k);
     const float r = 0.9f + 0.25f * std::sin(0.037f * static_cast<float>(k));  // in and out of contact
-    hips.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
+    round.push_back(Vec3f(r * std::cos(phi), r * std::sin(phi), 0.2f * std::sin(0.05f * static_cast<float>(k))));
   }
-  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 20, 0.05f, 300)) hips.push_back(p);
-  for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 0.5f, 0.02f, 300)) hips.push_back(p);
-  for (const bool good_guess : {true, false}) {
-    HybridDetector plain(s.model.mesh, s.model.grid), warmed(s.model.mesh, s.model.grid);
-    plain.reset(hips[0]);
-    warmed.reset(hips[0]);
-    std::uint32_t contact = 0, differ = 0;
-    const std::size_t before = g_allocations.load();
-    for (std::size_t i = 1; i < hips.size(); ++i) {
-      const Vec3f guess = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
-      warmed.warm(good_guess ? guess : Vec3f(-3 * guess));
-      const ContactReport a = plain.detect(hips[i]), b = warmed.detect(hips[i]);
-      contact += a.contact ? 1 : 0;
-      differ += a.contact != b.contact || a.primitive != b.primitive || a.proxy != b.proxy || a.depth != b.depth ||
-                        a.normal != b.normal || a.path != b.path || a.iterations != b.iterations ||
-                        a.walk_steps != b.walk_steps || a.cells_visited != b.cells_visited || a.seed_face != b.seed_face
-                    ? 1
-                    : 0;
+  for (const Vec3f& p : sphere_slide(sphere.model.mesh.median_edge_length(), 20, 0.05f, 300)) round.push_back(p);
+  for (const Vec3f& p : sphere_slide(sphere.model.mesh.median_edge_length(), 0.5f, 0.02f, 300)) round.push_back(p);
+  Scene holed(test::make_sheet(8, 0, 0, 1, 0, 3, 5));  // hole [0.375, 0.625]^2
+  std::vector<Vec3f> rim = line(Vec3f(0.1f, 0.5f, 0.05f), Vec3f(0.1f, 0.5f, -0.02f), 10);
+  append(rim, line(rim.back(), Vec3f(0.5f, 0.5f, -0.02f), 80));
+  for (int k = 0; k < 5; ++k) rim.push_back(rim.back());  // held still on the rim
+  append(rim, line(rim.back(), Vec3f(0.9f, 0.55f, -0.02f), 80));
+  Scene slab(test::make_slab(8, 1, 0.01f));
+  std::vector<Vec3f> through = line(Vec3f(0.37f, 0.41f, 0.05f), Vec3f(0.37f, 0.41f, -0.3f), 70);
+  append(through, line(through.back(), Vec3f(0.83f, 0.77f, -0.05f), 200));
+  struct Case {
+    const char* name;
+    Scene& scene;
+    const std::vector<Vec3f>& hips;
+  };
+  WarmedRun all;
+  for (const Case& c : {Case{"sphere", sphere, round}, Case{"rim", holed, rim}, Case{"slab", slab, through}})
+    for (const bool good_guess : {true, false}) {
+      const WarmedRun r = run_warmed(c.scene, c.hips, good_guess);
+      EXPECT_EQ(r.differ, 0u) << c.name << ", " << (good_guess ? "extrapolated" : "wrong") << " guesses";
+      EXPECT_EQ(r.allocations, 0u) << c.name;
+      all.contact += r.contact;
+      all.rim_searched += r.rim_searched;
+      all.constrained += r.constrained;
     }
-    EXPECT_EQ(g_allocations.load() - before, 0u);
-    EXPECT_EQ(differ, 0u) << (good_guess ? "extrapolated" : "wrong") << " guesses";
-    EXPECT_GT(contact, 500u);
-    EXPECT_EQ(warmed.in_contact(), plain.in_contact());
-    EXPECT_EQ(warmed.proxy(), plain.proxy());
-  }
+  std::printf("[ detector ] warmed and unwarmed alike: %u contact ticks, %u rim searches, %u held on a crossed face\n",
+              all.contact, all.rim_searched, all.constrained);
+  EXPECT_GT(all.contact, 1000u);
+  EXPECT_GT(all.rim_searched, 0u);
+  EXPECT_GT(all.constrained, 0u);
 }
 
 TEST(HybridDetector, TickAllocatesNothing) {

@@ -1,5 +1,6 @@
 // Tick timing histograms against sorted brute force, and the lateness counts.
 #include <algorithm>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -84,21 +85,43 @@ TEST(DeviceMapping, RejectsNonSimilarities) {
   EXPECT_FALSE(m.valid());
 }
 
-// The warm-up gate: nothing fits a tick that is due; a warm-up of 80 us holds back the next
-// one where 50 us are left, until its guess has decayed by an eighth a tick below 50 us (4
-// ticks); one that fits after a shorter warm-up still keeps the longer recent cost in mind.
+// The warm-up gate: nothing fits a tick that is due; a warm-up of 80 us (that fitted) holds back
+// the next one where 50 us are left, until its guess has decayed by an eighth a tick below 50 us
+// (4 ticks); one that fits after a shorter warm-up still keeps the longer recent cost in mind.
 TEST(WarmGate, HoldsAWarmUpBackWhereRecentOnesWouldOverrun) {
   WarmGate gate;
   EXPECT_TRUE(gate.fits(1000));
   EXPECT_FALSE(gate.fits(0));
   gate.reset();
-  gate.ran(80'000);
+  gate.ran(80'000, 100'000);
   int held = 0;
   while (!gate.fits(50'000) && held < 100) ++held;
-  EXPECT_EQ(held, 4);  // 80 -> 70 -> 61.25 -> 53.6 -> 46.9 us
-  gate.ran(10'000);    // the guess is the larger of the decayed one and this
+  EXPECT_EQ(held, 4);  // 70 -> 61.25 -> 53.6 -> 46.9 us
+  gate.ran(10'000, 50'000);  // the guess is the larger of the decayed one and this
   EXPECT_FALSE(gate.fits(40'000));
   EXPECT_TRUE(gate.fits(45'000));
+}
+
+// Warm-ups that each run past their deadline (80 us where 50 are left, every time): the holds
+// double after each overrun up to 64 ticks, so over 1000 ticks a few dozen overrun, not the
+// one in five the decaying guess alone would let through; and one that fits ends the back-off.
+TEST(WarmGate, BacksOffWhileWarmUpsKeepOverrunning) {
+  WarmGate gate;
+  int overruns = 0;
+  for (int tick = 0; tick < 1000; ++tick)
+    if (gate.fits(50'000)) {
+      gate.ran(80'000, 50'000);
+      ++overruns;
+    }
+  std::printf("[ timing ] %d of 1000 warm-ups let through, each past its deadline\n", overruns);
+  EXPECT_GE(overruns, 5);   // it keeps trying
+  EXPECT_LE(overruns, 25);  // 1000 / 64 once the hold is at its longest, plus the first doublings
+  gate.reset();
+  gate.ran(80'000, 50'000);  // overran: held one tick
+  EXPECT_FALSE(gate.fits(1'000'000));
+  EXPECT_TRUE(gate.fits(1'000'000));
+  gate.ran(10'000, 1'000'000);  // fitted: no hold after it
+  EXPECT_TRUE(gate.fits(1'000'000));
 }
 
 }  // namespace

@@ -65,6 +65,12 @@ std::uint64_t prefault(const HapticModel& model) noexcept {
          touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(m.face_neighbors) + touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets);
 }
 
+void use_least_timer_slack() noexcept {
+#if defined(__linux__)
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+#endif
+}
+
 std::int64_t monotonic_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -268,7 +274,7 @@ void ServoLoop::warm_detector(std::int64_t deadline_ns) noexcept {
   }
   current_->detector.warm(last_hip_ + (last_hip_ - hip_before_));
   const std::int64_t t1 = monotonic_ns();
-  warm_gate_.ran(t1 - t0);
+  warm_gate_.ran(t1 - t0, deadline_ns - t0);
   timing_.warm_ns.record(static_cast<std::uint64_t>(t1 - t0));
   if (t1 > deadline_ns) ++timing_.warm_overruns;
 }
@@ -292,10 +298,7 @@ void ServoLoop::run() noexcept {
     sched_pinned_.store(pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0);
   }
 #endif
-  // The kernel lets a normal thread's sleep end up to its timer slack (50 us by default) late
-  // on purpose; SCHED_FIFO threads have none. 1 ns: the sleep ends at spin_ns before the
-  // deadline, where the warm-up and the spin need it to.
-  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  use_least_timer_slack();
   sched_started_.store(true);
 
   const std::int64_t start = monotonic_ns();

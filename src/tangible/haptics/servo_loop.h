@@ -224,6 +224,11 @@ class ServoLoop {
 // Reads one byte of every page of the model's arrays (returns a checksum, so it is not elided).
 std::uint64_t prefault(const HapticModel& model) noexcept;
 
+// The kernel lets a normal thread's sleep end up to its timer slack (50 us by default) late on
+// purpose (SCHED_FIFO threads have none): this sets the calling thread's to 1 ns, so that a
+// sleep to spin_ns before a deadline ends there, where the warm-up and the spin need it.
+void use_least_timer_slack() noexcept;
+
 // Monotonic clock in ns (CLOCK_MONOTONIC), the loop's time base.
 std::int64_t monotonic_ns() noexcept;
 // The loop's wait: clock_nanosleep(TIMER_ABSTIME) to spin_ns before the deadline, then a spin.

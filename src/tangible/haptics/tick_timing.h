@@ -80,24 +80,42 @@ inline LatencySummary summarize(const LatencyHistogram& h) {
 
 // Whether a warm-up fits in the time left before a deadline (ServoConfig::warm_detector): its
 // cost is guessed from the recent ones, a maximum that decays by an eighth a tick, so one long
-// warm-up holds the next few back and a run of long ones (a fast slide on a fine mesh, where
-// a warm-up costs tens of us and its guess of the next HIP is poor) holds them all back. A
-// warm-up that ran past its deadline would delay the very tick it is for.
+// warm-up holds the next few back. One that still ran past its deadline (it delayed the very
+// tick it was for) holds the next ones back for 1, 2, 4, ... up to 64 ticks, doubling while the
+// warm-ups that run keep overrunning: on a fast slide over a fine mesh a warm-up costs tens of
+// us, and a run of them that each just miss would otherwise overrun every few ticks.
 class WarmGate {
  public:
+  static constexpr std::uint32_t kMaxHold = 64;
+
+  // `time_left_ns` <= 0: the tick is due.
   bool fits(std::int64_t time_left_ns) noexcept {
+    if (hold_ > 0) {
+      --hold_;
+      decay();
+      return false;
+    }
     const bool ok = time_left_ns > 0 && time_left_ns >= expected_ns_;
-    if (!ok) expected_ns_ -= expected_ns_ / 8;
+    if (!ok) decay();
     return ok;
   }
-  void ran(std::int64_t took_ns) noexcept {
-    expected_ns_ -= expected_ns_ / 8;
+  // A warm-up took `took_ns` where `time_left_ns` was left before its deadline.
+  void ran(std::int64_t took_ns, std::int64_t time_left_ns) noexcept {
+    decay();
     if (took_ns > expected_ns_) expected_ns_ = took_ns;
+    if (took_ns > time_left_ns) {
+      backoff_ = backoff_ == 0 ? 1 : (2 * backoff_ < kMaxHold ? 2 * backoff_ : kMaxHold);
+      hold_ = backoff_;
+    } else {
+      backoff_ = 0;
+    }
   }
-  void reset() noexcept { expected_ns_ = 0; }
+  void reset() noexcept { *this = WarmGate{}; }
 
  private:
+  void decay() noexcept { expected_ns_ -= expected_ns_ / 8; }
   std::int64_t expected_ns_ = 0;
+  std::uint32_t hold_ = 0, backoff_ = 0;
 };
 
 // Per-tick timing of the loop, recorded by the servo thread.
@@ -111,7 +129,7 @@ struct TickTiming {
   std::uint64_t late_100us = 0;  // ticks that started more than 100 us after their deadline
   std::uint64_t late_1ms = 0;    // ... more than 1 ms
   std::uint64_t skipped_deadlines = 0;  // deadlines given up after an overrun of a whole period
-  std::uint64_t warm_skips = 0;         // warm-ups skipped: the tick was due, or less time was left than the last took
+  std::uint64_t warm_skips = 0;         // warm-ups skipped: the tick was due, or WarmGate said it would not fit
   std::uint64_t warm_overruns = 0;      // warm-ups that ended past their deadline
 
   void record(std::uint64_t cost, std::uint64_t lateness) noexcept {
