@@ -225,8 +225,7 @@ void ServoLoop::tick(const DeviceState& in, DeviceCommand& out) noexcept {
     if (!had_position_) w.detector.reset(hip);  // no walk from a position that was never real
     had_two_positions_ = had_position_;
     had_position_ = true;
-    hip_before_ = last_hip_;
-    last_hip_ = hip;
+    hip_before_ = w.detector.last_hip();  // detect() below makes `hip` the last one
     const std::int64_t q0 = monotonic_ns();
     const ContactReport report = w.detector.detect(hip);
     const std::int64_t q1 = monotonic_ns();
@@ -272,7 +271,8 @@ void ServoLoop::warm_detector(std::int64_t deadline_ns) noexcept {
     ++timing_.warm_skips;
     return;
   }
-  current_->detector.warm(last_hip_ + (last_hip_ - hip_before_));
+  const Vec3f last = current_->detector.last_hip();
+  current_->detector.warm(last + (last - hip_before_));
   const std::int64_t t1 = monotonic_ns();
   warm_gate_.ran(t1 - t0, deadline_ns - t0);
   timing_.warm_ns.record(static_cast<std::uint64_t>(t1 - t0));

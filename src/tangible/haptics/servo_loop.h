@@ -198,7 +198,7 @@ class ServoLoop {
   bool was_contact_ = false;
   bool had_position_ = false;  // the last tick had a usable device position in this world
   bool had_two_positions_ = false;  // ... and the one before too (warm_detector extrapolates)
-  Vec3f last_hip_ = Vec3f::Zero(), hip_before_ = Vec3f::Zero();  // world, of those two ticks
+  Vec3f hip_before_ = Vec3f::Zero();  // world, the tick before the detector's last_hip()
   WarmGate warm_gate_;  // whether the next warm-up fits before its deadline
   float stiffness_scale_ = 1.0f;
   float contact_ramp_ms_ = 0.0f;
