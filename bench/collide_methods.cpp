@@ -73,7 +73,8 @@ MethodTick proxy_tick(const HapticMesh& mesh, bool& contact, Vec3f& proxy, const
 
 class HybridMethod final : public CollisionMethod {
  public:
-  HybridMethod(const HapticModel& model, const DetectorOptions& options) : detector_(model.mesh, model.grid, options) {}
+  HybridMethod(const HapticModel& model, const DetectorOptions& options)
+      : detector_(model.mesh, model.grid, options, &model.surface_cells) {}
   const char* name() const override { return "hybrid"; }
   std::string built() const override {
     const SurfaceCells& cells = detector_.surface_cells();

@@ -525,8 +525,8 @@ TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
 TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
   Scene s(make_noisy_sphere(5, 0.0f, 1));
   const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300);
-  DetectorOptions walk_only, foot;
-  foot.foot_seed_trigger_edges = 4;
+  DetectorOptions walk_only, foot;  // foot: the defaults (foot seed on, after 4 edges)
+  walk_only.foot_seed_trigger_edges = 0;
   const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, foot);
   std::printf("[ detector ] slide, 6 median edges/tick: %llu face steps with the walk alone, %llu after %u foot "
               "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
@@ -569,6 +569,38 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   EXPECT_EQ(pop_throughs, 0u);
 }
 
+// The program's detectors take the model's surface cells (built in preprocessing, kept in the
+// cache) instead of building their own: the same arrays, shared, and the same ticks as a
+// detector that built its cubes itself. Cubes of another size, or the foot seed off, do not
+// take them.
+TEST(HybridDetector, SharesTheModelsSurfaceCellsAndTicksAsWithItsOwn) {
+  Scene s(make_noisy_sphere(5, 0.0f, 1));
+  const SurfaceCells& cells = s.model.surface_cells;
+  ASSERT_FALSE(cells.empty());
+  HybridDetector shared(s.model.mesh, s.model.grid, {}, &cells), own(s.model.mesh, s.model.grid);
+  EXPECT_EQ(shared.surface_cells().arrays().slots.data(), cells.arrays().slots.data());
+  EXPECT_NE(own.surface_cells().arrays().slots.data(), cells.arrays().slots.data());
+  DetectorOptions coarser, off;
+  coarser.foot_cell_edges = 3;
+  off.foot_seed_trigger_edges = 0;
+  const HybridDetector other_size(s.model.mesh, s.model.grid, coarser, &cells), unseeded(s.model.mesh, s.model.grid, off, &cells);
+  EXPECT_NE(other_size.surface_cells().arrays().slots.data(), cells.arrays().slots.data());
+  EXPECT_EQ(other_size.surface_cells().arrays().asked_cell_size, 3 * s.model.mesh.median_edge_length());
+  EXPECT_TRUE(unseeded.surface_cells().empty());
+  const std::vector<Vec3f> hips = sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300);
+  std::uint32_t foot_seeded = 0;
+  for (const Vec3f& hip : hips) {
+    const ContactReport a = shared.detect(hip), b = own.detect(hip);
+    ASSERT_EQ(a.contact, b.contact);
+    ASSERT_EQ(a.primitive.kind, b.primitive.kind);
+    ASSERT_EQ(a.primitive.id, b.primitive.id);
+    ASSERT_EQ(a.proxy, b.proxy);
+    ASSERT_EQ(a.foot_seeded, b.foot_seeded);
+    foot_seeded += a.foot_seeded ? 1 : 0;
+  }
+  EXPECT_GE(foot_seeded, 290u);
+}
+
 // A slide of 6 median edges a tick 0.002 under the top of a slab 0.01 thick, thinner than the
 // foot seed's cubes, placed (by a lone triangle below it that sets the cubes' origin) so that
 // every cube along the way keeps a bottom face, its centroid nearer the cube's centre than the
@@ -577,8 +609,7 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
 TEST(HybridDetector, AFootSeedOnTheBackOfAThinSlabIsRefused) {
   const float thickness = 0.01f, zb = -0.5f * thickness, zt = 0.5f * thickness;
   TriangleMesh slab = test::make_slab(120, 1, thickness);
-  DetectorOptions o;
-  o.foot_seed_trigger_edges = 4;
+  DetectorOptions o;  // the foot seed on, as by default
   const float cube = o.foot_cell_edges * Scene(slab).model.mesh.median_edge_length();
   ASSERT_LT(thickness, cube);
   // The cubes' layer [L, L + cube) then holds both faces, its centre nearer the bottom. The
@@ -720,9 +751,7 @@ TEST(HybridDetector, WarmingLeavesEveryTickAsItWas) {
 
 TEST(HybridDetector, TickAllocatesNothing) {
   Scene s(make_noisy_sphere(3, 0.05f, 2));
-  DetectorOptions o;
-  o.foot_seed_trigger_edges = 4;  // off by default; its probe runs in the tick too
-  HybridDetector d(s.model.mesh, s.model.grid, o);
+  HybridDetector d(s.model.mesh, s.model.grid);  // the foot seed on, as by default: its probe runs in the tick
   std::vector<Vec3f> hips;
   for (int k = 0; k < 5000; ++k) {
     const float phi = 0.01f * static_cast<float>(k);

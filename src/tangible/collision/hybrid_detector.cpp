@@ -60,10 +60,15 @@ bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
 
 }  // namespace
 
-HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options)
+HybridDetector::HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options,
+                               const SurfaceCells* surface_cells)
     : mesh_(&mesh), grid_(&grid), options_(options), tracker_(mesh, options.tracker), clear_(grid) {
-  if (options_.foot_seed_trigger_edges > 0)
-    surface_cells_ = SurfaceCells(mesh.arrays().positions, mesh.arrays().faces, options_.foot_cell_edges * mesh.median_edge_length());
+  if (!(options_.foot_seed_trigger_edges > 0)) return;
+  const float cell_size = options_.foot_cell_edges * mesh.median_edge_length();
+  if (surface_cells != nullptr && !surface_cells->empty() && surface_cells->arrays().asked_cell_size == cell_size)
+    surface_cells_ = *surface_cells;  // shares the model's arrays
+  else
+    surface_cells_ = SurfaceCells(mesh.arrays().positions, mesh.arrays().faces, cell_size);
 }
 
 void HybridDetector::reset(const Vec3f& hip) noexcept {

@@ -115,16 +115,14 @@ struct DetectorOptions {
   // instead of a walk over every face the motion crossed (a face step each, a memory latency
   // each when the caches are cold), so a slow slide on a fine mesh costs about what it does on
   // a coarse one. An empty cube, a face turned away, or no collision from it: the seed above,
-  // then the straight walk, as without it. <= 0 turns it off (and SurfaceCells is not built).
-  // Off by default: the detector builds its SurfaceCells at construction (1.1 s and 64 MiB at
-  // 10M faces), and a servo world, with its detector, is built at every view switch and zoom
-  // step, and on the benchmark's slides at 10M it cut the face steps of a slow slide 2.6x
-  // but moved the time by less than the machine's noise (docs/benchmarks.md). 4 is the value
-  // measured there.
-  float foot_seed_trigger_edges = 0.0f;
+  // then the straight walk, as without it. <= 0 turns it off. The cubes come from the model
+  // (built in preprocessing, kept in the cache: HapticModel::surface_cells) when their size is
+  // the one asked; otherwise the detector builds its own at construction (1.1 s and 64 MiB at
+  // 10M faces). 4: measured on the benchmark's slides (docs/benchmarks.md), not swept.
+  float foot_seed_trigger_edges = 4.0f;
   // The edge of SurfaceCells' cubes, in median edge lengths (<= 0: no cubes, no foot seed).
   // A foot deeper than seed_max_edges is not looked up, as for the seed below.
-  float foot_cell_edges = 2.0f;
+  float foot_cell_edges = kSurfaceCellEdges;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
   float seed_min_normal_dot = 0.5f;
@@ -208,7 +206,11 @@ struct DetectorOptions {
 class HybridDetector {
  public:
   // `mesh` and `grid` (built over the same positions and faces) must outlive the detector.
-  HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options = {});
+  // `surface_cells`, when given, are the mesh's own (HapticModel::surface_cells); the detector
+  // shares them (no copy) when they have the cube size the options ask for, and builds its
+  // own otherwise (only when the foot seed is on).
+  HybridDetector(const HapticMesh& mesh, const UniformGrid& grid, const DetectorOptions& options = {},
+                 const SurfaceCells* surface_cells = nullptr);
 
   // Starts in free space with the HIP at `hip` (the next detect() walks from there).
   void reset(const Vec3f& hip) noexcept;
@@ -263,7 +265,7 @@ class HybridDetector {
   DetectorOptions options_;
   ActivePrimitiveTracker tracker_;
   ClearBlocks clear_;  // built at construction from the grid
-  SurfaceCells surface_cells_;  // built at construction when foot_seed_trigger_edges > 0
+  SurfaceCells surface_cells_;  // when foot_seed_trigger_edges > 0: shared with the model, or built
   bool started_ = false;
   bool in_contact_ = false;
   PrimitiveRef active_;

@@ -62,7 +62,8 @@ std::uint64_t prefault(const HapticModel& model) noexcept {
   const UniformGrid::Arrays& g = model.grid.arrays();
   return touch(m.positions) + touch(m.vertex_normals) + touch(m.faces) + touch(m.face_normals) + touch(m.face_edges) +
          touch(m.edges) + touch(m.edge_normals) + touch(m.edge_flags) + touch(m.vertex_face_offsets) +
-         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(m.face_neighbors) + touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets);
+         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(m.face_neighbors) +
+         touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets) + touch(model.surface_cells.arrays().slots);
 }
 
 void use_least_timer_slack() noexcept {
@@ -82,7 +83,7 @@ ServoWorld::ServoWorld(std::shared_ptr<const HapticModel> model_in, const Device
     : model(std::move(model_in)),
       mapping(mapping_in),
       force_params(params_for_world(params, mapping_in)),
-      detector(model->mesh, model->grid, detector_options),
+      detector(model->mesh, model->grid, detector_options, &model->surface_cells),
       force_model(model->mesh, params_for_model(params, mapping_in)) {
   [[maybe_unused]] volatile std::uint64_t sink = prefault(*model);
 }

@@ -33,7 +33,7 @@ constexpr std::uint64_t kAlignment = 64;
 
 enum class SectionId : std::uint32_t {
   kPositions, kVertexNormals, kFaces, kFaceNormals, kFaceEdges, kEdges, kEdgeNormals, kEdgeFlags,
-  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kFaceNeighbors, kGridSlots, kGridCellFaces, kGridSubOffsets, kCount
+  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kFaceNeighbors, kGridSlots, kGridCellFaces, kGridSubOffsets, kSurfaceCellSlots, kCount
 };
 constexpr std::uint32_t kSectionCount = static_cast<std::uint32_t>(SectionId::kCount);
 
@@ -50,7 +50,12 @@ struct CacheScalars {
   std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
   std::uint32_t clean[10];     // CleanReport, field order
   std::uint32_t topology[6];   // TopologyReport, field order
+  double surface_origin[3];    // SurfaceCells::Arrays
+  float surface_cell_size, surface_asked_cell_size;
+  std::uint32_t surface_dims[3], surface_reserved;
+  std::uint64_t surface_cubes;
 };
+static_assert(sizeof(CacheScalars) == 224, "no padding: the header checksum covers every byte");
 
 struct CacheHeader {
   char magic[8];
@@ -131,6 +136,7 @@ std::vector<SectionSource> sections_of(const HapticModel& m) {
       {as_bytes_of(a.face_neighbors), 4},
       {as_bytes_of(g.slots), sizeof(GridSlot)}, {as_bytes_of(g.cell_faces), 4},
       {as_bytes_of(g.sub_offsets), 4},
+      {as_bytes_of(m.surface_cells.arrays().slots), sizeof(SurfaceCellSlot)},
   };
 }
 
@@ -165,6 +171,14 @@ CacheScalars scalars_of(const HapticModel& m) {
   const std::uint32_t topology[6] = {t.edges, t.boundary_edges, t.nonmanifold_edges,
                                      t.inconsistent_orientation_edges, t.components, t.faces_flipped};
   std::memcpy(s.topology, topology, sizeof topology);
+  const SurfaceCells::Arrays& surface = m.surface_cells.arrays();
+  for (int i = 0; i < 3; ++i) {
+    s.surface_origin[i] = surface.origin[i];
+    s.surface_dims[i] = surface.dims[i];
+  }
+  s.surface_cell_size = surface.cell_size;
+  s.surface_asked_cell_size = surface.asked_cell_size;
+  s.surface_cubes = surface.cubes;
   return s;
 }
 
@@ -416,9 +430,51 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
     return corrupt(path, grid_at, "grid table is inconsistent");
   if (!all_below(g.cell_faces, F)) return corrupt(path, grid_at, "grid face id out of range");
 
+  // Surface cells: a probe ends at a free slot, so one must be left; every kept face in range.
+  SurfaceCells::Arrays c;
+  {
+    const auto& b = section[static_cast<std::uint32_t>(SectionId::kSurfaceCellSlots)];
+    c.slots = std::span<const SurfaceCellSlot>(reinterpret_cast<const SurfaceCellSlot*>(b.data()), b.size() / sizeof(SurfaceCellSlot));
+  }
+  for (int i = 0; i < 3; ++i) {
+    c.origin[i] = sc.surface_origin[i];
+    c.dims[i] = sc.surface_dims[i];
+  }
+  c.cell_size = sc.surface_cell_size;
+  c.asked_cell_size = sc.surface_asked_cell_size;
+  c.cubes = sc.surface_cubes;
+  const std::uint64_t cells_at = table[static_cast<std::uint32_t>(SectionId::kSurfaceCellSlots)].offset;
+  if (!c.slots.empty()) {
+    const bool frame = std::isfinite(c.origin[0]) && std::isfinite(c.origin[1]) && std::isfinite(c.origin[2]) &&
+                       std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
+    const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
+                      c.dims[2] - 1 < kMaxSurfaceCubesPerAxis - 1;  // 1 .. 2^21 - 1 each
+    if (!std::has_single_bit(c.slots.size()) || !frame || !dims || 2 * c.cubes > c.slots.size())
+      return corrupt(path, cells_at, "surface cell parameters out of range");
+    const std::uint64_t mask = kMaxSurfaceCubesPerAxis - 1;
+    const bool slots_valid = all_of_range(c.slots.size(), [&](std::size_t i) {
+      const SurfaceCellSlot& slot = c.slots[i];
+      return slot.key == kEmptySurfaceCell ||
+             ((slot.key >> 63) == 0 && (slot.key & mask) < c.dims[0] && ((slot.key >> 21) & mask) < c.dims[1] &&
+              ((slot.key >> 42) & mask) < c.dims[2] && slot.face < F);
+    });
+    if (!slots_valid) return corrupt(path, cells_at, "surface cell out of range");
+    const std::uint64_t kept = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, c.slots.size(), kCheckGrain), std::uint64_t{0},
+        [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t n) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) n += c.slots[i].key != kEmptySurfaceCell ? 1 : 0;
+          return n;
+        },
+        [](std::uint64_t x, std::uint64_t y) { return x + y; });
+    if (kept != c.cubes) return corrupt(path, cells_at, "surface cell table is inconsistent");
+  } else if (c.cubes != 0) {
+    return corrupt(path, cells_at, "surface cell table is inconsistent");
+  }
+
   HapticModel model;
   model.mesh = HapticMesh(a, owner);
-  model.grid = UniformGrid(g, std::move(owner));
+  model.grid = UniformGrid(g, owner);
+  model.surface_cells = SurfaceCells(c, std::move(owner));
   PrepReport& r = model.report;
   std::uint32_t* clean_fields[10] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
                                      &r.clean.duplicate_vertices, &r.clean.faces_removed_duplicate_vertices,
@@ -440,7 +496,8 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   r.grid.leaf_cells = g.leaf_cells;
   r.grid.finest_cell_size = model.grid.finest_cell_size();
   r.grid.bytes = model.grid.bytes();
-  r.bytes_total = model.mesh.bytes() + r.grid.bytes;
+  r.surface_cells_bytes = model.surface_cells.bytes();
+  r.bytes_total = model.mesh.bytes() + r.grid.bytes + r.surface_cells_bytes;
   return model;
 }
 

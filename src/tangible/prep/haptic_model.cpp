@@ -60,6 +60,11 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   timer.start("grid");
   GridBuildReport grid_report;
   model.grid = build_uniform_grid(model.mesh.arrays().positions, model.mesh.arrays().faces, options.grid, &grid_report);
+  if (options.surface_cell_edges > 0) {
+    timer.start("surface cells");
+    model.surface_cells = SurfaceCells(model.mesh.arrays().positions, model.mesh.arrays().faces,
+                                       options.surface_cell_edges * model.mesh.median_edge_length());
+  }
   timer.finish();
 
   const auto& g = model.grid.arrays();
@@ -75,7 +80,8 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   report.grid.leaf_cells = g.leaf_cells;
   report.grid.finest_cell_size = model.grid.finest_cell_size();
   report.grid.bytes = model.grid.bytes();
-  report.bytes_total = model.mesh.bytes() + report.grid.bytes;
+  report.surface_cells_bytes = model.surface_cells.bytes();
+  report.bytes_total = model.mesh.bytes() + report.grid.bytes + report.surface_cells_bytes;
   return model;
 }
 

@@ -12,6 +12,7 @@
 #include "tangible/mesh/build_haptic_mesh.h"
 #include "tangible/mesh/clean.h"
 #include "tangible/mesh/haptic_mesh.h"
+#include "tangible/spatial/surface_cells.h"
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
@@ -35,13 +36,15 @@ struct PrepReport {
   CleanReport clean;
   TopologyReport topology;
   GridStats grid;
-  std::uint64_t bytes_total = 0;                         // mesh + grid arrays
+  std::uint64_t surface_cells_bytes = 0;
+  std::uint64_t bytes_total = 0;                         // mesh + grid + surface cells
   std::vector<std::pair<std::string, double>> seconds;  // per step, in order
 };
 
 struct HapticModel {
   HapticMesh mesh;
   UniformGrid grid;
+  SurfaceCells surface_cells;  // cubes of surface_cell_edges median edges: the detector's foot seed
   PrepReport report;
 };
 
@@ -49,11 +52,12 @@ struct PrepOptions {
   CleanOptions clean;
   bool orient = false;  // make orientation consistent per component
   GridBuildOptions grid;
+  float surface_cell_edges = kSurfaceCellEdges;  // <= 0: no surface cells (the detector builds its own)
   // Called at the start of each step with its name ("read", "clean", ...); may be empty.
   std::function<void(const std::string& step)> on_step;
 };
 
-// Clean, orient (if asked), build connectivity and normals, build the grid.
+// Clean, orient (if asked), build connectivity and normals, build the grid and the surface cells.
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options);
 
 // A .tgc cache (by its magic) is loaded; any other file is read as a mesh and preprocessed.

@@ -4,12 +4,65 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
 namespace {
-constexpr std::uint32_t kMaxCubesPerAxis = 1u << 21;
+
+using Slot = SurfaceCellSlot;
+
+// The cube of p (and its centre, when asked); false outside the cubes or for NaN.
+bool key_of(const SurfaceCells::Arrays& a, const Vec3f& p, std::uint64_t& key, Vec3f* centre = nullptr) noexcept {
+  key = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double u = std::floor((static_cast<double>(p[i]) - a.origin[i]) / a.cell_size);
+    if (!(u >= 0 && u < static_cast<double>(a.dims[i]))) return false;  // outside, or NaN
+    key |= static_cast<std::uint64_t>(u) << (21 * i);
+    if (centre != nullptr) (*centre)[i] = static_cast<float>(a.origin[i] + (u + 0.5) * a.cell_size);
+  }
+  return true;
+}
+
+// The table while it is built: grows by doubling, keeps the load factor at or below 0.5.
+struct Table {
+  std::vector<Slot> slots;
+  std::size_t used = 0;
+
+  void insert(std::uint64_t key, FaceId face, float distance2) {
+    const std::size_t mask = slots.size() - 1;
+    for (std::size_t i = grid_cell_hash(key) & mask;; i = (i + 1) & mask) {
+      Slot& s = slots[i];
+      if (s.key == kEmptySurfaceCell) {
+        if (2 * (used + 1) > slots.size()) {  // a new cube
+          grow();
+          insert(key, face, distance2);
+          return;
+        }
+        s = {key, face, distance2};
+        ++used;
+        return;
+      }
+      if (s.key != key) continue;
+      if (distance2 < s.centre_distance2 || (distance2 == s.centre_distance2 && face < s.face)) {
+        s.face = face;
+        s.centre_distance2 = distance2;
+      }
+      return;
+    }
+  }
+
+  void grow() {
+    std::vector<Slot> previous(2 * slots.size(), Slot{kEmptySurfaceCell, kInvalidId, 0});
+    previous.swap(slots);
+    used = 0;
+    for (const Slot& s : previous)
+      if (s.key != kEmptySurfaceCell) insert(s.key, s.face, s.centre_distance2);
+  }
+};
+
 }  // namespace
 
 SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std::uint32_t> faces, float cell_size) {
@@ -35,78 +88,43 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
   // coordinate (a floor, a plinth's base) then lies in the middle of a layer of cubes, and a
   // point a rounding error either side of it finds the sheet's cube.
   double size = cell_size;
-  while ((hi[0] - lo[0]) / size >= kMaxCubesPerAxis - 3 || (hi[1] - lo[1]) / size >= kMaxCubesPerAxis - 3 ||
-         (hi[2] - lo[2]) / size >= kMaxCubesPerAxis - 3)
+  while ((hi[0] - lo[0]) / size >= kMaxSurfaceCubesPerAxis - 3 || (hi[1] - lo[1]) / size >= kMaxSurfaceCubesPerAxis - 3 ||
+         (hi[2] - lo[2]) / size >= kMaxSurfaceCubesPerAxis - 3)
     size *= 2;
-  cell_size_ = static_cast<float>(size);
-  for (int a = 0; a < 3; ++a) {
-    origin_[a] = lo[a] - 0.5 * cell_size_;
-    dims_[a] = static_cast<std::uint32_t>((hi[a] - origin_[a]) / cell_size_) + 1;
+  Arrays a;
+  a.asked_cell_size = cell_size;
+  a.cell_size = static_cast<float>(size);
+  for (int i = 0; i < 3; ++i) {
+    a.origin[i] = lo[i] - 0.5 * a.cell_size;
+    a.dims[i] = static_cast<std::uint32_t>((hi[i] - a.origin[i]) / a.cell_size) + 1;
   }
 
   // A cube of twice the median edge holds about ten centroids: start at a sixteenth and grow.
-  slots_.assign(std::bit_ceil(std::max<std::size_t>(16, face_count / 16)), Slot{kEmpty, kInvalidId, 0});
+  auto table = std::make_shared<Table>();
+  table->slots.assign(std::bit_ceil(std::max<std::size_t>(16, face_count / 16)), Slot{kEmptySurfaceCell, kInvalidId, 0});
   for (std::size_t f = 0; f < face_count; ++f) {
-    const float *a = corner(f, 0), *b = corner(f, 1), *c = corner(f, 2);
-    if (a == nullptr || b == nullptr || c == nullptr) continue;
-    const Vec3f centroid = (Vec3f(a[0], a[1], a[2]) + Vec3f(b[0], b[1], b[2]) + Vec3f(c[0], c[1], c[2])) / 3.0f;
+    const float *p = corner(f, 0), *q = corner(f, 1), *r = corner(f, 2);
+    if (p == nullptr || q == nullptr || r == nullptr) continue;
+    const Vec3f centroid = (Vec3f(p[0], p[1], p[2]) + Vec3f(q[0], q[1], q[2]) + Vec3f(r[0], r[1], r[2])) / 3.0f;
     std::uint64_t key = 0;
     Vec3f centre;
-    if (!key_of(centroid, key, &centre)) continue;
-    insert(key, static_cast<FaceId>(f), (centroid - centre).squaredNorm());
+    if (!key_of(a, centroid, key, &centre)) continue;
+    table->insert(key, static_cast<FaceId>(f), (centroid - centre).squaredNorm());
   }
-}
-
-bool SurfaceCells::key_of(const Vec3f& p, std::uint64_t& key, Vec3f* centre) const noexcept {
-  key = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double u = std::floor((static_cast<double>(p[a]) - origin_[a]) / cell_size_);
-    if (!(u >= 0 && u < static_cast<double>(dims_[a]))) return false;  // outside, or NaN
-    key |= static_cast<std::uint64_t>(u) << (21 * a);
-    if (centre != nullptr) (*centre)[a] = static_cast<float>(origin_[a] + (u + 0.5) * cell_size_);
-  }
-  return true;
-}
-
-void SurfaceCells::insert(std::uint64_t key, FaceId face, float distance2) {
-  const std::size_t mask = slots_.size() - 1;
-  for (std::size_t i = grid_cell_hash(key) & mask;; i = (i + 1) & mask) {
-    Slot& s = slots_[i];
-    if (s.key == kEmpty) {
-      if (2 * (cubes_ + 1) > slots_.size()) {  // a new cube: keep the load factor at or below 0.5
-        grow();
-        insert(key, face, distance2);
-        return;
-      }
-      s = {key, face, distance2};
-      ++cubes_;
-      return;
-    }
-    if (s.key != key) continue;
-    if (distance2 < s.centre_distance2 || (distance2 == s.centre_distance2 && face < s.face)) {
-      s.face = face;
-      s.centre_distance2 = distance2;
-    }
-    return;
-  }
-}
-
-void SurfaceCells::grow() {
-  std::vector<Slot> previous(2 * slots_.size(), Slot{kEmpty, kInvalidId, 0});
-  previous.swap(slots_);
-  cubes_ = 0;
-  for (const Slot& s : previous)
-    if (s.key != kEmpty) insert(s.key, s.face, s.centre_distance2);
+  a.slots = table->slots;
+  a.cubes = table->used;
+  a_ = a;
+  owner_ = std::move(table);
 }
 
 FaceId SurfaceCells::face_near(const Vec3f& p) const noexcept {
   std::uint64_t key = 0;
-  if (slots_.empty() || !key_of(p, key)) return kInvalidId;
-  const std::size_t mask = slots_.size() - 1;
+  if (a_.slots.empty() || !key_of(a_, p, key)) return kInvalidId;
+  const std::size_t mask = a_.slots.size() - 1;
   for (std::size_t i = grid_cell_hash(key) & mask;; i = (i + 1) & mask) {
-    const Slot& s = slots_[i];
+    const Slot& s = a_.slots[i];
     if (s.key == key) return s.face;
-    if (s.key == kEmpty) return kInvalidId;  // the load factor leaves free slots: the probe ends
+    if (s.key == kEmptySurfaceCell) return kInvalidId;  // free slots are left (checked on load): the probe ends
   }
 }
 

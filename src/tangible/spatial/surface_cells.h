@@ -4,51 +4,63 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
-#include <vector>
 
 #include "tangible/core/types.h"
 
 namespace tangible {
 
+struct SurfaceCellSlot {
+  std::uint64_t key;  // ix | iy << 21 | iz << 42; kEmptySurfaceCell when free
+  FaceId face;
+  float centre_distance2;  // of the face's centroid to the cube's centre (the build's choice)
+};
+inline constexpr std::uint64_t kEmptySurfaceCell = ~std::uint64_t{0};
+inline constexpr std::uint32_t kMaxSurfaceCubesPerAxis = 1u << 21;
+// The cubes' edge in median edge lengths that preprocessing builds and the detector's foot seed
+// asks for by default: two edges hold about ten centroids, so nearly every cube on the surface
+// keeps a face and the face kept lies within a cube of the point asked.
+inline constexpr float kSurfaceCellEdges = 2.0f;
+
 // Cubes of cell_size over the box of the referenced vertices, from half a cube below it; a cube
 // is kept when some face's centroid lies in it, with the face whose centroid is nearest the
 // cube's centre (ties to the smaller id), so the result does not depend on the face order. Open addressing, power-of-two
 // capacity, load factor <= 0.5; 16 bytes a slot (figures for the benchmark meshes in
-// docs/benchmarks.md).
+// docs/benchmarks.md). Built in preprocessing and kept in the .tgc cache, so that a detector
+// takes it over (a copy of two pointers) instead of building it (1.1 s at 10M faces).
 class SurfaceCells {
  public:
+  struct Arrays {
+    std::span<const SurfaceCellSlot> slots;  // empty, or a power of two with free slots left
+    std::array<double, 3> origin{};
+    float cell_size = 0;        // the cubes' edge (asked_cell_size, doubled where the box needed it)
+    float asked_cell_size = 0;  // what the build was asked for: a detector compares its own wish with it
+    std::array<std::uint32_t, 3> dims{};  // each below kMaxSurfaceCubesPerAxis
+    std::uint64_t cubes = 0;              // slots in use
+  };
+
   SurfaceCells() = default;
   // `positions` (3 floats per vertex) and `faces` (3 vertex ids each). A cell_size that is not
   // positive and finite, or no face, gives an empty index (face_near answers kInvalidId).
   // Cubes per axis stay below 2^21: the size grows by doubling where the box needs it.
   SurfaceCells(std::span<const float> positions, std::span<const std::uint32_t> faces, float cell_size);
+  // Over arrays kept alive by `owner` (a mapped cache), checked by whoever made them (load_cache).
+  SurfaceCells(const Arrays& arrays, std::shared_ptr<const void> owner) : a_(arrays), owner_(std::move(owner)) {}
 
   // The face kept for the cube that holds p; kInvalidId for an empty cube, a point outside the
   // box or one that is not finite. One hash probe (and linear probing after it); no allocation.
   FaceId face_near(const Vec3f& p) const noexcept;
 
-  float cell_size() const { return cell_size_; }
-  std::size_t cubes() const { return cubes_; }
-  std::size_t bytes() const { return slots_.size() * sizeof(Slot); }
+  const Arrays& arrays() const { return a_; }
+  bool empty() const { return a_.slots.empty(); }
+  float cell_size() const { return a_.cell_size; }
+  std::size_t cubes() const { return a_.cubes; }
+  std::size_t bytes() const { return a_.slots.size_bytes(); }
 
  private:
-  struct Slot {
-    std::uint64_t key;  // ix | iy << 21 | iz << 42; kEmpty when free
-    FaceId face;
-    float centre_distance2;  // of the face's centroid to the cube's centre (the build's choice)
-  };
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  // The key of p's cube (and its centre, when asked); false outside the cubes or for NaN.
-  bool key_of(const Vec3f& p, std::uint64_t& key, Vec3f* centre = nullptr) const noexcept;
-  void insert(std::uint64_t key, FaceId face, float distance2);
-  void grow();  // doubles the table
-
-  std::vector<Slot> slots_;
-  std::size_t cubes_ = 0;
-  std::array<double, 3> origin_{};
-  float cell_size_ = 0;
-  std::array<std::uint32_t, 3> dims_{};
+  Arrays a_;
+  std::shared_ptr<const void> owner_;
 };
 
 }  // namespace tangible
