@@ -27,7 +27,8 @@ void register_prep(CLI::App& app, int& exit_code) {
   verb->add_flag("--quiet", args->quiet, "No progress line");
   verb->add_flag("--json", args->json, "Print the report as one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    ProgressLine progress(!args->quiet, args->orient ? 5 : 4);
+    // read, clean, (orient,) vertex order, topology, grid, surface cells, (write cache)
+    ProgressLine progress(!args->quiet, (args->orient ? 7 : 6) + (args->output.empty() ? 0 : 1));
     PrepOptions options;
     options.clean.weld_eps = args->weld_eps;
     options.orient = args->orient;
@@ -61,12 +62,14 @@ void register_prep(CLI::App& app, int& exit_code) {
           "{}: {} vertices, {} faces in; {} duplicate groups ({} duplicates), removed {} faces with duplicate "
           "vertices, {} zero-area, {} duplicate faces\n"
           "  {} vertices, {} faces, {} edges ({} boundary, {} non-manifold, {} inconsistent orientation)\n"
-          "  grid {}x{}x{}, cell {:.4g}, at most {} faces per cell, {:.1f} MB; total {:.1f} MB ({:.0f} B/face); {:.2f} s\n",
+          "  grid {}x{}x{}, cell {:.4g}, at most {} faces per cell, {:.1f} MB; surface cells {} cubes of {:.4g}, "
+          "{:.1f} MB; total {:.1f} MB ({:.0f} B/face); {:.2f} s\n",
           args->input, r.clean.vertices_in, r.clean.faces_in, r.clean.duplicate_groups, r.clean.duplicate_vertices,
           r.clean.faces_removed_duplicate_vertices, r.clean.faces_removed_zero_area, r.clean.faces_removed_duplicate,
           model->mesh.vertex_count(), model->mesh.face_count(), model->mesh.edge_count(), r.topology.boundary_edges,
           r.topology.nonmanifold_edges, r.topology.inconsistent_orientation_edges, r.grid.dims[0], r.grid.dims[1],
           r.grid.dims[2], r.grid.cell_size, r.grid.max_faces_per_cell, double(r.grid.bytes) / 1e6,
+          model->surface_cells.cubes(), model->surface_cells.cell_size(), double(r.surface_cells_bytes) / 1e6,
           double(r.bytes_total) / 1e6, double(r.bytes_total) / std::max(1u, model->mesh.face_count()), total);
       if (!args->output.empty()) std::cerr << "  wrote " << args->output << "\n";
     }
