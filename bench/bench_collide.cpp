@@ -143,17 +143,19 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
       "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
-      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{}\n\n",
+      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{}; models {}\n\n",
       options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
       options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
       options.hybrid.seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_trigger_edges,
-      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)");
+      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)",
+      options.huge_pages ? "copied onto huge pages" : "mapped from their caches");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows;
   for (double millions : options.sizes_millions) {
-    Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir);
+    Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir,
+                                                  options.huge_pages ? CacheMemory::kHugePages : CacheMemory::kMapped);
     if (!model) {
       std::cerr << "tangible-bench: " << model.error().message() << "\n";
       return 2;
@@ -169,9 +171,16 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     methods.push_back(make_empty_tick_method());
     const auto built_at = std::chrono::steady_clock::now();
     methods.push_back(make_hybrid_method(*model, options.hybrid));
-    setup += fmt::format("| {} | {:.0f} | {} |\n", faces,
+    // A loaded cache's arrays lie in one block, from the positions (its first section) to the
+    // surface cells (its last).
+    const auto* first = reinterpret_cast<const std::byte*>(model->mesh.arrays().positions.data());
+    const auto* last = reinterpret_cast<const std::byte*>(model->surface_cells.arrays().slots.data()) +
+                       model->surface_cells.bytes();
+    const bool one_block = first < last && std::uint64_t(last - first) <= 2 * model->report.bytes_total;
+    setup += fmt::format("| {} | {:.0f} | {} | {:.0f} | {} |\n", faces,
                          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count(),
-                         methods.back()->built());
+                         methods.back()->built(), double(model->report.bytes_total) / (1 << 20),
+                         one_block ? fmt::format("{:.0f}", huge_mib_in(first, last)) : std::string("-"));
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)
@@ -235,8 +244,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "after the run; a rough judge on an open, rough mesh, and the rule the baselines' proxy keeps "
                "contact by). empty-tick: a method that does nothing, timed the same way: the floor the clock, the "
                "call and the machine put under every row.\n";
-  std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks and surface cells, on top of the "
-               "loaded model):\n\n| faces | built in ms | what |\n|---:|---:|---|\n"
+  std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks, and surface cells unless it "
+               "shares the model's, on top of the loaded model), and the model's memory (huge pages: what the kernel "
+               "gave the mapping that holds the model's arrays, from /proc/self/smaps):\n\n| faces | built in ms | what "
+               "| model MiB | MiB on huge pages |\n|---:|---:|---|---:|---:|\n"
             << setup;
   if (!cold_rows.empty())
     std::cout << "\nThis machine's cold load (tangible-bench latency, in this run): ns per load of a chain of "

@@ -23,6 +23,7 @@ struct CollideBenchOptions {
   // the method at the extrapolated HIP there (ServoConfig::spin_ns); <= 0: no warmed rows.
   double warm_spin_us = 100.0;
   bool plot = true;
+  bool huge_pages = false;  // the model copied onto huge pages (CacheMemory::kHugePages), not mapped
   DetectorOptions hybrid;  // the hybrid detector's options (default: the library's)
 };
 

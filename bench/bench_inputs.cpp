@@ -25,12 +25,13 @@ Status make_input(const TriangleMesh& base, std::uint64_t faces, const std::stri
   return write_ply(path, mesh);
 }
 
-Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions, const std::string& work_dir) {
+Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions, const std::string& work_dir,
+                                      CacheMemory memory) {
   std::filesystem::create_directories(work_dir);
   const auto faces = static_cast<std::uint64_t>(std::llround(millions * 1e6));
   const std::string cache = cache_path(work_dir, faces);
   if (std::filesystem::exists(cache)) {
-    Expected<HapticModel> loaded = load_cache(cache);
+    Expected<HapticModel> loaded = load_cache(cache, memory);
     if (loaded) return loaded;
   }
   const std::string input = input_path(work_dir, faces);
@@ -42,7 +43,7 @@ Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions,
   if (!model) return model;
   Status saved = save_cache(cache, *model);
   if (!saved) return saved.error();
-  return model;
+  return memory == CacheMemory::kMapped ? std::move(model) : load_cache(cache, memory);
 }
 
 }  // namespace tangible::bench

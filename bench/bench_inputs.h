@@ -8,6 +8,7 @@
 
 #include "tangible/core/expected.h"
 #include "tangible/io/mesh_file.h"
+#include "tangible/prep/cache.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::bench {
@@ -20,7 +21,8 @@ std::string cache_path(const std::string& work_dir, std::uint64_t faces);
 Status make_input(const TriangleMesh& base, std::uint64_t faces, const std::string& path);
 
 // The preprocessed model for a size: loaded from its cache when present, else made (PLY,
-// preprocessing, cache).
-Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions, const std::string& work_dir);
+// preprocessing, cache), and then loaded from it (so that `memory` holds either way).
+Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions, const std::string& work_dir,
+                                      CacheMemory memory = CacheMemory::kMapped);
 
 }  // namespace tangible::bench

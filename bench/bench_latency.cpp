@@ -51,26 +51,26 @@ class PageBuffer {
   std::uint64_t* data_ = nullptr;
 };
 
-// MiB of the mapping that holds `p` that the kernel backs with huge pages (/proc/self/smaps).
-double huge_mib_at(const void* p) {
+}  // namespace
+
+double huge_mib_in(const void* begin, const void* end) {
   std::ifstream smaps("/proc/self/smaps");
-  const auto addr = reinterpret_cast<std::uintptr_t>(p);
+  const auto first = reinterpret_cast<std::uintptr_t>(begin), last = reinterpret_cast<std::uintptr_t>(end);
   std::string line;
-  bool inside = false;
+  bool overlaps = false;
+  double mib = 0;
   while (std::getline(smaps, line)) {
     std::uintptr_t lo = 0, hi = 0;
     char dash = 0;
     std::istringstream head(line);
     if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
-      inside = lo <= addr && addr < hi;
+      overlaps = lo < std::max(last, first + 1) && first < hi;
       continue;
     }
-    if (inside && line.rfind("AnonHugePages:", 0) == 0) return std::stod(line.substr(14)) / 1024.0;
+    if (overlaps && line.rfind("AnonHugePages:", 0) == 0) mib += std::stod(line.substr(14)) / 1024.0;
   }
-  return 0;
+  return mib;
 }
-
-}  // namespace
 
 ColdLoadCost measure_cold_load(std::size_t bytes, bool huge, const LatencyBenchOptions& o) {
   ColdLoadCost row;
@@ -86,7 +86,7 @@ ColdLoadCost measure_cold_load(std::size_t bytes, bool huge, const LatencyBenchO
   std::shuffle(order.begin(), order.end(), std::mt19937_64(42));
   for (std::size_t i = 0; i < lines; ++i) a[order[i] * step] = order[(i + 1) % lines] * step;
   order = {};
-  row.huge_mib = huge_mib_at(a);
+  row.huge_mib = huge_mib_in(a, a + bytes / sizeof(std::uint64_t));
 
   std::uint64_t at = 0;
   std::vector<double> ns;

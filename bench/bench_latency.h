@@ -33,6 +33,10 @@ struct ColdLoadCost {
 // pages or kept off them. All zero when the buffer cannot be mapped.
 ColdLoadCost measure_cold_load(std::size_t bytes, bool huge_pages, const LatencyBenchOptions& options);
 
+// MiB of the mappings that overlap [begin, end) that the kernel backs with huge pages
+// (/proc/self/smaps: a range advised for them is its own mapping, apart from its ends).
+double huge_mib_in(const void* begin, const void* end);
+
 int run_latency_benchmark(const LatencyBenchOptions& options);
 
 }  // namespace tangible::bench

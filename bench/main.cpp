@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--warm-spin-us", collide.warm_spin_us,
                           "Warmed rows: spin this long before each deadline and warm the method there (0: no warmed rows)");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
+  collide_cmd->add_flag("--huge-pages", collide.huge_pages,
+                        "Load each model's cache into memory on transparent huge pages instead of mapping it");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
 
   LatencyBenchOptions latency;

@@ -569,6 +569,30 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   EXPECT_EQ(pop_throughs, 0u);
 }
 
+// The seeds are for moves across the surface. A push straight into a sheet, 30 median edges in
+// one tick, keeps tracking on the active primitive (no seed, no grid walk: the foot did not
+// move); the same distance across the sheet, 0.02 edges under it, starts from a seed. Both give
+// the closest feature of the brute-force search.
+TEST(HybridDetector, APushIntoTheSurfaceSeedsNothingAndASlideAcrossDoes) {
+  Scene s(test::make_sheet(200, -1, -1, 2, 0));
+  const float edge = s.model.mesh.median_edge_length();
+  for (const bool across : {false, true}) {
+    HybridDetector d(s.model.mesh, s.model.grid);
+    const Vec3f start(0.013f, 0.021f, 0.5f * edge);
+    d.reset(start);
+    ASSERT_TRUE(d.detect(Vec3f(start.x(), start.y(), -0.02f * edge)).contact);
+    const Vec3f to = across ? Vec3f(start.x() + 30 * edge, start.y(), -0.02f * edge) : Vec3f(start.x(), start.y(), -30 * edge);
+    const ContactReport r = d.detect(to);
+    ASSERT_TRUE(r.contact) << across;
+    EXPECT_EQ(r.seed_face != kInvalidId, across);
+    EXPECT_EQ(r.cells_visited, 0u) << across;  // no grid walk: the push tracks, the slide's seed is the foot's cube
+    EXPECT_TRUE(r.foot_seeded == across);
+    EXPECT_NEAR(r.proxy.z(), 0.0f, 1e-6f);
+    EXPECT_NEAR(r.proxy.x(), to.x(), 1e-5f);
+    EXPECT_NEAR(r.proxy.y(), to.y(), 1e-5f);
+  }
+}
+
 // The program's detectors take the model's surface cells (built in preprocessing, kept in the
 // cache) instead of building their own: the same arrays, shared, and the same ticks as a
 // detector that built its cubes itself. Cubes of another size, or the foot seed off, do not
@@ -750,7 +774,7 @@ TEST(HybridDetector, WarmingLeavesEveryTickAsItWas) {
 }
 
 TEST(HybridDetector, TickAllocatesNothing) {
-  Scene s(make_noisy_sphere(3, 0.05f, 2));
+  Scene s(make_noisy_sphere(4, 0.05f, 2));  // fine enough that 20 edges a tick are mostly across the surface
   HybridDetector d(s.model.mesh, s.model.grid);  // the foot seed on, as by default: its probe runs in the tick
   std::vector<Vec3f> hips;
   for (int k = 0; k < 5000; ++k) {

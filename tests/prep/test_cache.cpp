@@ -294,6 +294,25 @@ TEST(ParseCache, EqualsLoadCacheOfTheSameFile) {
   EXPECT_EQ(loaded->report.bytes_total, parsed->report.bytes_total);
 }
 
+// A cache loaded into memory of its own (on huge pages where the kernel gives them) holds the
+// same model as the mapped one, and does not read the file after the load.
+TEST(Cache, LoadedOntoHugePagesIsTheSameModelAndOutlivesTheFile) {
+  test::TempDir dir;
+  const HapticModel model = small_model();
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
+  Expected<HapticModel> copied = load_cache(dir.file("m.tgc"), CacheMemory::kHugePages);
+  ASSERT_TRUE(copied.has_value()) << copied.error().message();
+  write_bytes(dir.file("m.tgc"), std::string(read_bytes(dir.file("m.tgc")).size(), '\xEE'));
+  std::filesystem::remove(dir.file("m.tgc"));
+  EXPECT_TRUE(same(model.mesh.arrays().positions, copied->mesh.arrays().positions));
+  EXPECT_TRUE(same(model.mesh.arrays().faces, copied->mesh.arrays().faces));
+  EXPECT_TRUE(same(model.mesh.arrays().face_neighbors, copied->mesh.arrays().face_neighbors));
+  EXPECT_TRUE(same(model.grid.arrays().cell_faces, copied->grid.arrays().cell_faces));
+  EXPECT_EQ(copied->surface_cells.cubes(), model.surface_cells.cubes());
+  EXPECT_EQ(copied->report.bytes_total, model.report.bytes_total);
+  EXPECT_FALSE(load_cache(dir.file("m.tgc"), CacheMemory::kHugePages).has_value());  // gone: a clear error
+}
+
 TEST(ParseCache, ModelOutlivesTheCallersBytes) {
   test::TempDir dir;
   const HapticModel model = small_model();

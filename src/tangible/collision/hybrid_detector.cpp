@@ -197,7 +197,11 @@ bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std:
   const float edge = mesh_->median_edge_length();
   const float trigger = options_.walk_trigger_edges * edge, seed_trigger = options_.seed_trigger_edges * edge;
   const float foot_trigger = options_.foot_seed_trigger_edges * edge;
-  const float moved2 = (hip - last_hip_).squaredNorm();
+  // The seeds are for a move across the surface: the HIP's foot moves with the motion's part
+  // along the side, not with a push into it (a strike), after which the active primitive is
+  // still where tracking starts best.
+  const Vec3f moved = hip - last_hip_;
+  const float moved2 = (moved - moved.dot(side_normal_) * side_normal_).squaredNorm();
   FaceId foot = kInvalidId;
   if (foot_trigger > 0 && moved2 > foot_trigger * foot_trigger) {
     foot = foot_seed(hip);

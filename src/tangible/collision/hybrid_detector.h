@@ -93,7 +93,9 @@ struct DetectorOptions {
   // then their corners): on the benchmark's slow slide at 100k faces, tracker passes fell
   // from 2.7 to 1.2 a tick and the paced p50 by about 40 % against 1.5 (docs/benchmarks.md).
   float walk_trigger_edges = 0.1f;
-  // In contact, when the HIP moved more than this many median edge lengths since the last tick,
+  // In contact, when the HIP moved more than this many median edge lengths across the surface
+  // since the last tick (the motion less its part along the side normal: a push straight into
+  // the surface, a strike, leaves the active primitive the best start and seeds nothing),
   // tracking starts from a grid seed instead of walking every face in between: the first face
   // a grid walk from the HIP out along the side normal meets from behind (the surface right
   // above the HIP), within the last tick's depth plus seed_reach times the motion (at most
@@ -106,8 +108,8 @@ struct DetectorOptions {
   // where a face step costs one, so a short move walks (chosen so, not from a sweep; see
   // docs/benchmarks.md). <= 0 turns seeding off.
   float seed_trigger_edges = 12.0f;
-  // In contact, when the HIP moved more than this many median edge lengths since the last tick,
-  // a cheaper seed is tried before the one above: the HIP's expected foot (the HIP moved out
+  // In contact, when the HIP moved more than this many median edge lengths across the surface
+  // (as above) since the last tick, a cheaper seed is tried before the one above: the HIP's expected foot (the HIP moved out
   // along the side normal by the last tick's depth: where the proxy lands if the surface goes
   // on as it did) is looked up in SurfaceCells, cubes of foot_cell_edges median edges that
   // each keep one face, and that face, if it is turned less than acos(seed_min_normal_dot)
@@ -140,10 +142,11 @@ struct DetectorOptions {
 //   is the start primitive; then Algorithm 1 decides (a hit is not a collision, Fig. 7).
 //   Contact before: Algorithm 1 from the previous active primitive, or, after a move of more
 //   than walk_trigger_edges, from the face a straight walk toward the HIP reaches, or, after
-//   a move of more than foot_seed_trigger_edges or seed_trigger_edges, from a seed next to
-//   the HIP first (the walk and the seeds only move the start; Algorithm 1 still decides; if
-//   it finds no collision from a seed it runs from the next, then from where the straight walk
-//   ends, and then once more from the previous active primitive, before the guard is asked).
+//   a move across the surface of more than foot_seed_trigger_edges or seed_trigger_edges,
+//   from a seed next to the HIP first (the walk and the seeds only move the start; Algorithm 1
+//   still decides; if it finds no collision from a seed it runs from the next, then from where
+//   the straight walk ends, and then once more from the previous active primitive, before the
+//   guard is asked).
 //   A seed is not on a path along the surface from the last proxy; like the straight walk's
 //   end on a fast slide over a ridge, the proxy can land on a face the chord from the last
 //   proxy passes behind.

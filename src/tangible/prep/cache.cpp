@@ -13,6 +13,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include "tangible/core/file_io.h"
+#include "tangible/core/huge_pages.h"
 
 // File layout (little-endian; version kCacheVersion):
 //   CacheHeader                        fixed size, starts with kMagic
@@ -501,9 +502,12 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   return model;
 }
 
-// A heap copy with the alignment the sections were written at (mmap gives page alignment).
+// A heap copy with the alignment the sections were written at (mmap gives page alignment),
+// huge pages advised before the copy first touches it.
 struct AlignedBuffer {
-  explicit AlignedBuffer(std::size_t n) : size(n), data(static_cast<std::byte*>(::operator new(n == 0 ? 1 : n, std::align_val_t{kAlignment}))) {}
+  explicit AlignedBuffer(std::size_t n) : size(n), data(static_cast<std::byte*>(::operator new(n == 0 ? 1 : n, std::align_val_t{kAlignment}))) {
+    advise_huge_pages(data, n);
+  }
   ~AlignedBuffer() { ::operator delete(data, std::align_val_t{kAlignment}); }
   AlignedBuffer(const AlignedBuffer&) = delete;
   AlignedBuffer& operator=(const AlignedBuffer&) = delete;
@@ -513,9 +517,10 @@ struct AlignedBuffer {
 
 }  // namespace
 
-Expected<HapticModel> load_cache(const std::string& path) {
+Expected<HapticModel> load_cache(const std::string& path, CacheMemory memory) {
   Expected<MappedFile> mapped = MappedFile::open(path, /*populate=*/true);  // every byte is checked next
   if (!mapped) return mapped.error();
+  if (memory == CacheMemory::kHugePages) return parse_cache(mapped->bytes(), path);
   auto file = std::make_shared<const MappedFile>(std::move(*mapped));
   const std::span<const std::byte> bytes = file->bytes();
   return model_from_bytes(bytes, std::move(file), path);

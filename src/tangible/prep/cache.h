@@ -19,11 +19,12 @@ Status save_cache(const std::string& path, const HapticModel& model);
 
 // Maps the file and checks magic, version, sizes, checksums and every index against its
 // range; a corrupt, truncated or old-version cache is refused with a message saying so.
-Expected<HapticModel> load_cache(const std::string& path);
+Expected<HapticModel> load_cache(const std::string& path, CacheMemory memory = CacheMemory::kMapped);
 
 // The same checks on a cache already in memory (tests, fuzzers, a cache read from elsewhere).
 // The bytes are copied into a buffer the model owns (64-byte aligned, as the file's sections
-// are), so the caller may free them on return. `path` only names the source in errors.
+// are, on huge pages where the kernel gives them), so the caller may free them on return.
+// `path` only names the source in errors.
 Expected<HapticModel> parse_cache(std::span<const std::byte> bytes, const std::string& path);
 
 // True when the file starts with the cache magic.
