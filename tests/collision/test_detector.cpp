@@ -569,24 +569,31 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   EXPECT_EQ(pop_throughs, 0u);
 }
 
-// The seeds are for moves across the surface. A push straight into a sheet, 30 median edges in
-// one tick, keeps tracking on the active primitive (no seed, no grid walk: the foot did not
-// move); the same distance across the sheet, 0.02 edges under it, starts from a seed. Both give
-// the closest feature of the brute-force search.
+// The seeds are for moves across the surface. Two sheets, the lower 5 median edges under the
+// upper: a push 4.5 edges straight down into the upper one (past the foot seed's trigger) keeps
+// tracking on the active primitive, where the whole motion would have looked up the foot's cube
+// and found the lower sheet's face there; a slide of 30 edges across the upper sheet, 0.02
+// edges under it, starts from the foot's cube. Both end on the upper sheet's closest point.
 TEST(HybridDetector, APushIntoTheSurfaceSeedsNothingAndASlideAcrossDoes) {
-  Scene s(test::make_sheet(200, -1, -1, 2, 0));
-  const float edge = s.model.mesh.median_edge_length();
+  TriangleMesh sheets = test::make_sheet(200, -1, -1, 2, 0);
+  const float edge = 2.0f / 200;
+  const TriangleMesh lower = test::make_sheet(200, -1, -1, 2, -5 * edge);
+  const auto offset = static_cast<std::uint32_t>(sheets.vertex_count());
+  sheets.positions.insert(sheets.positions.end(), lower.positions.begin(), lower.positions.end());
+  for (const std::uint32_t v : lower.faces) sheets.faces.push_back(offset + v);
+  Scene s(sheets);
+  ASSERT_NEAR(s.model.mesh.median_edge_length(), edge, 0.5f * edge);
   for (const bool across : {false, true}) {
     HybridDetector d(s.model.mesh, s.model.grid);
     const Vec3f start(0.013f, 0.021f, 0.5f * edge);
     d.reset(start);
     ASSERT_TRUE(d.detect(Vec3f(start.x(), start.y(), -0.02f * edge)).contact);
-    const Vec3f to = across ? Vec3f(start.x() + 30 * edge, start.y(), -0.02f * edge) : Vec3f(start.x(), start.y(), -30 * edge);
+    const Vec3f to = across ? Vec3f(start.x() + 30 * edge, start.y(), -0.02f * edge) : Vec3f(start.x(), start.y(), -4.5f * edge);
     const ContactReport r = d.detect(to);
     ASSERT_TRUE(r.contact) << across;
     EXPECT_EQ(r.seed_face != kInvalidId, across);
+    EXPECT_EQ(r.foot_seeded, across);
     EXPECT_EQ(r.cells_visited, 0u) << across;  // no grid walk: the push tracks, the slide's seed is the foot's cube
-    EXPECT_TRUE(r.foot_seeded == across);
     EXPECT_NEAR(r.proxy.z(), 0.0f, 1e-6f);
     EXPECT_NEAR(r.proxy.x(), to.x(), 1e-5f);
     EXPECT_NEAR(r.proxy.y(), to.y(), 1e-5f);
