@@ -43,7 +43,7 @@ Expected<HapticModel> benchmark_model(const TriangleMesh& base, double millions,
   if (!model) return model;
   Status saved = save_cache(cache, *model);
   if (!saved) return saved.error();
-  return memory == CacheMemory::kMapped ? std::move(model) : load_cache(cache, memory);
+  return load_cache(cache, memory);
 }
 
 }  // namespace tangible::bench

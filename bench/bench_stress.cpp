@@ -72,7 +72,7 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
   KindStats s;
   s.kind = t.name;
   s.ns.reserve(t.hip.size());
-  HybridDetector detector(model.mesh, model.grid);
+  HybridDetector detector(model.mesh, model.grid, {}, &model.surface_cells);
   ForceModel force(model.mesh, params);
   detector.reset(t.hip.front());
   const double scale = params.mm_per_world_unit;

@@ -43,10 +43,11 @@ int main(int argc, char** argv) {
                           "The hybrid detector's straight walk over the faces when the HIP is more median edges than "
                           "this from the last proxy (0: off)");
   collide_cmd->add_option("--seed-trigger-edges", collide.hybrid.seed_trigger_edges,
-                          "The hybrid detector's grid seed after a move of more median edges than this (0: off)");
+                          "The hybrid detector's grid seed after a move across the surface of more median edges than "
+                          "this (0: off)");
   collide_cmd->add_option("--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
-                          "The hybrid detector's seed from the cube of the HIP's expected foot after a move of more "
-                          "median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
+                          "The hybrid detector's seed from the cube of the HIP's expected foot after a move across "
+                          "the surface of more median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
   collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
                           "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");

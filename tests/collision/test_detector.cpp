@@ -550,23 +550,32 @@ TEST(HybridDetector, AGridSeedOnAThinSlabStaysOnTheTop) {
   append(hips, line(hips.back(), Vec3f(0.8f, 0.3f, -0.003f), 6));
   // One tick down past the bottom (z = -0.005): the walk up from the HIP meets the bottom first.
   hips.push_back(Vec3f(0.6f, 0.35f, -0.012f));
-  HybridDetector d(s.model.mesh, s.model.grid);
-  d.reset(hips[0]);
-  std::uint32_t seeded = 0, pop_throughs = 0;
-  for (std::size_t i = 1; i < hips.size(); ++i) {
-    const Vec3f last = d.proxy();
-    const ContactReport r = d.detect(hips[i]);
-    if (r.seed_face != kInvalidId) ++seeded;
-    pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
-    if (i >= 4) {
-      ASSERT_TRUE(r.contact) << "tick " << i;
-      EXPECT_NEAR(r.proxy.z(), 0.005f, 1e-6f) << "tick " << i;
+  // The grid seed alone (the foot's cube off), then with the defaults (the foot's cube first).
+  for (const bool foot : {false, true}) {
+    DetectorOptions o;
+    if (!foot) o.foot_seed_trigger_edges = 0;
+    HybridDetector d(s.model.mesh, s.model.grid, o);
+    d.reset(hips[0]);
+    std::uint32_t seeded = 0, foot_seeded = 0, pop_throughs = 0;
+    for (std::size_t i = 1; i < hips.size(); ++i) {
+      const Vec3f last = d.proxy();
+      const ContactReport r = d.detect(hips[i]);
+      if (r.seed_face != kInvalidId) ++seeded;
+      if (r.foot_seeded) ++foot_seeded;
+      pop_throughs += s.oracle.is_pop_through(last, hips[i], r.contact, r.proxy) ? 1 : 0;
+      if (i >= 4) {
+        ASSERT_TRUE(r.contact) << "tick " << i << (foot ? ", foot seed on" : "");
+        EXPECT_NEAR(r.proxy.z(), 0.005f, 1e-6f) << "tick " << i << (foot ? ", foot seed on" : "");
+      }
     }
+    std::printf("[ detector ] thin slab, %.1f median edges/tick: %u seeds, %u of them from the foot's cube\n",
+                static_cast<double>((hips[10] - hips[9]).norm() / edge), seeded, foot_seeded);
+    EXPECT_GE(seeded, 21u);  // the last tick too: its seed is the top face
+    if (!foot) {
+      EXPECT_EQ(foot_seeded, 0u);
+    }
+    EXPECT_EQ(pop_throughs, 0u);
   }
-  std::printf("[ detector ] thin slab, %.1f median edges/tick: %u grid seeds\n",
-              static_cast<double>((hips[10] - hips[9]).norm() / edge), seeded);
-  EXPECT_GE(seeded, 21u);  // the last tick too: its seed is the top face
-  EXPECT_EQ(pop_throughs, 0u);
 }
 
 // The seeds are for moves across the surface. Two sheets, the lower 5 median edges under the

@@ -83,7 +83,7 @@ TEST(RealMesh, ShallowPenetrationsMatchBruteForce) {
   const RealScene& s = real_scene();
   ASSERT_GT(s.model.mesh.face_count(), 400000u);
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid);
+  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
   const double edge = m.median_edge_length();
   std::mt19937 rng(17);
   std::uniform_int_distribution<FaceId> pick(0, m.face_count() - 1);
@@ -124,7 +124,7 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
   TANGIBLE_REQUIRE_SHARED(kMesh);
   const RealScene& s = real_scene();
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid);
+  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
   const float scale = mm_per_world_unit(m);
   const float edge = m.median_edge_length();
   std::mt19937 rng(23);
@@ -182,7 +182,7 @@ TEST(RealMesh, TickCostWhileSliding) {
   TANGIBLE_REQUIRE_SHARED(kMesh);
   const RealScene& s = real_scene();
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid);
+  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
   const float scale = mm_per_world_unit(m);
   std::mt19937 rng(31);
   std::uniform_int_distribution<FaceId> pick(0, m.face_count() - 1);

@@ -54,7 +54,7 @@ const StressMesh& monstree_mesh() {
 
 // The first HIP resets the detector (free space there); the oracle judges every later tick.
 std::string first_pop_through(const StressMesh& s, const std::vector<Vec3f>& hips) {
-  HybridDetector detector(s.model.mesh, s.model.grid);
+  HybridDetector detector(s.model.mesh, s.model.grid, {}, &s.model.surface_cells);
   detector.reset(hips.front());
   Vec3f last_proxy = hips.front();
   for (std::size_t i = 1; i < hips.size(); ++i) {

@@ -214,7 +214,10 @@ TEST(Cache, RefusesSurfaceCellsThatAreOutOfRange) {
                         {"key", "surface cell out of range"},
                         {"full", "surface cell parameters out of range"},
                         {"count", "surface cell table is inconsistent"},
-                        {"frame", "surface cell parameters out of range"}};
+                        {"frame", "surface cell parameters out of range"},
+                        {"dims", "surface cell parameters out of range"},
+                        {"top bit", "surface cell out of range"},
+                        {"z", "surface cell out of range"}};
   for (const Case& c : cases) {
     auto slots = std::make_shared<std::vector<SurfaceCellSlot>>(good.slots.begin(), good.slots.end());
     SurfaceCells::Arrays bad = good;
@@ -228,6 +231,10 @@ TEST(Cache, RefusesSurfaceCellsThatAreOutOfRange) {
     }
     if (what == "count") bad.cubes = good.cubes + 1;
     if (what == "frame") bad.cell_size = std::numeric_limits<float>::quiet_NaN();
+    if (what == "dims") bad.dims[1] = 0;
+    if (what == "top bit") (*slots)[used_at].key |= std::uint64_t{1} << 63;
+    if (what == "z")  // iz one past the last cube
+      (*slots)[used_at].key = ((*slots)[used_at].key & ((std::uint64_t{1} << 42) - 1)) | (std::uint64_t{good.dims[2]} << 42);
     bad.slots = *slots;
     HapticModel m = small_model();
     m.surface_cells = SurfaceCells(bad, slots);
@@ -308,7 +315,9 @@ TEST(Cache, LoadedOntoHugePagesIsTheSameModelAndOutlivesTheFile) {
   EXPECT_TRUE(same(model.mesh.arrays().faces, copied->mesh.arrays().faces));
   EXPECT_TRUE(same(model.mesh.arrays().face_neighbors, copied->mesh.arrays().face_neighbors));
   EXPECT_TRUE(same(model.grid.arrays().cell_faces, copied->grid.arrays().cell_faces));
-  EXPECT_EQ(copied->surface_cells.cubes(), model.surface_cells.cubes());
+  ASSERT_EQ(copied->surface_cells.bytes(), model.surface_cells.bytes());
+  EXPECT_EQ(0, std::memcmp(copied->surface_cells.arrays().slots.data(), model.surface_cells.arrays().slots.data(),
+                           model.surface_cells.bytes()));
   EXPECT_EQ(copied->report.bytes_total, model.report.bytes_total);
   EXPECT_FALSE(load_cache(dir.file("m.tgc"), CacheMemory::kHugePages).has_value());  // gone: a clear error
 }

@@ -188,9 +188,9 @@ bool HybridDetector::track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip
 }
 
 // The contact branch's tracking: from the previous active primitive, or after a fast move from
-// where the straight walk toward the HIP ends, or from a seed first (after a move of
-// foot_seed_trigger_edges the face kept for the cube of the HIP's expected foot, after one of
-// seed_trigger_edges the walk out along the side normal); when Algorithm 1 finds no collision
+// where the straight walk toward the HIP ends, or from a seed first (after a move across the
+// surface of foot_seed_trigger_edges the face kept for the cube of the HIP's expected foot,
+// after one of seed_trigger_edges the walk out along the side normal); when Algorithm 1 finds no collision
 // from a seed, the next one, the straight walk and the previous primitive are tried as without
 // it, so neither the walk nor a seed ends a contact by itself.
 bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {

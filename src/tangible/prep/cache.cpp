@@ -450,7 +450,7 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
                        std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
     const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
                       c.dims[2] - 1 < kMaxSurfaceCubesPerAxis - 1;  // 1 .. 2^21 - 1 each
-    if (!std::has_single_bit(c.slots.size()) || !frame || !dims || 2 * c.cubes > c.slots.size())
+    if (!std::has_single_bit(c.slots.size()) || !frame || !dims || c.cubes > c.slots.size() / 2)
       return corrupt(path, cells_at, "surface cell parameters out of range");
     const std::uint64_t mask = kMaxSurfaceCubesPerAxis - 1;
     const bool slots_valid = all_of_range(c.slots.size(), [&](std::size_t i) {

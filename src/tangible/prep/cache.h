@@ -1,5 +1,6 @@
 // The .tgc cache: the whole preprocessed HapticModel in one versioned binary file that loads
-// by memory-mapping (no parsing, no copy). Layout and validation rules in cache.cpp.
+// by memory-mapping (no parsing, no copy), or into memory of its own on huge pages when asked
+// (CacheMemory). Layout and validation rules in cache.cpp.
 #pragma once
 
 #include <cstddef>
@@ -17,8 +18,9 @@ inline constexpr std::uint32_t kCacheVersion = 5;  // 2: the two-level grid (sub
 // looks valid.
 Status save_cache(const std::string& path, const HapticModel& model);
 
-// Maps the file and checks magic, version, sizes, checksums and every index against its
-// range; a corrupt, truncated or old-version cache is refused with a message saying so.
+// Maps the file (and, for kHugePages, copies it into memory of its own) and checks magic,
+// version, sizes, checksums and every index against its range; a corrupt, truncated or
+// old-version cache is refused with a message saying so.
 Expected<HapticModel> load_cache(const std::string& path, CacheMemory memory = CacheMemory::kMapped);
 
 // The same checks on a cache already in memory (tests, fuzzers, a cache read from elsewhere).

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <type_traits>
 
 #include "tangible/core/types.h"
 
@@ -16,6 +17,8 @@ struct SurfaceCellSlot {
   FaceId face;
   float centre_distance2;  // of the face's centroid to the cube's centre (the build's choice)
 };
+static_assert(sizeof(SurfaceCellSlot) == 16 && std::is_trivially_copyable_v<SurfaceCellSlot>,
+              "slots are written to the cache as they lie in memory");
 inline constexpr std::uint64_t kEmptySurfaceCell = ~std::uint64_t{0};
 inline constexpr std::uint32_t kMaxSurfaceCubesPerAxis = 1u << 21;
 // The cubes' edge in median edge lengths that preprocessing builds and the detector's foot seed
