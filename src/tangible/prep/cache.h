@@ -18,6 +18,14 @@ inline constexpr std::uint32_t kCacheVersion = 5;  // 2: the two-level grid (sub
 // looks valid.
 Status save_cache(const std::string& path, const HapticModel& model);
 
+// Where a loaded cache's arrays live. kMapped: the file's pages (page cache, 4 KiB pages, shared
+// with other processes, nothing copied). kHugePages: a copy in anonymous memory advised for
+// transparent huge pages (Linux, THP "madvise" or "always"): one TLB entry then covers 2 MiB
+// instead of 4 KiB, so a cold load into a gigabyte of mesh does not also miss the TLB (see
+// docs/benchmarks.md); costs the copy and memory of its own. The program maps: in the
+// benchmark the copy gave no gain that cleared the noise.
+enum class CacheMemory { kMapped, kHugePages };
+
 // Maps the file (and, for kHugePages, copies it into memory of its own) and checks magic,
 // version, sizes, checksums and every index against its range; a corrupt, truncated or
 // old-version cache is refused with a message saying so.

@@ -86,7 +86,7 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
 }
 
 Expected<HapticModel> load_haptic_model(const std::string& path, const PrepOptions& options) {
-  if (is_cache_file(path)) return load_cache(path, options.cache_memory);
+  if (is_cache_file(path)) return load_cache(path);
   PrepReport read_report;
   StepTimer timer(read_report, options);
   timer.start("read");

@@ -48,19 +48,11 @@ struct HapticModel {
   PrepReport report;
 };
 
-// Where a loaded cache's arrays live. kMapped: the file's pages (page cache, 4 KiB pages, shared
-// with other processes, nothing copied). kHugePages: a copy in anonymous memory advised for
-// transparent huge pages (Linux, THP "madvise" or "always"): one TLB entry then covers 2 MiB
-// instead of 4 KiB, so a cold load into a gigabyte of mesh does not also miss the TLB (see
-// docs/benchmarks.md); costs the copy and memory of its own.
-enum class CacheMemory { kMapped, kHugePages };
-
 struct PrepOptions {
   CleanOptions clean;
   bool orient = false;  // make orientation consistent per component
   GridBuildOptions grid;
   float surface_cell_edges = kSurfaceCellEdges;  // <= 0: no surface cells (the detector builds its own)
-  CacheMemory cache_memory = CacheMemory::kMapped;  // for a .tgc that load_haptic_model loads
   // Called at the start of each step with its name ("read", "clean", ...); may be empty.
   std::function<void(const std::string& step)> on_step;
 };

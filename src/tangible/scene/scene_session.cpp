@@ -120,7 +120,7 @@ Expected<SceneSession> SceneSession::open(Scene scene, const SceneSessionOptions
     }
     const std::string cache = cache_beside(s.scene_.mesh_path);
     if (!cache.empty()) {
-      Expected<HapticModel> cached = load_cache(cache, options.prep.cache_memory);
+      Expected<HapticModel> cached = load_cache(cache);
       if (cached) {
         s.model_ = std::make_shared<const HapticModel>(std::move(*cached));
         s.model_path_ = cache;
