@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "tangible/mesh/generate.h"
 
@@ -43,16 +45,18 @@ Frame frame_of(const TriangleMesh& m, float size) {
 
 // Every cube that holds a centroid answers with the face whose centroid is nearest its centre
 // (brute force), at two sizes: one with a few centroids a cube, and one so fine that every
-// face has its own cube (the table grows several times on the way).
+// face has its own cube (the table grows several times on the way); and on a sphere of 327,680
+// faces, where the build's runs of 65,536 faces (four of the icosahedron's faces each) meet
+// in cubes that two runs keep, and the whole table must take the nearer of their faces.
 TEST(SurfaceCells, EachCubeKeepsTheFaceWhoseCentroidIsNearestItsCentre) {
-  const TriangleMesh m = make_noisy_sphere(4, 0.02f, 3);
-  for (const float size : {0.08f, 0.004f}) {
-    const SurfaceCells cells(m.positions, m.faces, size);
+  const TriangleMesh small = make_noisy_sphere(4, 0.02f, 3), large = make_noisy_sphere(7, 0.02f, 5);
+  for (const auto& [m, size] : {std::pair{&small, 0.08f}, std::pair{&small, 0.004f}, std::pair{&large, 0.02f}}) {
+    const SurfaceCells cells(m->positions, m->faces, size);
     ASSERT_EQ(cells.cell_size(), size);
-    const Frame frame = frame_of(m, size);
+    const Frame frame = frame_of(*m, size);
     std::map<Cube, std::pair<float, std::uint32_t>> best;  // cube -> (distance^2, face)
-    for (std::uint32_t f = 0; f < m.face_count(); ++f) {
-      const Vec3f c = centroid(m, f);
+    for (std::uint32_t f = 0; f < m->face_count(); ++f) {
+      const Vec3f c = centroid(*m, f);
       const Cube cube = frame.cube_of(c);
       const float d2 = (c - frame.centre(cube)).squaredNorm();
       auto [it, fresh] = best.try_emplace(cube, d2, f);
@@ -60,10 +64,10 @@ TEST(SurfaceCells, EachCubeKeepsTheFaceWhoseCentroidIsNearestItsCentre) {
     }
     EXPECT_EQ(cells.cubes(), best.size());
     std::size_t mismatches = 0;
-    for (std::uint32_t f = 0; f < m.face_count(); ++f)
-      mismatches += cells.face_near(centroid(m, f)) == best.at(frame.cube_of(centroid(m, f))).second ? 0 : 1;
+    for (std::uint32_t f = 0; f < m->face_count(); ++f)
+      mismatches += cells.face_near(centroid(*m, f)) == best.at(frame.cube_of(centroid(*m, f))).second ? 0 : 1;
     EXPECT_EQ(mismatches, 0u) << "cell size " << size;
-    std::printf("[ surface cells ] %u faces, cell %.3f: %zu cubes, %zu bytes\n", m.face_count(), size, cells.cubes(),
+    std::printf("[ surface cells ] %u faces, cell %.3f: %zu cubes, %zu bytes\n", m->face_count(), size, cells.cubes(),
                 cells.bytes());
   }
 }
@@ -82,6 +86,19 @@ TEST(SurfaceCells, TheFaceKeptDoesNotDependOnTheFaceOrder) {
     ASSERT_NE(fa, kInvalidId);
     EXPECT_EQ(fa, n - 1 - fb) << "face " << f;
   }
+}
+
+// The table's bytes (what the cache keeps) are the same whether one thread builds it or all.
+TEST(SurfaceCells, TheTableIsTheSameForAnyNumberOfThreads) {
+  const TriangleMesh m = make_noisy_sphere(7, 0.02f, 9);
+  const SurfaceCells all(m.positions, m.faces, 0.02f);
+  const SurfaceCells one = [&] {
+    const tbb::global_control only(tbb::global_control::max_allowed_parallelism, 1);
+    return SurfaceCells(m.positions, m.faces, 0.02f);
+  }();
+  ASSERT_EQ(all.bytes(), one.bytes());
+  ASSERT_GT(all.cubes(), 0u);
+  EXPECT_EQ(0, std::memcmp(all.arrays().slots.data(), one.arrays().slots.data(), all.bytes()));
 }
 
 // Points away from the surface, outside the box or not finite find nothing; bad sizes and

@@ -119,7 +119,7 @@ struct DetectorOptions {
   // a coarse one. An empty cube, a face turned away, or no collision from it: the seed above,
   // then the straight walk, as without it. <= 0 turns it off. The cubes come from the model
   // (built in preprocessing, kept in the cache: HapticModel::surface_cells) when their size is
-  // the one asked; otherwise the detector builds its own at construction (1.1 s and 64 MiB at
+  // the one asked; otherwise the detector builds its own at construction (0.6 s and 64 MiB at
   // 10M faces). 4: measured on the benchmark's slides (docs/benchmarks.md), not swept.
   float foot_seed_trigger_edges = 4.0f;
   // The edge of SurfaceCells' cubes, in median edge lengths (<= 0: no cubes, no foot seed).

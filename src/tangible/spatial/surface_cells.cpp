@@ -7,12 +7,20 @@
 #include <memory>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
 namespace {
 
 using Slot = SurfaceCellSlot;
+
+// Faces per run of the build (below): a run's table stays within the core's own cache.
+constexpr std::size_t kChunkFaces = std::size_t{1} << 16;
 
 // The cube of p (and its centre, when asked); false outside the cubes or for NaN.
 bool key_of(const SurfaceCells::Arrays& a, const Vec3f& p, std::uint64_t& key, Vec3f* centre = nullptr) noexcept {
@@ -30,6 +38,12 @@ bool key_of(const SurfaceCells::Arrays& a, const Vec3f& p, std::uint64_t& key, V
 struct Table {
   std::vector<Slot> slots;
   std::size_t used = 0;
+
+  // Empty, with room for at least `at_least` slots (a power of two, at least 16).
+  void clear(std::size_t at_least) {
+    slots.assign(std::bit_ceil(std::max<std::size_t>(16, at_least)), Slot{kEmptySurfaceCell, kInvalidId, 0});
+    used = 0;
+  }
 
   void insert(std::uint64_t key, FaceId face, float distance2) {
     const std::size_t mask = slots.size() - 1;
@@ -72,17 +86,29 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
     const std::uint32_t v = faces[3 * f + static_cast<std::size_t>(i)];
     return v < vertex_count ? positions.data() + 3 * std::size_t{v} : nullptr;
   };
-  std::array<double, 3> lo{}, hi{};
-  lo.fill(std::numeric_limits<double>::infinity());
-  hi.fill(-std::numeric_limits<double>::infinity());
-  for (std::size_t f = 0; f < face_count; ++f)
-    for (int i = 0; i < 3; ++i)
-      if (const float* p = corner(f, i))
-        for (int a = 0; a < 3; ++a)
-          if (std::isfinite(p[a])) {
-            lo[a] = std::min(lo[a], static_cast<double>(p[a]));
-            hi[a] = std::max(hi[a], static_cast<double>(p[a]));
-          }
+  using Box = std::array<double, 6>;  // lo xyz, hi xyz; min and max are exact in any order
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Box box = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, face_count, 1 << 14), Box{kInf, kInf, kInf, -kInf, -kInf, -kInf},
+      [&](const tbb::blocked_range<std::size_t>& r, Box b) {
+        for (std::size_t f = r.begin(); f < r.end(); ++f)
+          for (int i = 0; i < 3; ++i)
+            if (const float* p = corner(f, i))
+              for (int a = 0; a < 3; ++a)
+                if (std::isfinite(p[a])) {
+                  b[a] = std::min(b[a], static_cast<double>(p[a]));
+                  b[3 + a] = std::max(b[3 + a], static_cast<double>(p[a]));
+                }
+        return b;
+      },
+      [](Box x, const Box& y) {
+        for (int a = 0; a < 3; ++a) {
+          x[a] = std::min(x[a], y[a]);
+          x[3 + a] = std::max(x[3 + a], y[3 + a]);
+        }
+        return x;
+      });
+  const std::array<double, 3> lo{box[0], box[1], box[2]}, hi{box[3], box[4], box[5]};
   if (!(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2])) return;
   // The cubes start half a cube below the vertices' box: a flat sheet at the box's lowest
   // coordinate (a floor, a plinth's base) then lies in the middle of a layer of cubes, and a
@@ -99,17 +125,41 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
     a.dims[i] = static_cast<std::uint32_t>((hi[i] - a.origin[i]) / a.cell_size) + 1;
   }
 
+  // Each run of kChunkFaces faces first keeps its own cubes in a small table that stays in the
+  // core's caches (the faces of a run lie close together, so it holds few cubes), in parallel;
+  // then the runs' cubes go into the whole table in run order. An insert straight into the whole
+  // table (64 MiB at 10M faces) is a cache miss per face; this way it is one per cube and run.
+  // The runs are fixed by the face ids, not by the threads, so the table's bytes are the same
+  // for any number of threads.
+  const std::size_t chunks = (face_count + kChunkFaces - 1) / kChunkFaces;
+  std::vector<std::vector<Slot>> found(chunks);
+  tbb::enumerable_thread_specific<Table> local;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    Table& t = local.local();
+    for (std::size_t c = r.begin(); c < r.end(); ++c) {
+      t.clear(kChunkFaces / 8);
+      for (std::size_t f = c * kChunkFaces; f < std::min(face_count, (c + 1) * kChunkFaces); ++f) {
+        const float *p = corner(f, 0), *q = corner(f, 1), *s = corner(f, 2);
+        if (p == nullptr || q == nullptr || s == nullptr) continue;
+        const Vec3f centroid = (Vec3f(p[0], p[1], p[2]) + Vec3f(q[0], q[1], q[2]) + Vec3f(s[0], s[1], s[2])) / 3.0f;
+        std::uint64_t key = 0;
+        Vec3f centre;
+        if (!key_of(a, centroid, key, &centre)) continue;
+        t.insert(key, static_cast<FaceId>(f), (centroid - centre).squaredNorm());
+      }
+      std::vector<Slot>& out = found[c];
+      out.reserve(t.used);
+      for (const Slot& s : t.slots)
+        if (s.key != kEmptySurfaceCell) out.push_back(s);
+    }
+  });
+
   // A cube of twice the median edge holds about ten centroids: start at a sixteenth and grow.
   auto table = std::make_shared<Table>();
-  table->slots.assign(std::bit_ceil(std::max<std::size_t>(16, face_count / 16)), Slot{kEmptySurfaceCell, kInvalidId, 0});
-  for (std::size_t f = 0; f < face_count; ++f) {
-    const float *p = corner(f, 0), *q = corner(f, 1), *r = corner(f, 2);
-    if (p == nullptr || q == nullptr || r == nullptr) continue;
-    const Vec3f centroid = (Vec3f(p[0], p[1], p[2]) + Vec3f(q[0], q[1], q[2]) + Vec3f(r[0], r[1], r[2])) / 3.0f;
-    std::uint64_t key = 0;
-    Vec3f centre;
-    if (!key_of(a, centroid, key, &centre)) continue;
-    table->insert(key, static_cast<FaceId>(f), (centroid - centre).squaredNorm());
+  table->clear(face_count / 16);
+  for (std::vector<Slot>& run : found) {
+    for (const Slot& s : run) table->insert(s.key, s.face, s.centre_distance2);
+    std::vector<Slot>().swap(run);
   }
   a.slots = table->slots;
   a.cubes = table->used;

@@ -30,8 +30,10 @@ inline constexpr float kSurfaceCellEdges = 2.0f;
 // is kept when some face's centroid lies in it, with the face whose centroid is nearest the
 // cube's centre (ties to the smaller id), so the result does not depend on the face order. Open addressing, power-of-two
 // capacity, load factor <= 0.5; 16 bytes a slot (figures for the benchmark meshes in
-// docs/benchmarks.md). Built in preprocessing and kept in the .tgc cache, so that a detector
-// takes it over (a copy of two pointers) instead of building it (1.1 s at 10M faces).
+// docs/benchmarks.md). Built in parallel (runs of faces, then their cubes merged in run order:
+// the same bytes for any number of threads), in preprocessing, and kept in the .tgc cache, so
+// that a detector takes it over (a copy of two pointers) instead of building it (0.6 s at 10M
+// faces on two cores).
 class SurfaceCells {
  public:
   struct Arrays {
