@@ -143,11 +143,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
       "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
-      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{}; models {}\n\n",
+      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{} ({} cubes a try); models "
+      "{}\n\n",
       options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
       options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
       options.hybrid.seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_trigger_edges,
-      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)",
+      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_probes,
       options.huge_pages ? "copied onto huge pages" : "mapped from their caches");
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"

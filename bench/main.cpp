@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
                           "The hybrid detector's seed from the cube of the HIP's expected foot after a move across "
                           "the surface of more median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
+  collide_cmd->add_option("--foot-seed-probes", collide.hybrid.foot_seed_probes,
+                          "Cubes the foot seed looks up along the side normal: the expected foot's, then after a "
+                          "move across of more than 12 median edges the rest together (1 to 9; default 9)");
   collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
                           "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");

@@ -609,6 +609,53 @@ TEST(HybridDetector, APushIntoTheSurfaceSeedsNothingAndASlideAcrossDoes) {
   }
 }
 
+// A fast slide onto a step: the sheet rises by 1.3 cubes (a wall turned 69 degrees from the
+// sheet) between two ticks, so the expected foot (the HIP out along the normal by the last
+// depth) lies in an empty cube under the raised part. With one cube looked up the tick walks
+// from the active face and stops at the wall (a face turned more than 60 degrees from the
+// side); nine cubes along the normal (the default) find the raised sheet one cube farther out,
+// seed there, and the proxy is the mesh's closest point to the HIP, on the raised sheet.
+TEST(HybridDetector, TheFootSeedFindsTheSurfaceWhereItRoseWithinTheTick) {
+  TriangleMesh step = test::make_sheet(200, -1, -1, 2, 0);
+  const float edge = 2.0f / 200, rise = 2.6f * edge, x_step = 0.2f;
+  for (std::size_t v = 0; v < step.positions.size(); v += 3)
+    if (step.positions[v] > x_step) step.positions[v + 2] = rise;
+  Scene s(step);
+  ASSERT_NEAR(s.model.mesh.median_edge_length(), edge, 0.5f * edge);
+  auto slide = [&](const Vec3f& from, const Vec3f& to, std::uint32_t probes, float probe_trigger) {
+    DetectorOptions o;
+    o.seed_trigger_edges = 0;  // the foot seed or the walk, nothing else
+    o.foot_seed_probes = probes;
+    o.foot_probe_trigger_edges = probe_trigger;
+    HybridDetector d(s.model.mesh, s.model.grid, o, &s.model.surface_cells);
+    d.reset(Vec3f(from.x(), from.y(), 0.5f * edge));
+    EXPECT_TRUE(d.detect(from).contact);
+    return d.detect(to);
+  };
+  const float trigger = DetectorOptions{}.foot_probe_trigger_edges;
+  const Vec3f from(x_step - 15.3f * edge, 0.013f, -5 * edge), to(x_step + 15.2f * edge, 0.013f, -5 * edge);
+  const ContactReport one = slide(from, to, 1, trigger), nine = slide(from, to, 9, trigger);
+  ASSERT_TRUE(one.contact);
+  EXPECT_FALSE(one.foot_seeded);
+  EXPECT_LT(one.proxy.x(), x_step + edge);  // held at the wall
+  ASSERT_TRUE(nine.contact);
+  EXPECT_TRUE(nine.foot_seeded);
+  EXPECT_EQ(nine.cells_visited, 0u);
+  const test::ReferenceFeature closest = test::brute_force_closest(s.model.mesh, to.cast<double>());
+  EXPECT_LT((nine.proxy.cast<double>() - closest.point).norm(), 1e-5);
+  EXPECT_NEAR(nine.proxy.z(), rise, 1e-6f);
+  // A move of 10 edges, 1 edge deep, under foot_probe_trigger_edges: only the expected foot's
+  // cube is looked up, where the whole batch (its trigger at 0) finds the raised sheet.
+  ASSERT_LT(10.0f, trigger);
+  const Vec3f near_from(x_step - 3.9f * edge, 0.013f, -edge), near_to(x_step + 6.1f * edge, 0.013f, -edge);
+  const ContactReport gated = slide(near_from, near_to, 9, trigger), ungated = slide(near_from, near_to, 9, 0);
+  ASSERT_TRUE(gated.contact);
+  EXPECT_FALSE(gated.foot_seeded);
+  ASSERT_TRUE(ungated.contact);
+  EXPECT_TRUE(ungated.foot_seeded);
+  EXPECT_NEAR(ungated.proxy.z(), rise, 1e-6f);
+}
+
 // The program's detectors take the model's surface cells (built in preprocessing, kept in the
 // cache) instead of building their own: the same arrays, shared, and the same ticks as a
 // detector that built its cubes itself. Cubes of another size, or the foot seed off, do not

@@ -101,6 +101,32 @@ TEST(SurfaceCells, TheTableIsTheSameForAnyNumberOfThreads) {
   EXPECT_EQ(0, std::memcmp(all.arrays().slots.data(), one.arrays().slots.data(), all.bytes()));
 }
 
+// A batch answers as face_near does point by point: on the surface, off it, outside the box,
+// NaN; points past kMaxBatch, and answer slots past the points, get kInvalidId.
+TEST(SurfaceCells, FacesNearAnswersAsFaceNearForEachPoint) {
+  const TriangleMesh m = make_noisy_sphere(4, 0.02f, 3);
+  const SurfaceCells cells(m.positions, m.faces, 0.08f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Vec3f> points = {centroid(m, 0), Vec3f::Zero(), centroid(m, 100), Vec3f(5, 0, 0), Vec3f(nan, 0, 0),
+                               centroid(m, 2000), centroid(m, 7), centroid(m, 3000)};
+  ASSERT_EQ(points.size(), SurfaceCells::kMaxBatch);
+  std::vector<FaceId> faces(points.size() + 2, 12345);
+  cells.faces_near(points, faces);
+  for (std::size_t i = 0; i < points.size(); ++i) EXPECT_EQ(faces[i], cells.face_near(points[i])) << i;
+  EXPECT_NE(faces[0], kInvalidId);
+  EXPECT_EQ(faces[1], kInvalidId);
+  EXPECT_EQ(faces[points.size()], kInvalidId);
+  EXPECT_EQ(faces[points.size() + 1], kInvalidId);
+  points.push_back(centroid(m, 9));  // one more than a batch holds
+  faces.assign(points.size(), 12345);
+  cells.faces_near(points, faces);
+  EXPECT_EQ(faces.back(), kInvalidId);
+  EXPECT_EQ(faces[0], cells.face_near(points[0]));
+  const SurfaceCells none;
+  none.faces_near(points, faces);
+  for (const FaceId f : faces) EXPECT_EQ(f, kInvalidId);
+}
+
 // Points away from the surface, outside the box or not finite find nothing; bad sizes and
 // broken faces give an empty index, not a crash.
 TEST(SurfaceCells, EmptyCubesOutsidePointsAndBadInputFindNothing) {

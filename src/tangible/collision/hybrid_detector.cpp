@@ -1,6 +1,7 @@
 #include "tangible/collision/hybrid_detector.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -165,16 +166,38 @@ bool HybridDetector::faces_the_side(FaceId f) const noexcept {
   return mesh_->face_normal(f).dot(side_normal_) >= options_.seed_min_normal_dot;
 }
 
-// A start after a move, in one hash probe: the face SurfaceCells keeps for the cube of the HIP's
-// expected foot (the HIP out along the side normal by the last depth, at most seed_max_edges
-// median edges), if it is turned less than acos(seed_min_normal_dot) from the side. The walk
-// and Algorithm 1 from it decide; the normal test keeps the back of a thin wall (turned the
-// other way) from being a start.
-FaceId HybridDetector::foot_seed(const Vec3f& hip) const noexcept {
-  const float depth = (proxy_ - last_hip_).norm();
-  if (!side_normal_.allFinite() || !(depth <= options_.seed_max_edges * mesh_->median_edge_length())) return kInvalidId;
-  const FaceId f = surface_cells_.face_near(hip + depth * side_normal_);
-  return f != kInvalidId && faces_the_side(f) ? f : kInvalidId;
+// A start after a move, mostly in one hash probe: the face SurfaceCells keeps for the cube of
+// the HIP's expected foot (the HIP out along the side normal by the last depth, at most
+// seed_max_edges median edges), if it is turned less than acos(seed_min_normal_dot) from the
+// side. Where the surface bent under a fast slide, the expected foot lies off it and its cube
+// is empty: then, after a move across of more than foot_probe_trigger_edges (`far`), the next
+// foot_seed_probes - 1 cubes along the side normal, nearest the expected foot first and, at
+// the same distance, the one farther out first (one cube out, one in, two out, ...), are
+// looked up together, and the first face turned to the side is the seed. Out first: where a
+// second layer lies inside the surface (a reconstruction's doubled wall), a seed on it would
+// take the proxy through the surface it is on. The walk and Algorithm 1 from the seed decide;
+// the normal test keeps the back of a thin wall (turned the other way) from being a start.
+FaceId HybridDetector::foot_seed(const Vec3f& hip, bool far) const noexcept {
+  const float depth = (proxy_ - last_hip_).norm(), reach = options_.seed_max_edges * mesh_->median_edge_length();
+  if (!side_normal_.allFinite() || !(depth <= reach)) return kInvalidId;
+  // The expected foot's cube alone first: on a slow slide it is the one nearly every time, and
+  // looked up in one batch with the others it took longer (docs/benchmarks.md).
+  const FaceId at_foot = surface_cells_.face_near(hip + depth * side_normal_);
+  if (at_foot != kInvalidId && faces_the_side(at_foot)) return at_foot;
+  if (!far) return kInvalidId;
+  std::array<Vec3f, SurfaceCells::kMaxBatch> points;
+  std::array<FaceId, SurfaceCells::kMaxBatch> faces;
+  const std::size_t wanted = std::clamp<std::size_t>(options_.foot_seed_probes, 1, SurfaceCells::kMaxBatch + 1) - 1;
+  const float step = surface_cells_.cell_size();
+  std::size_t n = 0;
+  for (std::size_t k = 1; n < wanted && k <= 2 * SurfaceCells::kMaxBatch; ++k) {
+    const float along = depth + (k % 2 == 1 ? 1.0f : -1.0f) * static_cast<float>((k + 1) / 2) * step;
+    if (along >= 0 && along <= reach) points[n++] = hip + along * side_normal_;
+  }
+  surface_cells_.faces_near(std::span(points.data(), n), std::span(faces.data(), n));
+  for (std::size_t i = 0; i < n; ++i)
+    if (faces[i] != kInvalidId && faces_the_side(faces[i])) return faces[i];
+  return kInvalidId;
 }
 
 bool HybridDetector::track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report,
@@ -204,7 +227,8 @@ bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std:
   const float moved2 = (moved - moved.dot(side_normal_) * side_normal_).squaredNorm();
   FaceId foot = kInvalidId;
   if (foot_trigger > 0 && moved2 > foot_trigger * foot_trigger) {
-    foot = foot_seed(hip);
+    const float probe_trigger = options_.foot_probe_trigger_edges * edge;
+    foot = foot_seed(hip, moved2 > probe_trigger * probe_trigger);
     if (foot != kInvalidId && track_from_seed(foot, true, hip, report, max_iterations)) return true;
   }
   if (seed_trigger > 0 && moved2 > seed_trigger * seed_trigger) {

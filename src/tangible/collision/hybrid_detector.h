@@ -125,6 +125,18 @@ struct DetectorOptions {
   // The edge of SurfaceCells' cubes, in median edge lengths (<= 0: no cubes, no foot seed).
   // A foot deeper than seed_max_edges is not looked up, as for the seed below.
   float foot_cell_edges = kSurfaceCellEdges;
+  // Cubes looked up for the foot seed: the expected foot's, and when it is empty (or its face
+  // turned away) the next ones together (one memory latency for all): one cube farther out
+  // along the side normal, one nearer the HIP, two out, ... (1 to SurfaceCells::kMaxBatch + 1).
+  // More than one finds the surface where it bent away from the expected foot within the tick
+  // (docs/benchmarks.md: on the fast slide at 10M the expected foot's cube alone was empty on
+  // 69 % of the tries, all of 8 cubes on 24 %).
+  std::uint32_t foot_seed_probes = 9;
+  // The cubes after the expected foot's are looked up only after a move across the surface of
+  // more than this many median edges: 12, the grid seed's trigger, where the alternative is a
+  // walk through the grid. On shorter moves (a slow slide at 10M, 6.4 edges a tick; the part of
+  // a strike across the surface) the batch cost more than it saved (docs/benchmarks.md).
+  float foot_probe_trigger_edges = 12.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
   float seed_min_normal_dot = 0.5f;
@@ -247,7 +259,7 @@ class HybridDetector {
             ContactReport& report) const noexcept;
   bool on_boundary(PrimitiveRef p) const noexcept;
   FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
-  FaceId foot_seed(const Vec3f& hip) const noexcept;
+  FaceId foot_seed(const Vec3f& hip, bool far) const noexcept;  // far: more cubes (foot_probe_trigger_edges)
   bool faces_the_side(FaceId f) const noexcept;  // a seed's normal test (seed_min_normal_dot)
   bool track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;

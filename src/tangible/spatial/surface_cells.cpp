@@ -167,15 +167,40 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
   owner_ = std::move(table);
 }
 
-FaceId SurfaceCells::face_near(const Vec3f& p) const noexcept {
-  std::uint64_t key = 0;
-  if (a_.slots.empty() || !key_of(a_, p, key)) return kInvalidId;
-  const std::size_t mask = a_.slots.size() - 1;
-  for (std::size_t i = grid_cell_hash(key) & mask;; i = (i + 1) & mask) {
-    const Slot& s = a_.slots[i];
+namespace {
+
+FaceId probe(std::span<const Slot> slots, std::size_t home, std::uint64_t key) noexcept {
+  const std::size_t mask = slots.size() - 1;
+  for (std::size_t i = home;; i = (i + 1) & mask) {
+    const Slot& s = slots[i];
     if (s.key == key) return s.face;
     if (s.key == kEmptySurfaceCell) return kInvalidId;  // free slots are left (checked on load): the probe ends
   }
+}
+
+}  // namespace
+
+FaceId SurfaceCells::face_near(const Vec3f& p) const noexcept {
+  std::uint64_t key = 0;
+  if (a_.slots.empty() || !key_of(a_, p, key)) return kInvalidId;
+  return probe(a_.slots, grid_cell_hash(key) & (a_.slots.size() - 1), key);
+}
+
+void SurfaceCells::faces_near(std::span<const Vec3f> points, std::span<FaceId> faces) const noexcept {
+  const std::size_t n = std::min({points.size(), faces.size(), kMaxBatch});
+  std::fill(faces.begin(), faces.end(), kInvalidId);
+  if (a_.slots.empty()) return;
+  std::array<std::uint64_t, kMaxBatch> keys{};
+  std::array<std::size_t, kMaxBatch> homes{};
+  std::array<bool, kMaxBatch> inside{};
+  for (std::size_t i = 0; i < n; ++i) {
+    inside[i] = key_of(a_, points[i], keys[i]);
+    if (!inside[i]) continue;
+    homes[i] = grid_cell_hash(keys[i]) & (a_.slots.size() - 1);
+    __builtin_prefetch(a_.slots.data() + homes[i]);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (inside[i]) faces[i] = probe(a_.slots, homes[i], keys[i]);
 }
 
 }  // namespace tangible

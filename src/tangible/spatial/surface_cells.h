@@ -56,6 +56,11 @@ class SurfaceCells {
   // The face kept for the cube that holds p; kInvalidId for an empty cube, a point outside the
   // box or one that is not finite. One hash probe (and linear probing after it); no allocation.
   FaceId face_near(const Vec3f& p) const noexcept;
+  // face_near for each point (at most kMaxBatch; kInvalidId beyond), with every point's home
+  // slot fetched before the first is probed: the probes wait on memory together, about one
+  // latency for all where one after the other would wait on each. No allocation.
+  static constexpr std::size_t kMaxBatch = 8;
+  void faces_near(std::span<const Vec3f> points, std::span<FaceId> faces) const noexcept;
 
   const Arrays& arrays() const { return a_; }
   bool empty() const { return a_.slots.empty(); }
