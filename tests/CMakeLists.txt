@@ -8,11 +8,23 @@ add_library(tangible_test_support STATIC support/test_support.cpp)
 target_link_libraries(tangible_test_support PUBLIC tangible::core GTest::gtest tangible_warnings)
 target_compile_definitions(tangible_test_support PUBLIC TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA}")
 
-# One test binary per module.
+# The tests that hold a real 1 kHz thread and judge its timing (a gtest filter). They run one
+# at a time (RUN_SERIAL, label "realtime"): beside another test on a 2-core machine the
+# thread lost 16 deadlines in half a second, a measure of the neighbour, not of the loop.
+set(TANGIBLE_REALTIME_TESTS "*RealTime*:*RealThread*:UdpEndToEnd.*")
+
+# One test binary per module; REALTIME where some of its tests match the filter above.
 function(tangible_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "REALTIME" "" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tangible_test_support GTest::gtest_main tangible_warnings TBB::tbb)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(arg_REALTIME)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${TANGIBLE_REALTIME_TESTS}" PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${TANGIBLE_REALTIME_TESTS}"
+                         PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS realtime)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 tangible_add_test(test_core core/test_file_io.cpp)
@@ -49,7 +61,7 @@ set_target_properties(test_viewer PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_CU
 gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
 
 # cli tests (the tangible program as a user runs it)
-tangible_add_test(test_cli cli/test_cli.cpp)
+tangible_add_test(test_cli REALTIME cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE TANGIBLE_CLI_PATH="$<TARGET_FILE:tangible>")
 add_dependencies(test_cli tangible)
@@ -58,7 +70,7 @@ add_dependencies(test_cli tangible)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp)
 
 # servo loop, devices and trace tests
-tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
+tangible_add_test(test_haptics REALTIME haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
 add_library(tangible_fake_hd MODULE haptics/fake_hd.cpp)
 target_link_libraries(tangible_fake_hd PRIVATE Threads::Threads)
 target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

@@ -151,7 +151,11 @@ TEST_F(Cli, RunHoldsTheRealTimeLoopForHalfASecond) {
   const double ticks = j["ticks"].get<double>(), skipped = j["skipped_deadlines"].get<double>();
   ASSERT_GT(ticks, 400);
   EXPECT_NEAR(j["rate_hz"].get<double>() * (ticks - 1 + skipped) / (ticks - 1), 1000.0, 5.0) << skipped << " skipped";
-  EXPECT_LE(skipped, 0.02 * ticks);
+  // The loop's own work fits the period many times over (a few us a tick, tens under ASan);
+  // what it skipped is the machine's: one stall of a shared CI guest cost 16 periods, so up
+  // to 50 ms of stall in the half second passes.
+  EXPECT_LT(j["tick_ns"]["p50"].get<double>(), 200e3);
+  EXPECT_LE(skipped, 0.1 * ticks);
   EXPECT_EQ(j["lost_trace_samples"].get<int>(), 0);
   EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
 }
