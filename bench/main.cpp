@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--foot-seed-probes", collide.hybrid.foot_seed_probes,
                           "Cubes the foot seed looks up along the side normal: the expected foot's, then after a "
                           "move across of more than 12 median edges the rest together (1 to 9; default 9)");
+  collide_cmd->add_option("--seed-min-normal-dot", collide.hybrid.seed_min_normal_dot,
+                          "The cosine of the most a seed's face may turn from the side the proxy is on (default 0: up to 90 degrees)");
   collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
                           "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");

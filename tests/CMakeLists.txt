@@ -11,7 +11,7 @@ target_compile_definitions(tangible_test_support PUBLIC TANGIBLE_SHARED_DATA="${
 # The tests that hold a real 1 kHz thread and judge its timing (a gtest filter). They run one
 # at a time (RUN_SERIAL, label "realtime"): beside another test on a 2-core machine the
 # thread lost 16 deadlines in half a second, a measure of the neighbour, not of the loop.
-set(TANGIBLE_REALTIME_TESTS "*RealTime*:*RealThread*:UdpEndToEnd.*")
+set(TANGIBLE_REALTIME_TESTS "*RealTime*:*RealThread*:UdpEndToEnd.*:ServoAllocation.*")
 
 # One test binary per module; REALTIME where some of its tests match the filter above.
 function(tangible_add_test name)
