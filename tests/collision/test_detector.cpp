@@ -657,7 +657,7 @@ TEST(HybridDetector, TheFootSeedFindsTheSurfaceWhereItRoseWithinTheTick) {
 }
 
 // A fast slide into a concave corner: the sheet turns up into a wall 70 degrees from it, and
-// within one tick the HIP moves 35 edges across and ends 3.4 edges behind the wall. Every seed
+// within one tick the HIP moves 35 edges across and ends 3.6 edges behind the wall. Every seed
 // the tick finds lies on the wall: with seed_min_normal_dot 0.5 (60 degrees) none is taken and
 // the tick walks from the flat; with the default (0: up to 90 degrees) it starts from the
 // foot's cubes. Both end on the wall's point closest to the HIP.

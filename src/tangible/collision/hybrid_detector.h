@@ -140,11 +140,11 @@ struct DetectorOptions {
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
   // A seed's face must not be turned more than acos(this) from the side the proxy is on. 0: any
-  // face on the side's half of the sphere, so the back of a thin wall (turned about 180
-  // degrees) is never a start, and a surface that turned up to 90 degrees within a fast
-  // slide is. With 0.5 (60 degrees) the 10M fast slide found no seed on 603 of 5,000 ticks
-  // (the surface had turned 60 degrees at the median where the walk ended), 343 with 0; the
-  // 20M fast slide ran 16-25 % faster paced (docs/benchmarks.md).
+  // face on the side's half of the sphere, so the back of a thin wall lying along the surface
+  // (turned about 180 degrees) is never a start, and a surface that turned up to 90 degrees
+  // within a fast slide is. With 0.5 (60 degrees) the 10M fast slide found no seed on 603 of
+  // 5,000 ticks (the surface had turned 60 degrees at the median where the walk ended), 343
+  // with 0; the 20M fast slide ran 25 % faster paced, 16 % warmed (docs/benchmarks.md).
   float seed_min_normal_dot = 0.0f;
   // Guard step 5: a front face crossed this many median edge lengths or less before the end of
   // the path P0 -> new proxy is the surface the proxy lies on, not one it went behind (and
