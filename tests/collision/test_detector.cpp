@@ -663,21 +663,21 @@ TEST(HybridDetector, TheFootSeedFindsTheSurfaceWhereItRoseWithinTheTick) {
 // foot's cubes. Both end on the wall's point closest to the HIP.
 TEST(HybridDetector, ASeedMayLieOnASurfaceThatTurnedUpTo90Degrees) {
   TriangleMesh corner = test::make_sheet(200, -1, -1, 2, 0);
-  const float edge = 2.0f / 200, x_bend = 0.2f, slope = std::tan(70.0f * 3.14159265f / 180.0f);
+  const float edge = 2.0f / 200, x_bend = 0.2f, wall = 70.0f * 3.14159265f / 180.0f, slope = std::tan(wall);
   for (std::size_t v = 0; v < corner.positions.size(); v += 3)
     if (corner.positions[v] > x_bend) corner.positions[v + 2] = slope * (corner.positions[v] - x_bend);
   Scene s(corner);
+  const Vec3f from(x_bend - 15.3f * edge, 0.013f, -5 * edge), to(x_bend + 20.2f * edge, 0.013f, 45 * edge);
   auto slide = [&](float min_normal_dot) {
     DetectorOptions o;
     o.seed_min_normal_dot = min_normal_dot;
     HybridDetector d(s.model.mesh, s.model.grid, o, &s.model.surface_cells);
-    const Vec3f from(x_bend - 15.3f * edge, 0.013f, -5 * edge), to(x_bend + 20.2f * edge, 0.013f, 45 * edge);
     d.reset(Vec3f(from.x(), from.y(), 0.5f * edge));
     EXPECT_TRUE(d.detect(from).contact);
     return d.detect(to);
   };
   ASSERT_GE(DetectorOptions{}.seed_min_normal_dot, 0.0f);  // never the back of a thin wall
-  ASSERT_LT(DetectorOptions{}.seed_min_normal_dot, std::cos(70.0f * 3.14159265f / 180.0f));
+  ASSERT_LT(DetectorOptions{}.seed_min_normal_dot, std::cos(wall));
   const ContactReport within_60 = slide(0.5f), within_90 = slide(DetectorOptions{}.seed_min_normal_dot);
   ASSERT_TRUE(within_60.contact);
   EXPECT_EQ(within_60.seed_face, kInvalidId);
@@ -685,7 +685,6 @@ TEST(HybridDetector, ASeedMayLieOnASurfaceThatTurnedUpTo90Degrees) {
   EXPECT_TRUE(within_90.foot_seeded);
   EXPECT_EQ(within_90.cells_visited, 0u);  // no grid seed either
   EXPECT_LT(within_90.walk_steps, within_60.walk_steps);  // 6 face steps against 64 here
-  const Vec3f to(x_bend + 20.2f * edge, 0.013f, 45 * edge);
   const test::ReferenceFeature closest = test::brute_force_closest(s.model.mesh, to.cast<double>());
   EXPECT_GT(closest.point.x(), x_bend + edge);  // on the wall
   EXPECT_LT((within_90.proxy.cast<double>() - closest.point).norm(), 1e-5);
