@@ -1,6 +1,7 @@
 #include "bench_collide.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -129,6 +130,39 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
   return rows;
 }
 
+// The slowest 0.1 % of one run's hybrid ticks (at least one): what its p99.9 and maximum are
+// made of. Ticks with little work among them are the machine (an empty tick's tail), not the
+// detector; a tick that spent the budget of Algorithm 1 passes (`budget`, 0: none) stopped
+// tracking before it converged.
+std::string slowest_row(const std::string& prefix, const RunStats& stats, std::uint32_t budget) {
+  std::vector<std::size_t> order(stats.work.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const std::size_t n = std::max<std::size_t>(1, order.size() / 1000);
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
+                    [&](std::size_t a, std::size_t b) { return stats.work[a].first > stats.work[b].first; });
+  std::array<int, static_cast<int>(DetectPath::kInvalidInput) + 1> paths{};
+  double iterations = 0, steps = 0, cells = 0, tests = 0, at_budget = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const TickWork& w = stats.work[order[k]].second;
+    if (w.path >= 0 && w.path < static_cast<int>(paths.size())) ++paths[static_cast<std::size_t>(w.path)];
+    iterations += w.iterations;
+    steps += w.walk_steps;
+    cells += w.cells;
+    tests += w.tests;
+    at_budget += budget > 0 && w.iterations >= budget ? 1 : 0;
+  }
+  std::string mix;
+  for (std::size_t path = 0; path < paths.size(); ++path)
+    if (paths[path] > 0)
+      mix += fmt::format("{}{} {}", mix.empty() ? "" : ", ", to_string(static_cast<DetectPath>(path)), paths[path]);
+  std::size_t budget_ticks = 0;
+  for (const auto& tick : stats.work) budget_ticks += budget > 0 && tick.second.iterations >= budget ? 1 : 0;
+  const double k = double(n);
+  return fmt::format("| {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} | {} |\n", prefix, n,
+                     stats.work[order[n - 1]].first, mix, iterations / k, steps / k, cells / k, tests / k,
+                     100.0 * at_budget / k, budget_ticks);
+}
+
 }  // namespace
 
 int run_collide_benchmark(const CollideBenchOptions& options) {
@@ -153,7 +187,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows;
+  std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows, slowest;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir,
                                                   options.huge_pages ? CacheMemory::kHugePages : CacheMemory::kMapped);
@@ -229,8 +263,11 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
           if (pacing == Pacing::kPacedWarmed)
             warm_rows += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n", name, faces, t.name,
                                      s.p50, s.warm_p50, s.warm_p99, s.woke_late, s.skipped, s.overran);
-          if (!s.work.empty())
-            breakdown += breakdown_rows(fmt::format("{} | {} | {}", faces, to_string(pacing), t.name), s);
+          if (!s.work.empty()) {
+            const std::string prefix = fmt::format("{} | {} | {}", faces, to_string(pacing), t.name);
+            breakdown += breakdown_rows(prefix, s);
+            slowest += slowest_row(prefix, s, options.hybrid.tick_iterations);
+          }
           dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", name, faces, dat_pacing, t.name, s.p50,
                              s.p99, s.p999, s.max, s.pop_throughs);
         }
@@ -281,6 +318,15 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                  "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
                  "tests | seeded % | foot-seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
               << breakdown;
+  if (!slowest.empty())
+    std::cout << "\nThe hybrid detector's slowest 0.1 % of ticks per run (at least one; what p99.9 and max are made "
+                 "of): how many, the fastest of them, their paths, their mean work as above, the share of them that "
+                 "spent the tick's budget of Algorithm 1 passes (tick_iterations: tracking stopped before it converged, "
+                 "a crawl of one neighbourhood a pass), and the run's ticks that spent it. A slow tick with little work "
+                 "is the machine (compare empty-tick's p99.9), not the detector.\n\n"
+                 "| faces | pacing | trajectory | ticks | from ns | paths | iterations | walk steps | leaves | tests | "
+                 "at the pass budget % | run's ticks at the budget |\n|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|\n"
+              << slowest;
   if (options.plot) {
     const fs::path gp = fs::path(options.out_dir) / "collide.gp";
     std::ofstream script(gp);
