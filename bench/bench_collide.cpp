@@ -132,8 +132,8 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
 
 // The slowest 0.1 % of one run's hybrid ticks (at least one): what its p99.9 and maximum are
 // made of. Ticks with little work among them are the machine (an empty tick's tail), not the
-// detector; a tick that spent the budget of Algorithm 1 passes (`budget`, 0: none) stopped
-// tracking before it converged.
+// detector. `budget`: the tick's budget of Algorithm 1 passes (0: none); a tick whose passes,
+// all tracker calls together, reached it may have stopped one before it converged.
 std::string slowest_row(const std::string& prefix, const RunStats& stats, std::uint32_t budget) {
   std::vector<std::size_t> order(stats.work.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -320,12 +320,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
               << breakdown;
   if (!slowest.empty())
     std::cout << "\nThe hybrid detector's slowest 0.1 % of ticks per run (at least one; what p99.9 and max are made "
-                 "of): how many, the fastest of them, their paths, their mean work as above, the share of them that "
-                 "spent the tick's budget of Algorithm 1 passes (tick_iterations: tracking stopped before it converged, "
-                 "a crawl of one neighbourhood a pass), and the run's ticks that spent it. A slow tick with little work "
-                 "is the machine (compare empty-tick's p99.9), not the detector.\n\n"
+                 "of): how many, the fastest of them, their paths, their mean work as above, the share of them whose "
+                 "Algorithm 1 passes (all tracker calls together) reached the tick's budget (tick_iterations), and the "
+                 "run's ticks that reached it. A slow tick with little work is the machine (compare empty-tick's "
+                 "p99.9), not the detector.\n\n"
                  "| faces | pacing | trajectory | ticks | from ns | paths | iterations | walk steps | leaves | tests | "
-                 "at the pass budget % | run's ticks at the budget |\n|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|\n"
+                 "passes at the budget % | run's ticks at the budget |\n|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|\n"
               << slowest;
   if (options.plot) {
     const fs::path gp = fs::path(options.out_dir) / "collide.gp";

@@ -81,9 +81,10 @@ struct DetectorOptions {
   // pushed far behind a rough surface (a closest primitive tens of edges away) is then tracked
   // over several ticks, each starting where the last stopped, instead of costing hundreds of
   // passes (some hundreds of microseconds) in one. 0: no budget (each call max_iterations).
-  // 16: the slowest ticks were crawls of Algorithm 1 at the budget (a HIP many edges deep on
-  // a fine mesh, one vertex a pass); against 64, back to back at 5M-20M, the fast slide's and
-  // the strikes' p99 fell by 45-57 %, 0 pop-throughs at every size (docs/benchmarks.md).
+  // 16: many of the slowest ticks were crawls of Algorithm 1 at the budget (a HIP many edges
+  // deep on a fine mesh, one vertex or edge a pass). Against 64 at 5M-20M the fast slide's and
+  // the strikes' p99 fell by 49-57 % in one back-to-back pair of runs and by 10-55 % between
+  // two full runs; the slow slide's tail moved both ways; 0 pop-throughs (docs/benchmarks.md).
   std::uint32_t tick_iterations = 16;
   // In contact, when the HIP is more than this many median edge lengths from the last proxy,
   // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
