@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numeric>
 #include <thread>
 
 #include <fmt/format.h>
@@ -135,8 +136,9 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
 // detector. `budget`: the tick's budget of Algorithm 1 passes (0: none); a tick whose passes,
 // all tracker calls together, reached it may have stopped one before it converged.
 std::string slowest_row(const std::string& prefix, const RunStats& stats, std::uint32_t budget) {
+  const auto reached_budget = [budget](const TickWork& w) { return budget > 0 && w.iterations >= budget; };
   std::vector<std::size_t> order(stats.work.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::iota(order.begin(), order.end(), std::size_t{0});
   const std::size_t n = std::max<std::size_t>(1, order.size() / 1000);
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
                     [&](std::size_t a, std::size_t b) { return stats.work[a].first > stats.work[b].first; });
@@ -149,18 +151,18 @@ std::string slowest_row(const std::string& prefix, const RunStats& stats, std::u
     steps += w.walk_steps;
     cells += w.cells;
     tests += w.tests;
-    at_budget += budget > 0 && w.iterations >= budget ? 1 : 0;
+    at_budget += reached_budget(w) ? 1 : 0;
   }
   std::string mix;
   for (std::size_t path = 0; path < paths.size(); ++path)
     if (paths[path] > 0)
       mix += fmt::format("{}{} {}", mix.empty() ? "" : ", ", to_string(static_cast<DetectPath>(path)), paths[path]);
-  std::size_t budget_ticks = 0;
-  for (const auto& tick : stats.work) budget_ticks += budget > 0 && tick.second.iterations >= budget ? 1 : 0;
-  const double k = double(n);
+  const auto budget_ticks = std::count_if(stats.work.begin(), stats.work.end(),
+                                          [&](const auto& tick) { return reached_budget(tick.second); });
+  const double slow = double(n);
   return fmt::format("| {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} | {} |\n", prefix, n,
-                     stats.work[order[n - 1]].first, mix, iterations / k, steps / k, cells / k, tests / k,
-                     100.0 * at_budget / k, budget_ticks);
+                     stats.work[order[n - 1]].first, mix, iterations / slow, steps / slow, cells / slow,
+                     tests / slow, 100.0 * at_budget / slow, budget_ticks);
 }
 
 }  // namespace
