@@ -40,7 +40,7 @@ tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uni
                   spatial/test_surface_cells.cpp)
 
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
-tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test_ray_triangle.cpp collision/test_closest_feature.cpp collision/test_tracker.cpp collision/test_detector.cpp collision/test_force_model.cpp collision/test_oracle.cpp collision/test_real_mesh.cpp collision/test_stress_regression.cpp)
+tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test_ray_triangle.cpp collision/test_closest_feature.cpp collision/test_tracker.cpp collision/test_detector.cpp collision/test_god_object.cpp collision/test_force_model.cpp collision/test_oracle.cpp collision/test_real_mesh.cpp collision/test_stress_regression.cpp)
 
 # prep tests (pipeline, cache)
 tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)

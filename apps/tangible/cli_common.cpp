@@ -117,4 +117,10 @@ void ProgressLine::run() {
   }
 }
 
+ForceParams preset_params(const std::string& name) {
+  ForceParams p;
+  (void)ForceParams::from_name(name, p);
+  return p;
+}
+
 }  // namespace tangible::cli

@@ -7,12 +7,14 @@
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <vector>
 #include <thread>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "tangible/core/expected.h"
+#include "tangible/haptics/force_model.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::cli {
@@ -24,6 +26,13 @@ inline constexpr int kExitBadInput = 2;
 
 // Prints "tangible: <message>" on stderr and returns kExitBadInput.
 int fail(const Error& error);
+
+// --preset: its help and the parameters it names (the CLI checks the name is one of them).
+inline constexpr const char* kPresetHelp =
+    "Collision response and force: god-object (the proxy never passes through the surface), smooth (the "
+    "god-object with force shading, friction and a ramp) or paper (Sec. 3.3-3.4 as published; can pop through)";
+inline const std::vector<std::string> kPresetNames{"god-object", "smooth", "paper"};
+ForceParams preset_params(const std::string& name);
 
 // `--size WxH`: whole numbers from `min_side` to 16384 (photos, frames, windows).
 Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side);

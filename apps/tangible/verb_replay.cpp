@@ -12,7 +12,7 @@ namespace tangible::cli {
 
 void register_replay(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string input, trajectory, out, preset = "paper";
+    std::string input, trajectory, out, preset = "god-object";
     bool json = false;
   };
   auto args = std::make_shared<Args>();
@@ -20,8 +20,8 @@ void register_replay(CLI::App& app, int& exit_code) {
   verb->add_option("MESH_OR_CACHE", args->input, "PLY/OBJ mesh or .tgc cache")->required();
   verb->add_option("--trajectory", args->trajectory, "CSV with header t_ms,x,y,z (mesh units)")->required();
   verb->add_option("--out", args->out, "Write TRACE.csv here (one row per tick)")->required();
-  verb->add_option("--preset", args->preset, "Force model: paper (Sec. 3.4 as published) or smooth (shading, friction, ramp)")
-      ->check(CLI::IsMember({"paper", "smooth"}));
+  verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()
+      ->check(CLI::IsMember(kPresetNames));
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
     Expected<Trajectory> trajectory = read_trajectory_csv(args->trajectory);
@@ -41,7 +41,7 @@ void register_replay(CLI::App& app, int& exit_code) {
       return;
     }
     ReplayOptions options;
-    options.force = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
+    options.force = preset_params(args->preset);
     options.trace_path = args->out;
     Expected<ReplayResult> result = replay_trajectory(*model, *trajectory, options);
     if (!result) {

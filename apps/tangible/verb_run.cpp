@@ -108,7 +108,7 @@ nlohmann::json summary_json(const LatencySummary& s) {
 
 void register_run(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string input, device, trace, mesh, preset = "paper";
+    std::string input, device, trace, mesh, preset = "god-object";
     std::optional<std::string> view, haptics;
     double seconds = 0;
     int cpu = -1;
@@ -125,7 +125,7 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
-  verb->add_option("--preset", args->preset, "Force model: paper or smooth")->check(CLI::IsMember({"paper", "smooth"}));
+  verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
   verb->add_option("--cpu", args->cpu, "Pin the servo thread to this CPU")->check(CLI::Range(0, 1023));
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
@@ -150,7 +150,7 @@ void register_run(CLI::App& app, int& exit_code) {
     config.cpu = args->cpu;
     config.lock_memory = true;
     ServoLoop loop(device, config);
-    const ForceParams params = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
+    const ForceParams params = preset_params(args->preset);
     loop.publish(std::make_unique<ServoWorld>(target->model, target->mapping, params));
     const PopThroughOracle oracle(target->model->mesh);  // judged in the trace writer's thread
 

@@ -27,7 +27,7 @@ double percentile(std::vector<double> values, double q) {
 
 void register_view(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string scene, view, device = "mouse", haptics = "full", preset = "paper", model, output_dir = ".",
+    std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, output_dir = ".",
                 screenshot;
     std::uint32_t width = 1280, height = 960;
     double seconds = 0, cycle_s = 0;
@@ -40,7 +40,7 @@ void register_view(CLI::App& app, int& exit_code) {
   verb->add_option("--device", args->device, "mouse (default), sim:TRAJECTORY.csv, udp:PORT or openhaptics");
   verb->add_option("--haptics", args->haptics, "Touch the full mesh or only the view's faces")
       ->check(CLI::IsMember({"full", "view"}));
-  verb->add_option("--preset", args->preset, "Force model: paper or smooth")->check(CLI::IsMember({"paper", "smooth"}));
+  verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
   verb->add_option("--model", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
   verb->add_option("--width", args->width, "Window width")->check(CLI::Range(64, 16384));
   verb->add_option("--height", args->height, "Window height")->check(CLI::Range(64, 16384));
@@ -89,7 +89,7 @@ void register_view(CLI::App& app, int& exit_code) {
     vo.window_width = args->width;
     vo.window_height = args->height;
     vo.first_view = first;
-    vo.force = args->preset == "smooth" ? ForceParams::smooth() : ForceParams::paper();
+    vo.force = preset_params(args->preset);
     vo.realtime = !args->no_realtime;
     vo.vsync = !args->no_vsync;
     vo.output_dir = args->output_dir;

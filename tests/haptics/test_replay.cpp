@@ -19,15 +19,15 @@ Trajectory dive(double speed, double depth) {
 
 TEST(Replay, CountsTicksAndContactsOfADive) {
   const HapticModel model = test::make_sheet_model(8, 5.0f, 0.0f);
-  // 0.1 per ms from z = 2 to -1 and back: 61 ticks; the HIP is on or below z = 0 at ticks 20..40
-  // (on the surface counts as touching it).
+  // 0.1 per ms from z = 2 to -1 and back: 61 ticks; the HIP is below z = 0 at ticks 21..39 (on
+  // the surface is not in it: the god-object's path to it enters no face).
   Expected<ReplayResult> r = replay_trajectory(model, dive(0.1f, 1.0f), ReplayOptions{});
   ASSERT_TRUE(r) << r.error().message();
   EXPECT_EQ(r->ticks, 61u);
   std::uint64_t below = 0;
   for (int k = 0; k < 61; ++k) {
     const double z = k <= 30 ? 2.0 - 0.1 * k : -1.0 + 0.1 * (k - 30);
-    if (z < 1e-6) ++below;
+    if (z < -1e-6) ++below;
   }
   EXPECT_EQ(r->contact_ticks, below);
   EXPECT_EQ(r->pop_throughs, 0u);
@@ -60,8 +60,9 @@ TEST(Replay, WritesOneTraceRowPerTick) {
   EXPECT_NEAR(deepest.hip[2], -1.0f, 1e-5f);
   EXPECT_TRUE(deepest.contact);
   EXPECT_EQ(deepest.primitive_kind, PrimitiveKind::kFace);
-  EXPECT_NEAR(deepest.proxy[2], 0.0f, 1e-5f);
-  EXPECT_NEAR(deepest.force[2], 0.5f, 1e-4f);  // paper preset: 0.5 N/mm x 1 mm
+  // The god-object stops 1e-3 of a median edge (1.25 here) in front of the sheet.
+  EXPECT_NEAR(deepest.proxy[2], 0.00125f, 1e-6f);
+  EXPECT_NEAR(deepest.force[2], 0.5f * 1.00125f, 1e-4f);  // 0.5 N/mm x (1 mm + the offset)
   EXPECT_FALSE((*rows)[0].contact);
   EXPECT_EQ((*rows)[0].primitive_kind, PrimitiveKind::kNone);
   EXPECT_EQ((*rows)[0].primitive_id, kInvalidId);

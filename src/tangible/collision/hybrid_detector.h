@@ -54,6 +54,9 @@ struct ContactReport {
   bool foot_seeded = false;          // seed_face is the face of the cube of the HIP's expected
                                      // foot (foot_seed_trigger_edges), not the grid seed
   bool reseated = false;             // guard step 4 moved the proxy off a rim
+  // The god-object's report: the proxy already holds force shading and friction, so the
+  // force is the spring to it (ForceModel adds neither again).
+  bool proxy_resolved = false;
   DetectPath path = DetectPath::kFree;
 };
 

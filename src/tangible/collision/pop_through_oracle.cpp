@@ -12,6 +12,7 @@ const char* to_string(PopThrough verdict) {
     case PopThrough::kNone: return "none";
     case PopThrough::kCrossedWithoutContact: return "crossed_without_contact";
     case PopThrough::kProxyOnFarSide: return "proxy_on_far_side";
+    case PopThrough::kPathThroughSurface: return "path_through_surface";
   }
   return "none";
 }
@@ -296,6 +297,33 @@ FaceId PopThroughOracle::first_front_crossing(const Vec3f& p, const Vec3f& q, do
            });
   if (t_out != nullptr) *t_out = best_t;
   return best;
+}
+
+FaceId PopThroughOracle::path_crossing(const Vec3f& p, const Vec3f& q) const {
+  const Vec3d pd = p.cast<double>(), qd = q.cast<double>(), dd = qd - pd;
+  const double behind = path_tolerance();
+  FaceId best = kInvalidId;
+  double best_t = std::numeric_limits<double>::infinity();
+  traverse([&](const float* lo, const float* hi) { return segment_hits_box(pd, dd, lo, hi, tolerance_); },
+           [&](std::uint32_t f) {
+             double t = 0;
+             if (classify(p, q, corner(f, 0), corner(f, 1), corner(f, 2), t) != Crossing::kFront) return;
+             if (!((qd - corner(f, 0).cast<double>()).dot(unit_normal(f)) < -behind)) return;
+             if (t < best_t || (t == best_t && f < best)) {
+               best_t = t;
+               best = f;
+             }
+           });
+  return best;
+}
+
+PopThroughCheck PopThroughOracle::check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported,
+                                             const Vec3f& proxy) const {
+  if (!last_proxy.allFinite() || !hip.allFinite() || !proxy.allFinite() || face_count() == 0) return {};
+  FaceId f = path_crossing(last_proxy, proxy);
+  if (f == kInvalidId && !contact_reported) f = path_crossing(last_proxy, hip);
+  if (f == kInvalidId) return {};
+  return {PopThrough::kPathThroughSurface, f};
 }
 
 std::uint32_t PopThroughOracle::count_front_crossings(const Vec3f& p, const Vec3f& q) const {

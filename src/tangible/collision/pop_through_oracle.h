@@ -15,6 +15,7 @@ enum class PopThrough : std::uint8_t {
   kNone = 0,
   kCrossedWithoutContact = 1,  // the motion last proxy -> HIP crossed a front face, no contact reported
   kProxyOnFarSide = 2,         // contact reported, but the proxy ended behind the surface it was on
+  kPathThroughSurface = 3,     // check_path: the proxy's path entered a face and ended behind it
 };
 const char* to_string(PopThrough verdict);
 
@@ -53,6 +54,18 @@ class PopThroughOracle {
   bool is_pop_through(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported, const Vec3f& proxy) const {
     return check(last_proxy, hip, contact_reported, proxy).verdict != PopThrough::kNone;
   }
+
+  // The rule the god-object is held to, for any response: per tick, the path last proxy ->
+  // proxy, and in a free tick last proxy -> HIP too, enters no face from its front side
+  // (exact, as above) with its end more than path_tolerance() (1e-5 of the bounding-box
+  // diagonal) behind that face's plane.
+  PopThroughCheck check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported, const Vec3f& proxy) const;
+  bool passes_through(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported, const Vec3f& proxy) const {
+    return check_path(last_proxy, hip, contact_reported, proxy).verdict != PopThrough::kNone;
+  }
+  // The face of that rule p -> q enters first (smallest parameter), or kInvalidId.
+  FaceId path_crossing(const Vec3f& p, const Vec3f& q) const;
+  double path_tolerance() const { return 1e-5 * diagonal_; }
 
   // The front face that p -> q crosses first (smallest parameter; ties to the smaller id),
   // or kInvalidId. `t` gets the crossing's segment parameter (approximate, for ordering).

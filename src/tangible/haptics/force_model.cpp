@@ -5,7 +5,11 @@
 
 namespace tangible {
 
-ForceParams ForceParams::paper() { return ForceParams{}; }
+ForceParams ForceParams::paper() {
+  ForceParams p;
+  p.response = CollisionResponse::kPaper;
+  return p;
+}
 
 ForceParams ForceParams::smooth() {
   ForceParams p;
@@ -15,6 +19,24 @@ ForceParams ForceParams::smooth() {
   p.ramp_ms = 5.0f;
   p.max_force_rate_N_per_ms = 0.9f;
   return p;
+}
+
+bool ForceParams::from_name(const std::string& name, ForceParams& out) {
+  if (name == "god-object") out = ForceParams{};
+  else if (name == "smooth") out = smooth();
+  else if (name == "paper") out = paper();
+  else return false;
+  return true;
+}
+
+CollisionOptions ForceParams::collision(const DetectorOptions& paper) const {
+  CollisionOptions o;
+  o.response = response;
+  o.paper = paper;
+  o.god_object.force_shading = force_shading;
+  o.god_object.static_friction = static_friction;
+  o.god_object.dynamic_friction = dynamic_friction;
+  return o;
 }
 
 ForceModel::ForceModel(const HapticMesh& mesh, const ForceParams& params) : mesh_(&mesh), params_(params) {}
@@ -105,7 +127,7 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
     dir = len > 0 ? Vec3f(d / len) : Vec3f::Zero();
   }
   Vec3f spring_dir = dir;
-  if (p.force_shading) {
+  if (p.force_shading && !c.proxy_resolved) {
     Vec3f shaded;
     if (shaded_direction(c, dir, shaded)) spring_dir = shaded;
   }
@@ -117,7 +139,7 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
   // direction) of anchor - HIP. It does not depend on where the frictionless proxy lies, so
   // the step a proxy makes where Algorithm 1 changes face does not jerk the friction force.
   Vec3f offset = Vec3f::Zero();
-  const bool friction = p.static_friction > 0 || p.dynamic_friction > 0;
+  const bool friction = (p.static_friction > 0 || p.dynamic_friction > 0) && !c.proxy_resolved;
   if (friction && spring_dir.squaredNorm() > 0) {
     const float depth = std::max(0.0f, c.depth);
     const Vec3f base = c.hip + depth * spring_dir;  // the frictionless contact point along the spring
@@ -148,6 +170,13 @@ ForceSample ForceModel::compute(const ContactReport& c, float dt_s) noexcept {
   Vec3f force = s.ramp * (normal_N * spring_dir + n_per_world * offset);
   s.normal_N = s.ramp * normal_N;
   s.tangential_N = s.ramp * n_per_world * offset.norm();
+  if (c.proxy_resolved && c.primitive_normal.squaredNorm() > 0) {
+    // The god-object's spring split along the face it rests on: friction is its tangential part.
+    const Vec3f spring = c.proxy - c.hip;
+    const float along = spring.dot(c.primitive_normal);
+    s.normal_N = s.ramp * n_per_world * std::max(0.0f, along);
+    s.tangential_N = s.ramp * n_per_world * (spring - along * c.primitive_normal).norm();
+  }
   const float mag = force.norm();
   if (!std::isfinite(mag)) {
     reset();

@@ -2,13 +2,18 @@
 // from the HIP to the proxy, with optional force shading and Coulomb friction on the proxy.
 #pragma once
 
-#include "tangible/collision/hybrid_detector.h"
+#include <string>
+
+#include "tangible/collision/contact_detector.h"
 #include "tangible/core/types.h"
 #include "tangible/mesh/haptic_mesh.h"
 
 namespace tangible {
 
 struct ForceParams {
+  // Which collision response gives the proxy. With the god-object, force shading and friction
+  // below act in the proxy step (GodObjectOptions) and the force is the spring to the proxy.
+  CollisionResponse response = CollisionResponse::kGodObject;
   float stiffness_N_per_mm = 0.5f;  // spring constant at the device
   float max_force_N = 3.3f;         // clamp (Geomagic Touch peak force)
   float ramp_ms = 0.0f;             // force rises linearly over this time when a contact starts
@@ -27,12 +32,20 @@ struct ForceParams {
   // moves into the surface faster than rate / k (1.8 m/s at 0.9 N/ms and 0.5 N/mm).
   float max_force_rate_N_per_ms = 0.0f;
 
-  // The paper: spring along the face normal on a polygon, along proxy - HIP on an edge or a
-  // vertex; no shading, no friction, no ramp.
+  // The default (ForceParams{}): the god-object's spring, no shading, no friction, no ramp.
+  // The paper: its hybrid detector's proxy; spring along the face normal on a polygon, along
+  // proxy - HIP on an edge or a vertex; no shading, no friction, no ramp.
   static ForceParams paper();
-  // Paper plus force shading, friction (mu_s 0.3, mu_d 0.2), a 5 ms ramp and a force-rate
-  // limit of 0.9 N/ms.
+  // The god-object with force shading, friction (mu_s 0.3, mu_d 0.2), a 5 ms ramp and a
+  // force-rate limit of 0.9 N/ms.
   static ForceParams smooth();
+  // The preset named on the command line: "god-object" (the default), "smooth" or "paper";
+  // false for any other name.
+  static bool from_name(const std::string& name, ForceParams& out);
+
+  // The detector options these parameters ask for (`paper`: the hybrid detector's, when the
+  // response is the paper's).
+  CollisionOptions collision(const DetectorOptions& paper = {}) const;
 };
 
 struct ForceSample {

@@ -22,7 +22,7 @@ Expected<ReplayResult> replay_trajectory(const HapticModel& model, const Traject
   if (trajectory.size() == 0) return make_error("the trajectory has no samples");
   if (!(options.period_ms > 0)) return make_error("the replay period must be positive");
 
-  HybridDetector detector(model.mesh, model.grid, options.detector, &model.surface_cells);
+  ContactDetector detector(model.mesh, model.grid, options.force.collision(options.detector), &model.surface_cells);
   ForceModel force(model.mesh, options.force);
   std::unique_ptr<PopThroughOracle> oracle;
   if (options.judge) oracle = std::make_unique<PopThroughOracle>(model.mesh);
@@ -54,7 +54,7 @@ Expected<ReplayResult> replay_trajectory(const HapticModel& model, const Traject
       const auto query_ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(q1 - q0).count());
       query.record(query_ns);
       if (report.contact) ++result.contact_ticks;
-      if (oracle && k > 0 && oracle->is_pop_through(last_proxy, hip, report.contact, report.proxy)) {
+      if (oracle && k > 0 && oracle->passes_through(last_proxy, hip, report.contact, report.proxy)) {
         if (result.pop_throughs == 0) result.first_pop_through_tick = k;
         ++result.pop_throughs;
       }

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_detector.h"
 #include "tangible/core/expected.h"
 #include "tangible/haptics/force_model.h"
 #include "tangible/haptics/tick_timing.h"
@@ -15,8 +15,8 @@
 namespace tangible {
 
 struct ReplayOptions {
-  ForceParams force = ForceParams::paper();
-  DetectorOptions detector;
+  ForceParams force;           // its response is the detector's
+  DetectorOptions detector;    // the paper response's options
   std::string trace_path;   // TRACE.csv to write (atomically); empty: none
   double period_ms = 1.0;   // the simulated clock
   bool judge = true;        // count pop-throughs with the independent oracle

@@ -83,7 +83,7 @@ ServoWorld::ServoWorld(std::shared_ptr<const HapticModel> model_in, const Device
     : model(std::move(model_in)),
       mapping(mapping_in),
       force_params(params_for_world(params, mapping_in)),
-      detector(model->mesh, model->grid, detector_options, &model->surface_cells),
+      detector(model->mesh, model->grid, params.collision(detector_options), &model->surface_cells),
       force_model(model->mesh, params_for_model(params, mapping_in)) {
   [[maybe_unused]] volatile std::uint64_t sink = prefault(*model);
 }

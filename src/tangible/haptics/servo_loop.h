@@ -9,7 +9,7 @@
 #include <memory>
 #include <thread>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_detector.h"
 #include "tangible/core/expected.h"
 #include "tangible/devices/device.h"
 #include "tangible/haptics/device_mapping.h"
@@ -38,7 +38,7 @@ struct ServoWorld {
   // As given, except: mm_per_world_unit is the mapping's (so stiffness applies in device mm),
   // and the contact ramp is done by the loop's safety stage (ramp_ms here is the one asked for).
   ForceParams force_params;
-  HybridDetector detector;
+  ContactDetector detector;  // the response params.response names
   ForceModel force_model;
   std::uint64_t generation = 0;  // set by publish()
 };

@@ -308,14 +308,9 @@ void Viewer::Impl::draw_panel() {
   changed |= ImGui::SliderFloat("static friction", &force.static_friction, 0.0f, 1.0f);
   changed |= ImGui::SliderFloat("dynamic friction", &force.dynamic_friction, 0.0f, 1.0f);
   changed |= ImGui::SliderFloat("force rate limit N/ms", &force.max_force_rate_N_per_ms, 0.0f, 3.3f, "%.2f (0: off)");
-  if (ImGui::Button("paper")) {
-    force = ForceParams::paper();
-    changed = true;
-  }
-  ImGui::SameLine();
-  if (ImGui::Button("smooth")) {
-    force = ForceParams::smooth();
-    changed = true;
+  for (const char* name : {"god-object", "smooth", "paper"}) {
+    if (name[0] != 'g') ImGui::SameLine();
+    if (ImGui::Button(name)) changed |= ForceParams::from_name(name, force);
   }
   if (changed) {
     force.dynamic_friction = std::min(force.dynamic_friction, force.static_friction);

@@ -21,7 +21,7 @@ struct ViewerOptions {
   bool visible = true;             // false: a hidden window (tests under Xvfb)
   bool vsync = true;
   std::uint32_t first_view = kInvalidId;  // kInvalidId: the walkthrough's first
-  ForceParams force = ForceParams::paper();
+  ForceParams force;  // the god-object preset
   bool realtime = true;            // ask for SCHED_FIFO for the servo thread
   std::string output_dir = ".";    // screenshots (P, F12) and traces (R) go here
   bool panel = true;

@@ -1,0 +1,297 @@
+#include "tangible/collision/god_object.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tangible {
+namespace {
+
+// The proxy stays this far (median edges) in front of a face it stopped at.
+constexpr double kOffsetEdges = 1e-3;
+// A segment start this little (median edges) behind a face's plane still counts as on it, so
+// a proxy rounded onto the wrong side of a plane is stopped, not let through.
+constexpr double kStartSlackEdges = 1e-9;
+// A hit this far outside a triangle (barycentric) still counts: a segment that passes a
+// shared edge or a rim within rounding is stopped, never let slip between.
+constexpr double kBarycentricMargin = 1e-9;
+// Shaded normals are used whole within 60 degrees of the face normal, faded out to 90.
+constexpr double kFullShadingCosine = 0.5;
+
+Vec3d corner(const HapticMesh& m, FaceId f, std::uint32_t i) { return m.position(m.face_vertex(f, i)).cast<double>(); }
+
+double float_spacing_at(const Vec3f& lo, const Vec3f& hi) {
+  const float r = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  return static_cast<double>(std::nextafter(r, std::numeric_limits<float>::infinity()) - r);
+}
+
+}  // namespace
+
+GodObject::GodObject(const HapticMesh& mesh, const UniformGrid& grid, const GodObjectOptions& options)
+    : mesh_(&mesh), grid_(&grid), options_(options), clear_(grid) {
+  length_scale_ = std::max(static_cast<double>(mesh.median_edge_length()), 1e-30);
+  // At least a few float steps of the coordinates, so the proxy reported in float stays in front.
+  offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * float_spacing_at(mesh.bbox_min(), mesh.bbox_max()));
+}
+
+void GodObject::reset(const Vec3f& hip) noexcept {
+  started_ = true;
+  in_contact_ = false;
+  sliding_ = false;
+  face_ = kInvalidId;
+  proxy_ = hip.cast<double>();
+  last_hip_ = hip;
+}
+
+Vec3d GodObject::face_normal(FaceId f) const noexcept {
+  const Vec3d a = corner(*mesh_, f, 0);
+  const Vec3d n = (corner(*mesh_, f, 1) - a).cross(corner(*mesh_, f, 2) - a);
+  const double len = n.norm();
+  return len > 0 ? Vec3d(n / len) : Vec3d::Zero();
+}
+
+// p -> q enters face f from its front: p on or in front of the plane, q behind it, and the
+// crossing inside the triangle (with a margin). Double throughout: the float corners are exact.
+bool GodObject::test_face(FaceId f, const Vec3d& p, const Vec3d& q, Hit& hit) const noexcept {
+  const Vec3d a = corner(*mesh_, f, 0), b = corner(*mesh_, f, 1), c = corner(*mesh_, f, 2);
+  const Vec3d n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (!(n2 > 0)) return false;
+  const double dq = n.dot(q - a);
+  if (!(dq < 0)) return false;
+  const double dp = n.dot(p - a);
+  if (!(dq < dp) || dp < -kStartSlackEdges * length_scale_ * std::sqrt(n2)) return false;
+  const double t = dp > 0 ? dp / (dp - dq) : 0.0;
+  const Vec3d x = p + t * (q - p);
+  const double l0 = (b - x).cross(c - x).dot(n), l1 = (c - x).cross(a - x).dot(n), l2 = (a - x).cross(b - x).dot(n);
+  const double margin = -kBarycentricMargin * n2;
+  if (l0 < margin || l1 < margin || l2 < margin) return false;
+  hit.face = f;
+  hit.t = t;
+  hit.barycentric = Vec3d(l0, l1, l2) / n2;
+  return true;
+}
+
+// The first face p -> q enters from the front: the grid leaves along the segment in order,
+// stopping once the best hit lies in the leaves already walked.
+bool GodObject::first_front_hit(const Vec3d& p, const Vec3d& q, Hit& hit, ContactReport& report) const noexcept {
+  const Vec3d d = q - p;
+  const double length = d.norm();
+  if (!(length > 0) || mesh_->face_count() == 0) return false;
+  // The walk runs over the float segment, lengthened at both ends by a few float steps so that
+  // it covers the double one; times are compared as distances from p.
+  const double pad = offset_;
+  const Vec3d u = d / length;
+  const Vec3f pf = (p - pad * u).cast<float>(), qf = (q + pad * u).cast<float>();
+  if (clear_.segment_is_clear(pf, qf)) return false;
+  const double walked_length = length + 2 * pad;
+  Hit best;
+  best.t = std::numeric_limits<double>::infinity();
+  std::uint32_t cells = 0, tests = 0;
+  grid_->walk_segment(pf, qf, [&](const GridLeaf&, std::span<const FaceId> faces, float, float t_exit) {
+    ++cells;
+    for (const FaceId f : faces) {
+      ++tests;
+      Hit h;
+      if (test_face(f, p, q, h) && (h.t < best.t || (h.t == best.t && f < best.face))) best = h;
+    }
+    if (best.face == kInvalidId) return true;
+    const double exit_from_p = static_cast<double>(t_exit) * walked_length - pad;
+    return !(best.t * length + pad <= exit_from_p);
+  }, [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
+  report.cells_visited += cells;
+  report.faces_tested += tests;
+  if (best.face == kInvalidId) return false;
+  hit = best;
+  return true;
+}
+
+// Where p -> q, which enters hit.face, comes within the offset of that face's plane (p itself
+// when it is already that close): a point of a segment already checked.
+Vec3d GodObject::stop_before(const Vec3d& p, const Vec3d& q, const Hit& hit) const noexcept {
+  const Vec3d n = face_normal(hit.face);
+  const Vec3d a = corner(*mesh_, hit.face, 0);
+  const double d0 = n.dot(p - a), d1 = n.dot(q - a);
+  if (!(d0 > offset_) || !(d0 > d1)) return p;
+  const double t = std::min((d0 - offset_) / (d0 - d1), hit.t);
+  return p + std::max(0.0, t) * (q - p);
+}
+
+// The point nearest `goal` in front of every plane: one of the goal, its projections onto one
+// plane, onto the line of two, or the point of three (the optimum of this small convex problem
+// is the nearest of those that are feasible). None feasible (parallel planes in rounding):
+// `fallback`.
+Vec3d GodObject::closest_feasible(const Vec3d& goal, const Vec3d& fallback, const Plane* planes,
+                                  int count) const noexcept {
+  const double eps = 1e-9 * length_scale_;
+  const auto feasible = [&](const Vec3d& x) {
+    for (int i = 0; i < count; ++i)
+      if (planes[i].n.dot(x) < planes[i].d - eps) return false;
+    return true;
+  };
+  Vec3d best = fallback;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  const auto consider = [&](const Vec3d& x) {
+    const double d2 = (x - goal).squaredNorm();
+    if (d2 < best_d2 && feasible(x)) {
+      best = x;
+      best_d2 = d2;
+    }
+  };
+  consider(goal);
+  if (best_d2 == 0) return best;
+  for (int i = 0; i < count; ++i) consider(goal - (planes[i].n.dot(goal) - planes[i].d) * planes[i].n);
+  for (int i = 0; i < count; ++i)
+    for (int j = i + 1; j < count; ++j) {
+      const Plane &a = planes[i], &b = planes[j];
+      const double c = a.n.dot(b.n), det = 1 - c * c;
+      if (!(det > 1e-12)) continue;
+      const double ra = a.n.dot(goal) - a.d, rb = b.n.dot(goal) - b.d;
+      const double x = (ra - c * rb) / det, y = (rb - c * ra) / det;
+      consider(goal - x * a.n - y * b.n);
+    }
+  if (count == 3) {
+    const Vec3d &n0 = planes[0].n, &n1 = planes[1].n, &n2 = planes[2].n;
+    const Vec3d c12 = n1.cross(n2), c20 = n2.cross(n0), c01 = n0.cross(n1);
+    const double det = n0.dot(c12);
+    if (std::abs(det) > 1e-9) consider((planes[0].d * c12 + planes[1].d * c20 + planes[2].d * c01) / det);
+  }
+  return best;
+}
+
+Vec3d GodObject::shaded_normal(const Hit& hit, const Vec3d& face_normal) const noexcept {
+  const HapticMesh& m = *mesh_;
+  Vec3d n = Vec3d::Zero();
+  for (std::uint32_t i = 0; i < 3; ++i)
+    n += hit.barycentric[static_cast<int>(i)] * m.vertex_normal(m.face_vertex(hit.face, i)).cast<double>();
+  const double len = n.norm();
+  if (!(len > 1e-9) || !std::isfinite(len)) return face_normal;
+  n /= len;
+  const double w = std::min(1.0, n.dot(face_normal) / kFullShadingCosine);
+  if (!(w > 0)) return face_normal;
+  const Vec3d blended = w * n + (1 - w) * face_normal;
+  const double blended_len = blended.norm();
+  return blended_len > 1e-9 ? Vec3d(blended / blended_len) : face_normal;
+}
+
+// The friction cone: `target` is where the proxy would slide to from p, `normal_depth` how far
+// the HIP lies behind it along the contact normal.
+Vec3d GodObject::friction(const Vec3d& p, const Vec3d& target, double normal_depth) noexcept {
+  if (!(options_.static_friction > 0 || options_.dynamic_friction > 0) || !(normal_depth > 0)) return target;
+  const Vec3d s = target - p;
+  const double len = s.norm();
+  const double mu = sliding_ ? options_.dynamic_friction : options_.static_friction;
+  if (len <= mu * normal_depth) {
+    sliding_ = false;
+    return p;
+  }
+  sliding_ = true;
+  const double lag = options_.dynamic_friction * normal_depth;
+  return lag >= len ? p : Vec3d(target - (lag / len) * s);
+}
+
+ContactReport GodObject::detect(const Vec3f& hip) noexcept {
+  ContactReport report;
+  report.hip = hip;
+  report.proxy_resolved = true;
+  if (!hip.allFinite()) {
+    report.path = DetectPath::kInvalidInput;
+    report.proxy = proxy();
+    return report;
+  }
+  if (!started_) {
+    reset(hip);
+    report.proxy = hip;
+    return report;
+  }
+  const bool was_in_contact = in_contact_;
+  const Vec3d hip_d = hip.cast<double>();
+  const Vec3d start = proxy_;
+  const double tiny = 1e-9 * length_scale_;
+  Vec3d p = start, goal = hip_d, target = hip_d;
+  Vec3d contact_normal = Vec3d::Zero();
+  Plane planes[3];
+  FaceId plane_faces[3] = {kInvalidId, kInvalidId, kInvalidId};
+  int count = 0, moves = 0;
+  Hit last;
+  for (int step = 0; step < kMaxSubSteps; ++step) {
+    if ((target - p).norm() <= tiny) break;
+    ++report.iterations;
+    Hit hit;
+    if (!first_front_hit(p, target, hit, report)) {
+      p = target;
+      ++moves;
+      break;
+    }
+    const Vec3d from = p;
+    const Vec3d stop = stop_before(p, target, hit);
+    if (stop != p) ++moves;
+    p = stop;
+    const Vec3d n = face_normal(hit.face);
+    if (last.face == kInvalidId) {
+      // The first contact of the tick: with force shading, the goal becomes the HIP on the
+      // shaded plane through the contact.
+      contact_normal = n;
+      if (options_.force_shading) {
+        contact_normal = shaded_normal(hit, n);
+        const Vec3d on_plane = from + hit.t * (target - from) + offset_ * n;
+        goal = hip_d - (hip_d - on_plane).dot(contact_normal) * contact_normal;
+      }
+    }
+    last = hit;
+    const bool known = std::find(plane_faces, plane_faces + count, hit.face) != plane_faces + count;
+    if (!known) {
+      if (count == 3) break;  // three constraints hold the proxy where it is
+      planes[count] = {n, n.dot(corner(*mesh_, hit.face, 0)) + offset_};
+      plane_faces[count++] = hit.face;
+    }
+    const Vec3d frictionless = closest_feasible(goal, p, planes, count);
+    target = friction(p, frictionless, (frictionless - hip_d).dot(contact_normal));
+  }
+  if (moves > 1) {
+    // The tick's move as one checked segment.
+    Hit hit;
+    if (first_front_hit(start, p, hit, report)) p = stop_before(start, p, hit);
+  }
+  const bool contact = last.face != kInvalidId;
+  proxy_ = p;
+  last_hip_ = hip;
+  in_contact_ = contact;
+  face_ = contact ? last.face : kInvalidId;
+  if (!contact) sliding_ = false;
+
+  report.contact = contact;
+  report.proxy = p.cast<float>();
+  report.path = contact ? (was_in_contact ? DetectPath::kTracked : DetectPath::kEntered)
+                        : (was_in_contact ? DetectPath::kReleased : DetectPath::kFree);
+  if (contact) {
+    const HapticMesh& m = *mesh_;
+    const Vec3d spring = p - hip_d;
+    const double depth = spring.norm();
+    report.primitive = {PrimitiveKind::kFace, last.face};
+    report.primitive_normal = m.face_normal(last.face);
+    report.depth = static_cast<float>(depth);
+    report.normal = depth > 0 ? Vec3f((spring / depth).cast<float>()) : report.primitive_normal;
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      report.support_vertices[i] = m.face_vertex(last.face, i);
+      report.support_weights[i] = static_cast<float>(last.barycentric[static_cast<int>(i)]);
+    }
+  }
+  return report;
+}
+
+void GodObject::warm(const Vec3f& predicted_hip) noexcept {
+  const bool started = started_, in_contact = in_contact_, sliding = sliding_;
+  const FaceId face = face_;
+  const Vec3d proxy = proxy_;
+  const Vec3f last_hip = last_hip_;
+  (void)detect(predicted_hip);
+  started_ = started;
+  in_contact_ = in_contact;
+  sliding_ = sliding;
+  face_ = face;
+  proxy_ = proxy;
+  last_hip_ = last_hip;
+}
+
+}  // namespace tangible
