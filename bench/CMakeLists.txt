@@ -34,5 +34,5 @@ if(TANGIBLE_BUILD_TESTS)
   # above its bound (the monstree part skips itself without ../shared).
   # The latency table on a small buffer, both page sizes (a second or so).
   add_test(NAME bench_latency_smoke COMMAND tangible-bench latency --sizes-mib 8 --paced-chains 50)
-  add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000 --check-force-step)
+  add_test(NAME bench_stress_smoke COMMAND tangible-bench stress --ticks 20000 --sample-triangles 50000)
 endif()

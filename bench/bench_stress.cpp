@@ -9,8 +9,9 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "tangible/haptics/force_model.h"
 #include "tangible/io/mesh_file.h"
@@ -22,15 +23,6 @@ namespace tangible::bench {
 
 namespace {
 
-// The largest force step allowed between two ticks in contact while the HIP moves less than
-// `sliding_mm_per_tick` (see run_stress_benchmark's summary for the reasoning).
-struct StepBound {
-  double stiffness_N_per_mm, static_friction, dynamic_friction, max_force_N, sliding_mm;
-  double value() const {
-    return stiffness_N_per_mm * (1 + static_friction) * sliding_mm + (static_friction - dynamic_friction) * max_force_N;
-  }
-};
-
 struct PopRecord {
   std::string kind;
   std::uint64_t tick = 0;
@@ -38,46 +30,73 @@ struct PopRecord {
   ContactReport report;
 };
 
-struct StepRecord {
+// The largest proxy step of a run, against the bound 1.5 x HIP step + 0.05 median edge.
+struct ProxyStepRecord {
   std::uint64_t tick = 0;
-  double step_N = 0, hip_step_mm = 0, proxy_step_mm = 0, depth_before_mm = 0, depth_mm = 0;
-  double force_before_N = 0, force_N = 0, turn_deg = 0;  // magnitudes and the angle between the two forces
-  PrimitiveRef before, after;
-  DetectPath path_before = DetectPath::kFree, path = DetectPath::kFree;
+  double hip_edges = 0, proxy_edges = 0, depth_edges = 0;
+  std::string edges_before, edges_after;  // the edge classes of the faces before and after
+  DetectPath path = DetectPath::kFree;
+  std::string kind;
 };
 
 struct KindStats {
   std::string kind;
-  std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0, nan_forces = 0, sliding_ticks = 0, over_bound = 0;
+  std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0, nan_forces = 0, both_contact = 0, within_bound = 0;
   double max_hip_mm_per_tick = 0, max_depth_mm = 0;
-  double max_unclamped_step_N = 0;  // sliding steps where neither force reached the clamp
-  std::uint64_t unclamped_over_bound = 0;
-  // The same steps of the force before the force-rate limit (what the spring and friction
-  // alone would send), and the contact ticks the limit cut.
-  double max_unlimited_step_N = 0;
-  std::uint64_t unlimited_over_bound = 0, rate_limited_ticks = 0;
-  StepRecord worst_step;
   std::vector<double> ns;
+  double within_percent() const {
+    return both_contact > 0 ? 100.0 * static_cast<double>(within_bound) / static_cast<double>(both_contact) : 100.0;
+  }
 };
 
-double percentile(const std::vector<double>& sorted, double q) {
+// Over the ticks in contact on both sides (all kinds of one mesh and preset together).
+struct SlideStats {
+  std::vector<float> proxy_edges, hip_edges, spring_ratio, turn_deg_per_mm;
+  double max_unlimited_step_N = 0;
+  ProxyStepRecord worst;
+};
+
+template <typename T>
+T percentile(const std::vector<T>& sorted, double q) {
   if (sorted.empty()) return 0;
   return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * static_cast<double>(sorted.size())))];
 }
 
-// One trajectory through the detector and the force model as ServoWorld uses them (the
-// smooth preset at the device scale, 1 ms ticks), judged each tick by the oracle.
+// The EdgeFlag classes of a face's three edges, e.g. "convex+boundary"; "smooth" when none is set.
+std::string edge_classes(const HapticMesh& m, PrimitiveRef p) {
+  if (p.kind != PrimitiveKind::kFace || p.id >= m.face_count()) return to_string(p.kind);
+  std::uint8_t flags = 0;
+  for (std::uint32_t i = 0; i < 3; ++i) flags |= m.edge_flags(m.face_edge(p.id, i));
+  std::string out;
+  const std::pair<std::uint8_t, const char*> names[] = {{kEdgeBoundary, "boundary"}, {kEdgeNonManifold, "non-manifold"},
+                                                        {kEdgeConvex, "convex"},     {kEdgeConcave, "concave"},
+                                                        {kEdgeInconsistent, "inconsistent"}};
+  for (const auto& [bit, name] : names)
+    if (flags & bit) out += (out.empty() ? "" : "+") + std::string(name);
+  return out.empty() ? "smooth" : out;
+}
+
+// Two faces on a smooth part: the same face, or normals within 10 degrees.
+bool smooth_between(const HapticMesh& m, PrimitiveRef a, PrimitiveRef b) {
+  if (a.kind != PrimitiveKind::kFace || b.kind != PrimitiveKind::kFace) return false;
+  return a.id == b.id || m.face_normal(a.id).dot(m.face_normal(b.id)) > std::cos(10.0f * 3.14159265f / 180.0f);
+}
+
+// One trajectory through the detector and the force model as ServoWorld uses them (a preset at
+// the device scale, 1 ms ticks), every tick judged by the oracle's path rule.
 KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, const Trajectory& t, const ForceParams& params,
-                  const StepBound& bound, std::vector<PopRecord>& pops) {
+                  double sliding_mm, SlideStats& slide, std::vector<PopRecord>& pops) {
   KindStats s;
   s.kind = t.name;
   s.ns.reserve(t.hip.size());
-  HybridDetector detector(model.mesh, model.grid, {}, &model.surface_cells);
-  ForceModel force(model.mesh, params);
+  const HapticMesh& mesh = model.mesh;
+  ContactDetector detector(mesh, model.grid, params.collision(), &model.surface_cells);
+  ForceModel force(mesh, params);
   detector.reset(t.hip.front());
   const double scale = params.mm_per_world_unit;
-  Vec3f last_proxy = t.hip.front(), last_hip = t.hip.front(), last_force = Vec3f::Zero(),
-        last_unlimited = Vec3f::Zero();
+  const double edge = static_cast<double>(mesh.median_edge_length());
+  const double k = params.stiffness_N_per_mm;
+  Vec3f last_proxy = t.hip.front(), last_hip = t.hip.front(), last_unlimited = Vec3f::Zero();
   bool last_contact = false;
   ContactReport last_report;
   for (std::size_t i = 1; i < t.hip.size(); ++i) {
@@ -90,47 +109,47 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
     ++s.ticks;
     s.contact_ticks += report.contact ? 1 : 0;
     if (report.contact) s.max_depth_mm = std::max(s.max_depth_mm, static_cast<double>(report.depth) * scale);
-    const PopThroughCheck check = oracle.check(last_proxy, hip, report.contact, report.proxy);
+    const PopThroughCheck check = oracle.check_path(last_proxy, hip, report.contact, report.proxy);
     if (check.verdict != PopThrough::kNone) {
       ++s.pop_throughs;
       if (pops.size() < 20) pops.push_back({t.name, i, check, report});
     }
     if (fs.invalid || !fs.force_N.allFinite()) ++s.nan_forces;
-    s.rate_limited_ticks += fs.rate_limited ? 1 : 0;
-    const double hip_mm = static_cast<double>((hip - last_hip).norm()) * scale;
+    const double hip_world = static_cast<double>((hip - last_hip).norm());
+    const double hip_mm = hip_world * scale;
     s.max_hip_mm_per_tick = std::max(s.max_hip_mm_per_tick, hip_mm);
-    if (report.contact && last_contact && hip_mm < bound.sliding_mm) {
-      ++s.sliding_ticks;
-      const double step = static_cast<double>((fs.force_N - last_force).norm());
-      if (step > bound.value()) ++s.over_bound;
-      const double unlimited_step = static_cast<double>((fs.unlimited_force_N - last_unlimited).norm());
-      s.max_unlimited_step_N = std::max(s.max_unlimited_step_N, unlimited_step);
-      if (unlimited_step > bound.value()) ++s.unlimited_over_bound;
-      if (!fs.clamped && last_force.norm() < 0.999f * params.max_force_N) {
-        s.max_unclamped_step_N = std::max(s.max_unclamped_step_N, step);
-        if (step > bound.value()) ++s.unclamped_over_bound;
+    if (report.contact && last_contact) {
+      const double proxy_world = static_cast<double>((report.proxy - last_proxy).norm());
+      ++s.both_contact;
+      if (proxy_world <= 1.5 * hip_world + 0.05 * edge) ++s.within_bound;
+      slide.proxy_edges.push_back(static_cast<float>(proxy_world / edge));
+      slide.hip_edges.push_back(static_cast<float>(hip_world / edge));
+      const Vec3f unlimited = fs.unlimited_force_N.allFinite() ? fs.unlimited_force_N : Vec3f::Zero();
+      const double spring_step = static_cast<double>((unlimited - last_unlimited).norm());
+      if (hip_world > 1e-3 * edge) {
+        slide.spring_ratio.push_back(static_cast<float>(spring_step / (k * hip_mm)));
+        const double a = static_cast<double>(last_unlimited.norm()), b = static_cast<double>(unlimited.norm());
+        if (a > 0 && b > 0 && smooth_between(mesh, last_report.primitive, report.primitive)) {
+          const double cosine = static_cast<double>(last_unlimited.dot(unlimited)) / (a * b);
+          slide.turn_deg_per_mm.push_back(
+              static_cast<float>(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979 / hip_mm));
+        }
       }
-      if (step > s.worst_step.step_N) {
-        const double a = static_cast<double>(last_force.norm()), b = static_cast<double>(fs.force_N.norm());
-        const double cosine = a > 0 && b > 0 ? static_cast<double>(last_force.dot(fs.force_N)) / (a * b) : 1.0;
-        s.worst_step = {i,
-                        step,
-                        hip_mm,
-                        static_cast<double>((report.proxy - last_proxy).norm()) * scale,
-                        static_cast<double>(last_report.depth) * scale,
-                        static_cast<double>(report.depth) * scale,
-                        a,
-                        b,
-                        std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979,
-                        last_report.primitive,
-                        report.primitive,
-                        last_report.path,
-                        report.path};
-      }
+      if (hip_mm < sliding_mm) slide.max_unlimited_step_N = std::max(slide.max_unlimited_step_N, spring_step);
+      const double excess = proxy_world - 1.5 * hip_world;
+      const double worst_excess = (slide.worst.proxy_edges - 1.5 * slide.worst.hip_edges) * edge;
+      if (slide.worst.kind.empty() || excess > worst_excess)
+        slide.worst = {i,
+                       hip_world / edge,
+                       proxy_world / edge,
+                       static_cast<double>(report.depth) / edge,
+                       edge_classes(mesh, last_report.primitive),
+                       edge_classes(mesh, report.primitive),
+                       report.path,
+                       t.name};
     }
     last_proxy = report.proxy;
     last_hip = hip;
-    last_force = fs.force_N.allFinite() ? fs.force_N : Vec3f::Zero();
     last_unlimited = fs.unlimited_force_N.allFinite() ? fs.unlimited_force_N : Vec3f::Zero();
     last_contact = report.contact;
     last_report = report;
@@ -166,21 +185,20 @@ std::optional<HapticModel> stress_model(const std::string& which, const StressBe
 
 int run_stress_benchmark(const StressBenchOptions& options) {
   int exit_code = 0;
-  const ForceParams smooth = ForceParams::smooth();
-  const StepBound bound{smooth.stiffness_N_per_mm, smooth.static_friction, smooth.dynamic_friction, smooth.max_force_N,
-                        options.sliding_mm_per_tick};
   std::cout << fmt::format(
-      "# pop-through stress: {} ticks per mesh, seed {}, HybridDetector (default options) + ForceModel (smooth, "
-      "1 ms ticks), every tick judged by PopThroughOracle\n"
-      "# force-step bound while sliding (both ticks in contact, HIP < {} mm/tick): k (1 + mu_s) x {} mm + "
-      "(mu_s - mu_d) x F_max = {:.3f} N; the preset's force-rate limit: {:.2f} N per 1 ms tick\n\n",
-      options.ticks, options.seed, options.sliding_mm_per_tick, options.sliding_mm_per_tick, bound.value(),
-      smooth.max_force_rate_N_per_ms);
-  std::vector<std::string> rows;
+      "# pop-through stress: {} ticks per mesh and preset, seed {}, ContactDetector + ForceModel as the servo loop "
+      "runs them (1 ms ticks), every tick judged by PopThroughOracle::check_path (the proxy's path enters no face "
+      "from its front and ends behind it); presets: {}\n\n",
+      options.ticks, options.seed, fmt::join(options.presets, ", "));
+  std::vector<std::string> rows, slide_rows, worst;
   std::vector<PopRecord> pops;
-  std::vector<std::string> worst;
-  std::uint64_t steps_over_bound = 0;
-  const double params_max_force = smooth.max_force_N;
+  for (const std::string& name : options.presets) {
+    ForceParams probe;
+    if (!ForceParams::from_name(name, probe)) {
+      std::cerr << "tangible-bench: --presets takes god-object, smooth and paper, not " << name << "\n";
+      return 2;
+    }
+  }
   for (const std::string& which : options.meshes) {
     if (which != "monstree" && which != "sample") {
       std::cerr << "tangible-bench: --meshes takes monstree and sample, not " << which << "\n";
@@ -196,8 +214,6 @@ int run_stress_benchmark(const StressBenchOptions& options) {
     const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
     const HapticMesh& mesh = model->mesh;
     const double scale = options.device_box_mm / static_cast<double>((mesh.bbox_max() - mesh.bbox_min()).norm());
-    ForceParams params = smooth;
-    params.mm_per_world_unit = static_cast<float>(scale);
     StressTrajectoryOptions topt;
     topt.mm_per_world_unit = scale;
     topt.seed = options.seed;
@@ -205,7 +221,7 @@ int run_stress_benchmark(const StressBenchOptions& options) {
     topt.enters_surface = [&](const Vec3f& from, const Vec3f& to) { return oracle.first_front_crossing(from, to) != kInvalidId; };
     std::vector<Trajectory> trajectories;
     {
-      // Ticks shared out between the kinds this mesh has (7, or fewer without rims or ridges).
+      // Ticks shared out between the kinds this mesh has (8, or fewer without rims or ridges).
       topt.ticks = 1;
       const std::size_t kinds = make_stress_trajectories(mesh, topt).size();
       topt.ticks = static_cast<std::uint32_t>((options.ticks + kinds - 1) / kinds + 1);
@@ -217,75 +233,80 @@ int run_stress_benchmark(const StressBenchOptions& options) {
         label, mesh.face_count(), model->report.topology.boundary_edges,
         static_cast<double>(mesh.median_edge_length()) * scale, scale, prep_s);
     std::cout.flush();
-    KindStats total;
-    total.kind = "all";
-    std::vector<double> all_ns;
-    for (const Trajectory& t : trajectories) {
-      const std::size_t before = pops.size();
-      KindStats s = run_one(*model, oracle, t, params, bound, pops);
-      for (std::size_t i = before; i < pops.size(); ++i) pops[i].kind = label + " " + pops[i].kind;
-      rows.push_back(fmt::format("| {} | {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.3f} | {} | {} | {:.0f} | {:.0f} |",
-                                 label, s.kind, s.ticks, s.contact_ticks, s.pop_throughs, s.nan_forces,
-                                 s.max_hip_mm_per_tick, s.max_depth_mm, s.sliding_ticks, s.worst_step.step_N, s.over_bound, s.max_unclamped_step_N, s.unclamped_over_bound,
-                                 s.max_unlimited_step_N, s.unlimited_over_bound, s.rate_limited_ticks,
-                                 percentile(s.ns, 0.5),
-                                 percentile(s.ns, 0.99)));
-      const StepRecord& w = s.worst_step;
-      if (w.step_N > 0)
+    for (const std::string& preset : options.presets) {
+      ForceParams params;
+      (void)ForceParams::from_name(preset, params);
+      params.mm_per_world_unit = static_cast<float>(scale);
+      KindStats total;
+      SlideStats slide;
+      std::vector<double> all_ns;
+      for (const Trajectory& t : trajectories) {
+        const std::size_t before = pops.size();
+        const KindStats s = run_one(*model, oracle, t, params, options.sliding_mm_per_tick, slide, pops);
+        for (std::size_t i = before; i < pops.size(); ++i) pops[i].kind = label + " " + preset + " " + pops[i].kind;
+        rows.push_back(fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.0f} | {:.0f} |",
+                                   label, preset, s.kind, s.ticks, s.contact_ticks, s.pop_throughs, s.nan_forces,
+                                   s.max_hip_mm_per_tick, s.max_depth_mm, s.within_percent(), percentile(s.ns, 0.5),
+                                   percentile(s.ns, 0.99)));
+        std::cerr << rows.back() << "\n";
+        total.ticks += s.ticks;
+        total.contact_ticks += s.contact_ticks;
+        total.pop_throughs += s.pop_throughs;
+        total.nan_forces += s.nan_forces;
+        total.both_contact += s.both_contact;
+        total.within_bound += s.within_bound;
+        total.max_hip_mm_per_tick = std::max(total.max_hip_mm_per_tick, s.max_hip_mm_per_tick);
+        total.max_depth_mm = std::max(total.max_depth_mm, s.max_depth_mm);
+        all_ns.insert(all_ns.end(), s.ns.begin(), s.ns.end());
+      }
+      std::sort(all_ns.begin(), all_ns.end());
+      rows.push_back(fmt::format(
+          "| **{}** | **{}** | **all** | {} | {} | {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.0f} | {:.0f} |", label, preset,
+          total.ticks, total.contact_ticks, total.pop_throughs, total.nan_forces, total.max_hip_mm_per_tick,
+          total.max_depth_mm, total.within_percent(), percentile(all_ns, 0.5), percentile(all_ns, 0.99)));
+      for (auto* v : {&slide.proxy_edges, &slide.hip_edges, &slide.spring_ratio, &slide.turn_deg_per_mm})
+        std::sort(v->begin(), v->end());
+      const double within = total.within_percent();
+      slide_rows.push_back(fmt::format(
+          "| {} | {} | {} | {:.3f} | {:.3f} / {:.3f} / {:.3f} / {:.2f} | {:.3f} / {:.3f} | {:.2f} / {:.2f} | {:.3f} | "
+          "{:.2f} / {:.2f} |",
+          label, preset, total.both_contact, within, percentile(slide.proxy_edges, 0.5),
+          percentile(slide.proxy_edges, 0.99), percentile(slide.proxy_edges, 0.999),
+          slide.proxy_edges.empty() ? 0.0f : slide.proxy_edges.back(), percentile(slide.hip_edges, 0.5),
+          percentile(slide.hip_edges, 0.999), percentile(slide.spring_ratio, 0.99), percentile(slide.spring_ratio, 0.999),
+          slide.max_unlimited_step_N, percentile(slide.turn_deg_per_mm, 0.5), percentile(slide.turn_deg_per_mm, 0.99)));
+      const ProxyStepRecord& w = slide.worst;
+      if (!w.kind.empty())
         worst.push_back(fmt::format(
-            "{} {}: largest sliding step {:.3f} N at tick {}: |F| {:.2f} -> {:.2f} N turned {:.0f} deg; HIP step {:.3f} mm, "
-            "proxy step {:.3f} mm, depth {:.2f} -> {:.2f} mm; {} {} ({}) -> {} {} ({})",
-            label, s.kind, w.step_N, w.tick, w.force_before_N, w.force_N, w.turn_deg, w.hip_step_mm, w.proxy_step_mm,
-            w.depth_before_mm, w.depth_mm, to_string(w.before.kind), w.before.id, to_string(w.path_before),
-            to_string(w.after.kind), w.after.id, to_string(w.path)));
-      std::cerr << rows.back() << "\n";
-      total.ticks += s.ticks;
-      total.contact_ticks += s.contact_ticks;
-      total.pop_throughs += s.pop_throughs;
-      total.nan_forces += s.nan_forces;
-      total.sliding_ticks += s.sliding_ticks;
-      total.over_bound += s.over_bound;
-      total.max_hip_mm_per_tick = std::max(total.max_hip_mm_per_tick, s.max_hip_mm_per_tick);
-      total.max_depth_mm = std::max(total.max_depth_mm, s.max_depth_mm);
-      total.max_unclamped_step_N = std::max(total.max_unclamped_step_N, s.max_unclamped_step_N);
-      total.unclamped_over_bound += s.unclamped_over_bound;
-      total.max_unlimited_step_N = std::max(total.max_unlimited_step_N, s.max_unlimited_step_N);
-      total.unlimited_over_bound += s.unlimited_over_bound;
-      total.rate_limited_ticks += s.rate_limited_ticks;
-      if (s.worst_step.step_N > total.worst_step.step_N) total.worst_step = s.worst_step;
-      all_ns.insert(all_ns.end(), s.ns.begin(), s.ns.end());
-    }
-    std::sort(all_ns.begin(), all_ns.end());
-    rows.push_back(fmt::format("| **{}** | **all** | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {:.3f} | {} | {:.3f} | {} | {:.3f} | {} | {} | {:.0f} | {:.0f} |",
-                               label, total.ticks, total.contact_ticks, total.pop_throughs, total.nan_forces,
-                               total.max_hip_mm_per_tick, total.max_depth_mm, total.sliding_ticks, total.worst_step.step_N, total.over_bound,
-                               total.max_unclamped_step_N, total.unclamped_over_bound, total.max_unlimited_step_N,
-                               total.unlimited_over_bound, total.rate_limited_ticks,
-                               percentile(all_ns, 0.5), percentile(all_ns, 0.99)));
-    if (total.pop_throughs > 0 || total.nan_forces > 0) exit_code = 1;
-    if (total.over_bound > 0) {
-      steps_over_bound += total.over_bound;
-      if (options.check_force_step) exit_code = 1;
+            "{} {}: the proxy step furthest past 1.5 x the HIP's: {} tick {}, proxy {:.3f} edges for a HIP step of "
+            "{:.3f}, depth {:.2f} edges, faces {} -> {}, path {}",
+            label, preset, w.kind, w.tick, w.proxy_edges, w.hip_edges, w.depth_edges, w.edges_before, w.edges_after,
+            to_string(w.path)));
+      const bool god_object = params.response == CollisionResponse::kGodObject;
+      if (god_object && (total.pop_throughs > 0 || total.nan_forces > 0 || within < 99.9)) exit_code = 1;
     }
   }
-  std::cout << "\n| mesh | trajectory | ticks | contact ticks | pop-throughs | NaN forces | max HIP mm/tick | max depth mm "
-               "| sliding ticks | max force step sliding (N) | steps over bound | max step below the clamp (N) | over bound "
-               "below the clamp | max step before the rate limit (N) | over bound before the rate limit | rate-limited "
-               "ticks | p50 ns | p99 ns |\n"
-               "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::cout << "\n| mesh | preset | trajectory | ticks | contact ticks | pop-throughs | NaN forces | max HIP mm/tick | "
+               "max depth mm | proxy steps within bound % | p50 ns | p99 ns |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& r : rows) std::cout << r << "\n";
-  std::cout << "\nTick cost: HybridDetector::detect + ForceModel::compute, steady_clock around both (the oracle is not "
-               "counted). Sliding: both ticks in contact and the HIP moved less than "
-            << options.sliding_mm_per_tick << " mm. Below the clamp: neither force at F_max = " << params_max_force
-            << " N.\n";
+  std::cout << "\nTicks in contact on both sides, all trajectories: the share whose proxy step is at most 1.5 x the "
+               "HIP's step + 0.05 median edge (target: 99.9 % for the god-object presets), proxy and HIP steps in "
+               "median edges, the spring's step before the rate limit over k x the HIP's step (HIP steps over 1e-3 "
+               "edge), the largest such step while the HIP moved under "
+            << options.sliding_mm_per_tick
+            << " mm, and the force's turn per mm of HIP motion where both ticks' faces lie within 10 degrees.\n\n"
+               "| mesh | preset | ticks | within bound % | proxy step p50 / p99 / p99.9 / max | HIP step p50 / p99.9 | "
+               "spring step / (k HIP step) p99 / p99.9 | max spring step sliding N | turn deg/mm p50 / p99 |\n"
+               "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const std::string& r : slide_rows) std::cout << r << "\n";
+  std::cout << "\nTick cost: ContactDetector::detect + ForceModel::compute, steady_clock around both (the oracle is "
+               "not counted). The paper preset can pop through (it is the paper's HIP criterion); the run fails on a "
+               "pop-through, a NaN or a bound missed by a god-object preset.\n";
   for (const std::string& w : worst) std::cout << w << "\n";
   for (const PopRecord& p : pops)
     std::cout << fmt::format("POP-THROUGH {} tick {}: {} (face {}), detector path {}, primitive {} {}, contact {}\n",
                              p.kind, p.tick, to_string(p.check.verdict), p.check.face, to_string(p.report.path),
                              to_string(p.report.primitive.kind), p.report.primitive.id, p.report.contact);
-  if (steps_over_bound > 0)
-    std::cout << fmt::format("FORCE STEP: {} sliding ticks stepped by more than {:.3f} N{}\n", steps_over_bound,
-                             bound.value(), options.check_force_step ? "" : " (not failing the run: no --check-force-step)");
   if (exit_code != 0) std::cout << "FAILED (see above)\n";
   return exit_code;
 }

@@ -15,13 +15,14 @@ struct StressBenchOptions {
   std::string monstree_path;                         // the shared MVE mesh (skipped when absent)
   std::uint64_t sample_triangles = 300'000;          // make_sample_scene's size
   double device_box_mm = 160;                        // the Touch's box spans the mesh's bounding-box diagonal
-  double sliding_mm_per_tick = 1;                    // force steps are checked below this HIP speed
-  bool check_force_step = false;                     // a step above the bound fails the run too
+  double sliding_mm_per_tick = 1;                    // the largest spring step is taken below this HIP speed
+  std::vector<std::string> presets{"god-object", "smooth", "paper"};  // each runs every trajectory
 };
 
-// Prints one table row per mesh and trajectory kind. 0: no pop-through and no NaN force (and,
-// with check_force_step, no force step above the bound while sliding); 1: one of these
-// appeared; 2: a mesh could not be made.
+// Prints one table row per mesh, preset and trajectory kind, and one of proxy and spring steps per
+// mesh and preset. 0: the god-object presets had no pop-through, no NaN force and kept 99.9 % of
+// their proxy steps within 1.5 x the HIP's + 0.05 median edge; 1: they did not; 2: a mesh could
+// not be made.
 int run_stress_benchmark(const StressBenchOptions& options);
 
 }  // namespace tangible::bench

@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   stress_cmd->add_option("--monstree", stress.monstree_path, "The shared MVE mesh");
   stress_cmd->add_option("--sample-triangles", stress.sample_triangles, "Faces of the sample")
       ->check(CLI::Range(std::uint64_t{2000}, std::uint64_t{50'000'000}));
-  stress_cmd->add_flag("--check-force-step", stress.check_force_step, "Fail on a force step above the bound too");
+  stress_cmd->add_option("--presets", stress.presets, "Presets to run: god-object, smooth, paper")->delimiter(',');
   stress_cmd->callback([&] { exit_code = run_stress_benchmark(stress); });
 
   std::string a, b;

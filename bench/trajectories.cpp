@@ -341,6 +341,7 @@ class StressMaker {
     out.push_back(run("sweep", [&](PathBuilder& b) { sweep(b); }));
     out.push_back(run("strikes", [&](PathBuilder& b) { strike(b, random_face()); }));
     out.push_back(run("slide", [&](PathBuilder& b) { slide(b, random_face(), 5, 80); }));
+    out.push_back(run("touches", [&](PathBuilder& b) { touch(b); }));
     if (!boundary_.empty()) {
       out.push_back(run("boundary", [&](PathBuilder& b) { along_boundary(b); }));
       out.push_back(run("holes", [&](PathBuilder& b) { over_rim(b); }));
@@ -439,6 +440,26 @@ class StressMaker {
     b.move_to(below, mm(uniform(rng_, 2, o_.max_mm_per_tick)));
     b.hold(static_cast<int>(uniform(rng_, 5, 30)), mm(0.05), rng_);
     b.move_to(above, mm(uniform(rng_, 1, o_.max_mm_per_tick)));
+  }
+
+  // An ordinary touch, in median edges e at 0.05-8 e a tick (log-uniform): in along a face
+  // normal from 6 e out, pressed 1.5 e deep and held 30 ticks, slid 40 e along the face's plane
+  // (the real surface rises and falls under it), slid back, and out along the approach line.
+  void touch(PathBuilder& b) {
+    const FaceId f = random_face();
+    const Vec3f p = random_point(f), n = m_.face_normal(f);
+    const float e = m_.median_edge_length();
+    const float step = std::min(mm(o_.max_mm_per_tick), e * std::exp(uniform(rng_, std::log(0.05), std::log(8.0))));
+    if (!approach(b, p, n, 6 * e / mm(1))) return;
+    const Vec3f deep = p - 1.5f * e * n;
+    const Vec3f u = n.unitOrthogonal();
+    const float angle = uniform(rng_, 0, 2 * std::numbers::pi);
+    const Vec3f tangent = std::cos(angle) * u + std::sin(angle) * n.cross(u);
+    b.move_to(deep, step);
+    b.hold(30, 0, rng_);
+    b.move_to(deep + 40 * e * tangent, step);
+    b.move_to(deep, step);
+    b.move_to(p + 6 * e * n, step);
   }
 
   // Pushed under the surface at f and dragged `lo_mm`..`hi_mm` along it, turning now and then.

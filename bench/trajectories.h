@@ -56,6 +56,8 @@ struct StressTrajectoryOptions {
 //              held a few ticks, out again;
 //  "slide"     pushed 0.2-3 mm under the surface and dragged along it (a straight walk over the
 //              faces, unfolded across edges; the HIP follows the interpolated vertex normal);
+//  "touches"   in along a face normal from 6 median edges out, pressed 1.5 edges deep and held
+//              30 ticks, slid 40 edges along the face's plane and back, out again; 0.05-8 edges a tick;
 //  "boundary"  along chains of kEdgeBoundary edges, under the face and swaying over the rim;
 //  "holes"     across boundary edges, from over the face to over the hole or past the border;
 //  "ridges"    across, along and into kEdgeConvex edges with the largest dihedral angles;

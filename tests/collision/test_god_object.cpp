@@ -137,6 +137,12 @@ TEST(GodObject, RidgesAndCreasesAreCrossedWithoutPassingThrough) {
       const Judged j = run(s, g, hips);
       EXPECT_EQ(j.passes, 0u) << "turn " << turn << " depth " << depth << ": " << j.first_failure;
       EXPECT_GT(j.contact, j.ticks / 2) << turn;
+      // Over a ridge the proxy follows the HIP (y 0.4) down the far side; in a crease it climbs
+      // the wall to the HIP's projection onto it.
+      const float up = -turn * 3.14159265f / 180.0f;
+      const float expected_y = turn > 0 ? 0.3f : (0.4f * std::cos(up) - depth * std::sin(up)) * std::cos(up);
+      if (turn > 0) EXPECT_GT(g.proxy().y(), expected_y) << "turn " << turn << " depth " << depth;
+      else EXPECT_NEAR(g.proxy().y(), expected_y, 0.005f) << "turn " << turn << " depth " << depth;
     }
   }
 }

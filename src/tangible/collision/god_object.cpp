@@ -9,12 +9,11 @@ namespace {
 
 // The proxy stays this far (median edges) in front of a face it stopped at.
 constexpr double kOffsetEdges = 1e-3;
-// A segment start this little (median edges) behind a face's plane still counts as on it, so
-// a proxy rounded onto the wrong side of a plane is stopped, not let through.
-constexpr double kStartSlackEdges = 1e-9;
-// A hit this far outside a triangle (barycentric) still counts: a segment that passes a
-// shared edge or a rim within rounding is stopped, never let slip between.
-constexpr double kBarycentricMargin = 1e-9;
+// The rounding margin of the segment test, in float steps of the coordinates: a segment start
+// this little behind a face's plane still counts as on it, and a crossing this far outside a
+// triangle still counts. The proxy is reported (and judged) in float: a segment that passes a
+// rim or a plane within that rounding is stopped, never let slip by.
+constexpr double kRoundingSteps = 2;
 // Shaded normals are used whole within 60 degrees of the face normal, faded out to 90.
 constexpr double kFullShadingCosine = 0.5;
 
@@ -30,8 +29,10 @@ double float_spacing_at(const Vec3f& lo, const Vec3f& hi) {
 GodObject::GodObject(const HapticMesh& mesh, const UniformGrid& grid, const GodObjectOptions& options)
     : mesh_(&mesh), grid_(&grid), options_(options), clear_(grid) {
   length_scale_ = std::max(static_cast<double>(mesh.median_edge_length()), 1e-30);
+  const double spacing = float_spacing_at(mesh.bbox_min(), mesh.bbox_max());
+  rounding_ = kRoundingSteps * spacing;
   // At least a few float steps of the coordinates, so the proxy reported in float stays in front.
-  offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * float_spacing_at(mesh.bbox_min(), mesh.bbox_max()));
+  offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * spacing);
 }
 
 void GodObject::reset(const Vec3f& hip) noexcept {
@@ -60,11 +61,14 @@ bool GodObject::test_face(FaceId f, const Vec3d& p, const Vec3d& q, Hit& hit) co
   const double dq = n.dot(q - a);
   if (!(dq < 0)) return false;
   const double dp = n.dot(p - a);
-  if (!(dq < dp) || dp < -kStartSlackEdges * length_scale_ * std::sqrt(n2)) return false;
+  const double n_len = std::sqrt(n2);
+  if (!(dq < dp) || dp < -rounding_ * n_len) return false;
   const double t = dp > 0 ? dp / (dp - dq) : 0.0;
   const Vec3d x = p + t * (q - p);
   const double l0 = (b - x).cross(c - x).dot(n), l1 = (c - x).cross(a - x).dot(n), l2 = (a - x).cross(b - x).dot(n);
-  const double margin = -kBarycentricMargin * n2;
+  // l_i / (|n| |e_i|) is the distance of x inside edge i: the margin with the longest edge bounds them all.
+  const double longest = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
+  const double margin = -rounding_ * n_len * longest;
   if (l0 < margin || l1 < margin || l2 < margin) return false;
   hit.face = f;
   hit.t = t;

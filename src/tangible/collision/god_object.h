@@ -83,6 +83,7 @@ class GodObject {
   GodObjectOptions options_;
   ClearBlocks clear_;
   double offset_ = 0;
+  double rounding_ = 0;      // a few float steps of the coordinates (test_face's margin)
   double length_scale_ = 0;  // the median edge: what "tiny" is measured against
   bool started_ = false;
   bool in_contact_ = false;
