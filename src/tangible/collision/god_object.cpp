@@ -258,6 +258,11 @@ ContactReport GodObject::detect(const Vec3f& hip) noexcept {
     if (first_front_hit(start, p, hit, report)) p = stop_before(start, p, hit);
   }
   const bool contact = last.face != kInvalidId;
+  // The proxy is kept as the float it is reported as: next tick's segments start exactly where
+  // an observer of the reports sees it (a segment grazing a face amplifies any difference).
+  // The offset is several float steps, so the rounding leaves it in front of the faces it
+  // stopped at.
+  p = p.cast<float>().cast<double>();
   proxy_ = p;
   last_hip_ = hip;
   in_contact_ = contact;
