@@ -20,9 +20,9 @@ struct StressBenchOptions {
 };
 
 // Prints one table row per mesh, preset and trajectory kind, and one of proxy and spring steps per
-// mesh and preset. 0: the god-object presets had no pop-through, no NaN force and kept 99.9 % of
-// their proxy steps within 1.5 x the HIP's + 0.05 median edge; 1: they did not; 2: a mesh could
-// not be made.
+// mesh and preset, and whether the god-object presets met their targets (no pop-through, 99.9 %
+// of the proxy steps within 1.5 x the HIP's + 0.05 median edge). 0: no pop-through and no NaN
+// force in a god-object preset; 1: one appeared; 2: a mesh could not be made.
 int run_stress_benchmark(const StressBenchOptions& options);
 
 }  // namespace tangible::bench

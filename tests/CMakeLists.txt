@@ -33,7 +33,7 @@ tangible_add_test(test_core core/test_file_io.cpp)
 tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp)
 
 # mesh tests (weld, clean, topology, normals)
-tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
+tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
 
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
 tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp

@@ -13,6 +13,7 @@ void register_prep(CLI::App& app, int& exit_code) {
     std::string input, output;
     double weld_eps = 0;
     std::uint32_t max_faces_per_cell = GridBuildOptions{}.max_faces_per_cell;
+    std::uint32_t max_hole_edges = PrepOptions{}.max_hole_edges;
     bool orient = false, quiet = false, json = false;
   };
   auto args = std::make_shared<Args>();
@@ -23,15 +24,21 @@ void register_prep(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 0.1));
   verb->add_option("--max-faces-per-cell", args->max_faces_per_cell, "Bound on faces per grid cell")
       ->check(CLI::Range(1u, 1u << 20));
+  verb->add_option("--max-hole-edges", args->max_hole_edges,
+                   "Close boundary loops of at most N edges (reconstruction holes); 0: close none")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 1u << 20));
   verb->add_flag("--orient", args->orient, "Make face orientation consistent per connected component");
   verb->add_flag("--quiet", args->quiet, "No progress line");
   verb->add_flag("--json", args->json, "Print the report as one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    // read, clean, (orient,) vertex order, topology, grid, surface cells, (write cache)
-    ProgressLine progress(!args->quiet, (args->orient ? 7 : 6) + (args->output.empty() ? 0 : 1));
+    // read, clean, (orient,) vertex order, topology, (holes,) grid, surface cells, (write cache)
+    ProgressLine progress(!args->quiet, 6 + (args->orient ? 1 : 0) + (args->max_hole_edges > 0 ? 1 : 0) +
+                                            (args->output.empty() ? 0 : 1));
     PrepOptions options;
     options.clean.weld_eps = args->weld_eps;
     options.orient = args->orient;
+    options.max_hole_edges = args->max_hole_edges;
     options.grid.max_faces_per_cell = args->max_faces_per_cell;
     options.on_step = [&progress](const std::string& step) { progress.step(step); };
     Expected<HapticModel> model = load_haptic_model(args->input, options);
@@ -60,13 +67,13 @@ void register_prep(CLI::App& app, int& exit_code) {
       for (const auto& [step, s] : r.seconds) total += s;
       std::cerr << fmt::format(
           "{}: {} vertices, {} faces in; {} duplicate groups ({} duplicates), removed {} faces with duplicate "
-          "vertices, {} zero-area, {} duplicate faces\n"
+          "vertices, {} zero-area, {} duplicate faces; closed {} holes with {} faces\n"
           "  {} vertices, {} faces, {} edges ({} boundary, {} non-manifold, {} inconsistent orientation)\n"
           "  grid {}x{}x{}, cell {:.4g}, at most {} faces per cell, {:.1f} MB; surface cells {} cubes of {:.4g}, "
           "{:.1f} MB; total {:.1f} MB ({:.0f} B/face); {:.2f} s\n",
           args->input, r.clean.vertices_in, r.clean.faces_in, r.clean.duplicate_groups, r.clean.duplicate_vertices,
           r.clean.faces_removed_duplicate_vertices, r.clean.faces_removed_zero_area, r.clean.faces_removed_duplicate,
-          model->mesh.vertex_count(), model->mesh.face_count(), model->mesh.edge_count(), r.topology.boundary_edges,
+          r.clean.holes_filled, r.clean.faces_added_filling_holes, model->mesh.vertex_count(), model->mesh.face_count(), model->mesh.edge_count(), r.topology.boundary_edges,
           r.topology.nonmanifold_edges, r.topology.inconsistent_orientation_edges, r.grid.dims[0], r.grid.dims[1],
           r.grid.dims[2], r.grid.cell_size, r.grid.max_faces_per_cell, double(r.grid.bytes) / 1e6,
           model->surface_cells.cubes(), model->surface_cells.cell_size(), double(r.surface_cells_bytes) / 1e6,

@@ -424,8 +424,9 @@ TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {
   for (const char* key : {"duplicate_vertices", "zero_area_faces", "holes", "flipped_faces", "dense_faces"})
     EXPECT_GT(truth[key].get<std::uint32_t>(), 0u) << key;  // every defect is there
 
-  const RunResult prep = run_tangible("prep " + scene_ + "/" + truth["mesh"].get<std::string>() + " -o " +
-                                          dir_->file("sample.tgc") + " --json --quiet", *dir_);
+  const std::string mesh_path = scene_ + "/" + truth["mesh"].get<std::string>();
+  const RunResult prep = run_tangible("prep " + mesh_path + " -o " + dir_->file("sample.tgc") +
+                                          " --json --quiet --max-hole-edges 0", *dir_);
   ASSERT_EQ(prep.exit_code, 0) << prep.err;
   const auto p = nlohmann::json::parse(prep.out);
   EXPECT_EQ(p["duplicate_vertices"], truth["duplicate_vertices"]);
@@ -434,6 +435,17 @@ TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {
   EXPECT_EQ(p["faces"], truth["clean_faces"]);
   EXPECT_EQ(p["boundary_edges"], truth["boundary_edges"]);
   EXPECT_EQ(p["inconsistent_orientation_edges"], truth["inconsistent_edges"]);
+  EXPECT_EQ(p["holes_filled"], 0);
+
+  // By default every hole (the removed 1-ring of a vertex) is closed by a fan, one face per loop edge.
+  const RunResult filled = run_tangible("prep " + mesh_path + " --json --quiet", *dir_);
+  ASSERT_EQ(filled.exit_code, 0) << filled.err;
+  const auto f = nlohmann::json::parse(filled.out);
+  EXPECT_EQ(f["holes_filled"], truth["holes"]);
+  EXPECT_EQ(f["faces_added_filling_holes"], truth["boundary_edges"]);
+  EXPECT_EQ(f["boundary_edges"], 0);
+  EXPECT_EQ(f["faces"].get<std::uint32_t>(),
+            truth["clean_faces"].get<std::uint32_t>() + truth["boundary_edges"].get<std::uint32_t>());
 }
 
 }  // namespace

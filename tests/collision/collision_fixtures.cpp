@@ -44,6 +44,7 @@ float lerp(float a, float b, std::uint32_t i, std::uint32_t n) {
 HapticModel make_model(const TriangleMesh& raw, std::uint32_t faces_per_cell) {
   PrepOptions options;
   options.grid.max_faces_per_cell = faces_per_cell;
+  options.max_hole_edges = 0;  // the fixtures' holes and rims are the geometry under test
   return preprocess(raw, options);
 }
 

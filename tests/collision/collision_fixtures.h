@@ -12,7 +12,7 @@
 
 namespace tangible::test {
 
-// Preprocessed (clean, topology, grid with at most `faces_per_cell` per cell).
+// Preprocessed (clean, topology, grid with at most `faces_per_cell` per cell); holes left open.
 HapticModel make_model(const TriangleMesh& raw, std::uint32_t faces_per_cell = 8);
 
 // Square sheet [x0, x0 + size] x [y0, y0 + size] at height z, n x n squares of two

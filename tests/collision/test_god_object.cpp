@@ -147,6 +147,36 @@ TEST(GodObject, RidgesAndCreasesAreCrossedWithoutPassingThrough) {
   }
 }
 
+// A 2 x 2-square hole (an 8-edge loop) in a sheet: closed in preprocessing, the proxy slides
+// over it; left open, it falls in, as a point would.
+TEST(GodObject, ASlideOverAClosedHoleStaysOnTheSurface) {
+  const TriangleMesh raw = test::make_sheet(16, -1, -1, 2, 0, 7, 9);  // the hole: x, y in [-0.125, 0.125]
+  PrepOptions closing;
+  closing.grid.max_faces_per_cell = 8;
+  const HapticModel closed = preprocess(raw, closing);
+  ASSERT_EQ(closed.report.clean.holes_filled, 1u);
+  const HapticModel open = test::make_model(raw);
+  std::vector<Vec3f> hips{{-0.8f, 0.01f, 0.2f}};
+  for (int k = 0; k <= 320; ++k) hips.push_back({-0.8f + 0.005f * static_cast<float>(k), 0.01f, -0.05f});
+  for (const HapticModel* m : {&closed, &open}) {
+    GodObject g(m->mesh, m->grid);
+    g.reset(hips.front());
+    float lowest = 1;
+    std::uint32_t contact = 0;
+    for (std::size_t k = 1; k < hips.size(); ++k) {
+      const ContactReport r = g.detect(hips[k]);
+      lowest = std::min(lowest, r.proxy.z());
+      contact += r.contact ? 1 : 0;
+    }
+    if (m == &closed) {
+      EXPECT_GT(lowest, 0.0f);
+      EXPECT_EQ(contact, hips.size() - 1);  // every tick
+    } else {
+      EXPECT_LT(lowest, -0.04f);  // through the hole to the HIP
+    }
+  }
+}
+
 TEST(GodObject, StaticFrictionHoldsTheProxyAndDynamicFrictionTrailsIt) {
   Scene s(test::make_sheet(8, -1, -1, 2, 0));
   GodObjectOptions o;

@@ -78,7 +78,9 @@ PrepReport expect_counts_match(const std::string& relative) {
   EXPECT_TRUE(raw.has_value()) << raw.error().message();
   if (!raw) return {};
   const ReferenceCounts ref = reference_counts(*raw);
-  const HapticModel model = preprocess(*raw, {});
+  PrepOptions options;
+  options.max_hole_edges = 0;  // the reference counts the mesh as it is
+  const HapticModel model = preprocess(*raw, options);
   const PrepReport& r = model.report;
   EXPECT_EQ(r.clean.duplicate_vertices, ref.duplicate_vertices);
   EXPECT_EQ(r.clean.duplicate_groups, ref.duplicate_groups);
@@ -108,6 +110,29 @@ TEST(RealMesh, RawFssreconMeshCountsEqualBruteForce) {
   EXPECT_EQ(r.clean.duplicate_vertices, 1u);
   EXPECT_EQ(r.clean.faces_removed_duplicate_vertices + r.clean.faces_removed_zero_area, 2u);
   EXPECT_EQ(r.clean.vertices_removed_unreferenced, 5u);
+}
+
+// The reconstruction's small holes closed: each filled loop takes its edges off the boundary
+// and adds no non-manifold or inconsistent edge.
+TEST(RealMesh, SmallHolesOfTheReconstructionAreClosed) {
+  TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
+  Expected<TriangleMesh> raw = read_ply((test::shared_data() / "monstree/surface-L3-clean.ply").string());
+  ASSERT_TRUE(raw.has_value());
+  PrepOptions open;
+  open.max_hole_edges = 0;
+  const PrepReport before = preprocess(*raw, open).report;
+  const HapticModel model = preprocess(*raw, {});
+  const PrepReport& after = model.report;
+  const std::uint32_t holes = after.clean.holes_filled;
+  ASSERT_GT(holes, 0u);
+  const std::uint32_t closed_edges = before.topology.boundary_edges - after.topology.boundary_edges;
+  EXPECT_GE(closed_edges, 3 * holes);
+  EXPECT_LE(closed_edges, 32 * holes);
+  EXPECT_EQ(after.topology.nonmanifold_edges, before.topology.nonmanifold_edges);
+  EXPECT_LE(after.topology.inconsistent_orientation_edges, before.topology.inconsistent_orientation_edges);
+  EXPECT_EQ(model.mesh.face_count(), before.clean.faces + after.clean.faces_added_filling_holes);
+  std::cout << "monstree: " << holes << " holes closed with " << after.clean.faces_added_filling_holes << " faces, "
+            << closed_edges << " boundary edges fewer (" << after.topology.boundary_edges << " left)\n";
 }
 
 TEST(RealMesh, CleanMeshHasNineDuplicateFacesOfOppositeWinding) {

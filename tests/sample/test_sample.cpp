@@ -175,12 +175,30 @@ TEST(SampleScene, PreprocessReportsTheSameCounts) {
   const SampleTruth& t = small_sample().truth;
   PrepOptions options;
   options.orient = true;
+  options.max_hole_edges = 0;
   const HapticModel model = preprocess(small_sample().mesh, options);
   EXPECT_EQ(model.report.clean.duplicate_vertices, t.duplicate_vertices);
   EXPECT_EQ(model.report.clean.faces_removed_zero_area, t.zero_area_faces);
   EXPECT_EQ(model.report.topology.faces_flipped, t.flipped_faces);
   EXPECT_EQ(model.report.topology.boundary_edges, t.boundary_edges);
   EXPECT_EQ(model.mesh.face_count(), t.clean_faces);
+  EXPECT_EQ(model.report.clean.holes_filled, 0u);
+}
+
+// Each hole is the removed 1-ring of a vertex: a loop of its valence, closed again by a fan
+// around a new centre, one face per loop edge. The sample has no other boundary.
+TEST(SampleScene, PreprocessClosesEveryHole) {
+  const SampleTruth& t = small_sample().truth;
+  PrepOptions options;
+  options.orient = true;
+  const HapticModel model = preprocess(small_sample().mesh, options);
+  EXPECT_EQ(model.report.clean.holes_filled, t.holes);
+  EXPECT_EQ(model.report.clean.faces_added_filling_holes, t.boundary_edges);
+  EXPECT_EQ(model.report.clean.vertices_added_filling_holes, t.holes);
+  EXPECT_EQ(model.report.topology.boundary_edges, 0u);
+  EXPECT_EQ(model.report.topology.nonmanifold_edges, 0u);
+  EXPECT_EQ(model.report.topology.inconsistent_orientation_edges, 0u);  // oriented, fills included
+  EXPECT_EQ(model.mesh.face_count(), t.clean_faces + t.boundary_edges);
 }
 
 TEST(SampleScene, EveryCameraSeesTheWholeObject) {

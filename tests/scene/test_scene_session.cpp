@@ -183,7 +183,8 @@ TEST(SharedSceneSession, OpensTheMeshAndTheWalkthrough) {
   const CleanReport& clean = s.model()->report.clean;
   EXPECT_EQ(clean.faces_in, 412332u);
   EXPECT_EQ(clean.faces_removed_duplicate, 9u);  // same three vertices as an earlier face
-  EXPECT_EQ(s.model()->mesh.face_count(), 412332u - 9u);
+  EXPECT_GT(clean.holes_filled, 0u);  // the small holes of the reconstruction, closed
+  EXPECT_EQ(s.model()->mesh.face_count(), 412332u - 9u + clean.faces_added_filling_holes);
   ASSERT_EQ(s.walkthrough().order().size(), 23u);
   EXPECT_EQ(s.first_view(), s.walkthrough().order().front());
   EXPECT_EQ(s.scene().views[s.first_view()].id, 0u);

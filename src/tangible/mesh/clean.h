@@ -26,6 +26,10 @@ struct CleanReport {
   std::uint32_t vertices_removed_unreferenced = 0;
   std::uint32_t vertices = 0;                         // after cleaning
   std::uint32_t faces = 0;
+  // Set by preprocessing after the topology (fill_holes.h); not by clean_mesh.
+  std::uint32_t holes_filled = 0;                     // boundary loops closed
+  std::uint32_t faces_added_filling_holes = 0;
+  std::uint32_t vertices_added_filling_holes = 0;     // one centroid per loop of 4+ edges
 };
 
 struct CleanResult {

@@ -49,14 +49,15 @@ struct CacheScalars {
   std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells, grid_bound, grid_bound_reached;
   double grid_mean_faces_per_nonempty_cell;
   std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
-  std::uint32_t clean[10];     // CleanReport, field order
+  std::uint32_t clean[13];     // CleanReport, field order
+  std::uint32_t clean_reserved;
   std::uint32_t topology[6];   // TopologyReport, field order
   double surface_origin[3];    // SurfaceCells::Arrays
   float surface_cell_size, surface_asked_cell_size;
   std::uint32_t surface_dims[3], surface_reserved;
   std::uint64_t surface_cubes;
 };
-static_assert(sizeof(CacheScalars) == 224, "no padding: the header checksum covers every byte");
+static_assert(sizeof(CacheScalars) == 240, "no padding: the header checksum covers every byte");
 
 struct CacheHeader {
   char magic[8];
@@ -164,9 +165,10 @@ CacheScalars scalars_of(const HapticModel& m) {
   s.grid_leaf_cells = g.leaf_cells;
   s.grid_max_level = g.max_level;
   const CleanReport& c = m.report.clean;
-  const std::uint32_t clean[10] = {c.vertices_in, c.faces_in, c.duplicate_groups, c.duplicate_vertices,
+  const std::uint32_t clean[13] = {c.vertices_in, c.faces_in, c.duplicate_groups, c.duplicate_vertices,
                                    c.faces_removed_duplicate_vertices, c.faces_removed_zero_area,
-                                   c.faces_removed_duplicate, c.vertices_removed_unreferenced, c.vertices, c.faces};
+                                   c.faces_removed_duplicate, c.vertices_removed_unreferenced, c.vertices, c.faces,
+                                   c.holes_filled, c.faces_added_filling_holes, c.vertices_added_filling_holes};
   std::memcpy(s.clean, clean, sizeof clean);
   const TopologyReport& t = m.report.topology;
   const std::uint32_t topology[6] = {t.edges, t.boundary_edges, t.nonmanifold_edges,
@@ -477,11 +479,13 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   model.grid = UniformGrid(g, owner);
   model.surface_cells = SurfaceCells(c, std::move(owner));
   PrepReport& r = model.report;
-  std::uint32_t* clean_fields[10] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
+  std::uint32_t* clean_fields[13] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
                                      &r.clean.duplicate_vertices, &r.clean.faces_removed_duplicate_vertices,
                                      &r.clean.faces_removed_zero_area, &r.clean.faces_removed_duplicate,
-                                     &r.clean.vertices_removed_unreferenced, &r.clean.vertices, &r.clean.faces};
-  for (int i = 0; i < 10; ++i) *clean_fields[i] = sc.clean[i];
+                                     &r.clean.vertices_removed_unreferenced, &r.clean.vertices, &r.clean.faces,
+                                     &r.clean.holes_filled, &r.clean.faces_added_filling_holes,
+                                     &r.clean.vertices_added_filling_holes};
+  for (int i = 0; i < 13; ++i) *clean_fields[i] = sc.clean[i];
   std::uint32_t* topology_fields[6] = {&r.topology.edges, &r.topology.boundary_edges, &r.topology.nonmanifold_edges,
                                        &r.topology.inconsistent_orientation_edges, &r.topology.components,
                                        &r.topology.faces_flipped};

@@ -12,7 +12,7 @@
 
 namespace tangible {
 
-inline constexpr std::uint32_t kCacheVersion = 5;  // 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks; 4: face neighbours; 5: surface cells
+inline constexpr std::uint32_t kCacheVersion = 6;  // 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks; 4: face neighbours; 5: surface cells; 6: holes filled
 
 // Written to a temporary file and renamed, so an interrupted write never leaves a cache that
 // looks valid.

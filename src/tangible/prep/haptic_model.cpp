@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "tangible/io/mesh_file.h"
+#include "tangible/mesh/fill_holes.h"
 #include "tangible/mesh/vertex_order.h"
 #include "tangible/prep/cache.h"
 
@@ -56,6 +57,20 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   model.mesh = build_haptic_mesh(std::move(cleaned.mesh), &report.topology);  // takes its arrays over
   report.topology.faces_flipped = flipped;
   cleaned = {};
+  if (options.max_hole_edges > 0) {
+    timer.start("holes");
+    const HoleFill fill = find_small_holes(model.mesh, options.max_hole_edges);
+    if (fill.holes > 0) {
+      report.clean.holes_filled = fill.holes;
+      report.clean.faces_added_filling_holes = static_cast<std::uint32_t>(fill.new_faces.size() / 3);
+      report.clean.vertices_added_filling_holes = static_cast<std::uint32_t>(fill.new_positions.size() / 3);
+      TriangleMesh filled = with_holes_filled(model.mesh, fill);
+      model.mesh = {};
+      order_vertices_by_first_use(filled);
+      model.mesh = build_haptic_mesh(std::move(filled), &report.topology);
+      report.topology.faces_flipped = flipped;
+    }
+  }
 
   timer.start("grid");
   GridBuildReport grid_report;

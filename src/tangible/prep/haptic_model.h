@@ -51,13 +51,17 @@ struct HapticModel {
 struct PrepOptions {
   CleanOptions clean;
   bool orient = false;  // make orientation consistent per component
+  // Boundary loops of at most this many edges are closed after the topology (fill_holes.h);
+  // 0: none.
+  std::uint32_t max_hole_edges = 32;
   GridBuildOptions grid;
   float surface_cell_edges = kSurfaceCellEdges;  // <= 0: no surface cells (the detector builds its own)
   // Called at the start of each step with its name ("read", "clean", ...); may be empty.
   std::function<void(const std::string& step)> on_step;
 };
 
-// Clean, orient (if asked), build connectivity and normals, build the grid and the surface cells.
+// Clean, orient (if asked), build connectivity and normals, close small holes (and build the
+// connectivity again when it did), build the grid and the surface cells.
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options);
 
 // A .tgc cache (by its magic) is loaded; any other file is read as a mesh and preprocessed.
