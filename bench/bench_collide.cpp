@@ -81,7 +81,7 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
     if (t.work.path >= 0) stats.work.emplace_back(ns.back(), t.work);
     stats.contact_ticks += t.contact ? 1 : 0;
     contact.push_back(t.contact ? 1 : 0);
-    if (oracle.is_pop_through(last_proxy, hips[i], t.contact, t.proxy)) ++stats.pop_throughs;
+    if (oracle.passes_through(last_proxy, hips[i], t.contact, t.proxy)) ++stats.pop_throughs;
     last_proxy = t.proxy;
   }
   for (std::size_t i = 0; i < contact.size(); ++i) {
@@ -165,6 +165,67 @@ std::string slowest_row(const std::string& prefix, const RunStats& stats, std::u
                      tests / slow, 100.0 * at_budget / slow, budget_ticks);
 }
 
+// One god-object row of the run, for the targets table.
+struct GodRow {
+  std::string method;
+  std::uint32_t faces = 0;
+  Pacing pacing = Pacing::kBackToBack;
+  std::string trajectory;
+  double p50 = 0, max = 0;
+  std::uint64_t pop_throughs = 0;
+};
+
+// The god-object's targets, judged on this run's rows: p50 against the same step on Embree's
+// queries (5x on slow slides, 2x on fast slides and strikes), its largest over smallest mesh
+// p50 (at most 1.5x), the worst tick back to back on the largest mesh (under 200 us), and no
+// pop-through.
+std::string god_object_targets(const std::vector<GodRow>& rows) {
+  if (rows.empty()) return {};
+  const auto find = [&](const std::string& method, std::uint32_t faces, Pacing pacing, const std::string& t) -> const GodRow* {
+    for (const GodRow& r : rows)
+      if (r.method == method && r.faces == faces && r.pacing == pacing && r.trajectory == t) return &r;
+    return nullptr;
+  };
+  std::uint32_t smallest = ~0u, largest = 0;
+  for (const GodRow& r : rows) {
+    smallest = std::min(smallest, r.faces);
+    largest = std::max(largest, r.faces);
+  }
+  std::string out =
+      "\nThe god-object's targets in this run: p50 of the same step on Embree's queries over the grid's (goal: 5x on "
+      "slide-slow, 2x on slide-fast and strikes), the grid's p50 on the largest mesh over the smallest (goal: at most "
+      "1.5x), the worst tick back to back on the largest mesh (goal: under 200 us), pop-throughs by the path rule "
+      "(goal: 0):\n\n| pacing | trajectory | faces | god-object p50 ns | on Embree p50 ns | Embree / grid | met |\n"
+      "|---|---|---:|---:|---:|---:|---|\n";
+  std::string scaling, worst;
+  std::uint64_t pops = 0;
+  for (const GodRow& r : rows) pops += r.method == "god-object" ? r.pop_throughs : 0;
+  for (Pacing pacing : {Pacing::kBackToBack, Pacing::kPaced, Pacing::kPacedWarmed})
+    for (const char* t : {"slide-slow", "slide-fast", "strikes"}) {
+      const double goal = std::string(t) == "slide-slow" ? 5.0 : 2.0;
+      for (const GodRow& r : rows) {
+        if (r.method != "god-object" || r.pacing != pacing || r.trajectory != t) continue;
+        const GodRow* e = find("god-object-embree", r.faces, pacing, t);
+        if (e == nullptr || !(r.p50 > 0)) continue;
+        const double ratio = e->p50 / r.p50;
+        out += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.2f}x | {} |\n", to_string(pacing), t, r.faces, r.p50,
+                           e->p50, ratio, ratio >= goal ? "met" : "not met");
+      }
+      const GodRow* lo = find("god-object", smallest, pacing, t);
+      const GodRow* hi = find("god-object", largest, pacing, t);
+      if (lo != nullptr && hi != nullptr && lo->p50 > 0 && largest != smallest)
+        scaling += fmt::format("| {} | {} | {} / {} | {:.2f}x | {} |\n", to_string(pacing), t, largest, smallest,
+                               hi->p50 / lo->p50, hi->p50 / lo->p50 <= 1.5 ? "met" : "not met");
+      if (pacing == Pacing::kBackToBack && hi != nullptr)
+        worst += fmt::format("| {} | {} | {:.0f} | {} |\n", t, largest, hi->max, hi->max < 200e3 ? "met" : "not met");
+    }
+  if (!scaling.empty())
+    out += "\n| pacing | trajectory | faces | p50 ratio | met |\n|---|---|---|---:|---|\n" + scaling;
+  if (!worst.empty()) out += "\n| back to back | faces | max ns | met |\n|---|---:|---:|---|\n" + worst;
+  out += fmt::format("\nGod-object pop-throughs in all rows: {} ({}).\n", pops, pops == 0 ? "met" : "NOT MET");
+  return out;
+}
+
 }  // namespace
 
 int run_collide_benchmark(const CollideBenchOptions& options) {
@@ -190,6 +251,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
                "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows, slowest;
+  std::vector<GodRow> god_rows;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir,
                                                   options.huge_pages ? CacheMemory::kHugePages : CacheMemory::kMapped);
@@ -206,6 +268,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     const PopThroughOracle oracle(model->mesh);
     std::vector<std::unique_ptr<CollisionMethod>> methods;
     methods.push_back(make_empty_tick_method());
+    methods.push_back(make_god_object_method(*model));
+    methods.push_back(make_god_object_embree_method(*model));
     const auto built_at = std::chrono::steady_clock::now();
     methods.push_back(make_hybrid_method(*model, options.hybrid));
     // A loaded cache's arrays lie in one block, from the positions (its first section) to the
@@ -270,6 +334,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
             breakdown += breakdown_rows(prefix, s);
             slowest += slowest_row(prefix, s, options.hybrid.tick_iterations);
           }
+          if (name == "god-object" || name == "god-object-embree")
+            god_rows.push_back({name, faces, pacing, t.name, s.p50, s.max, s.pop_throughs});
           dat << fmt::format("{} {} {} {} {:.0f} {:.0f} {:.0f} {:.0f} {}\n", name, faces, dat_pacing, t.name, s.p50,
                              s.p99, s.p999, s.max, s.pop_throughs);
         }
@@ -277,6 +343,7 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     }
   }
   dat.close();
+  std::cout << god_object_targets(god_rows);
   std::cout << "\nTimes are per tick (collision query plus proxy update), steady_clock around the call. Paced: one "
                "tick per 1 ms deadline while another thread streams through 512 MB. speed edges/tick: the speed in "
                "median edge lengths of that mesh. contact, HIP in front / free, HIP behind: ticks whose contact flag "

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "tangible/collision/closest_feature.h"
+#include "tangible/collision/god_object.h"
 #include "tangible/collision/hybrid_detector.h"
 #include "tangible/collision/ray_triangle.h"
 
@@ -191,9 +192,11 @@ class GridScanMethod final : public CollisionMethod {
 
 // One Embree device and scene over the mesh's triangles (copied into Embree's buffers).
 struct EmbreeScene {
-  explicit EmbreeScene(const HapticMesh& mesh) : mesh_(mesh) {
+  // `front_only`: intersect_front() is available (a context filter that rejects back faces).
+  explicit EmbreeScene(const HapticMesh& mesh, bool front_only = false) : mesh_(mesh) {
     device = rtcNewDevice("threads=1");
     scene = rtcNewScene(device);
+    if (front_only) rtcSetSceneFlags(scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -236,10 +239,22 @@ struct EmbreeScene {
     return false;
   }
 
-  // Nearest hit (either side) of origin + t dir for t in [tnear, tfar].
-  bool intersect(const Vec3f& origin, const Vec3f& dir, float tnear, float tfar, RTCRayHit& rh) const {
+  static void reject_back_faces(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) {
+      const float dot = RTCHitN_Ng_x(args->hit, args->N, i) * RTCRayN_dir_x(args->ray, args->N, i) +
+                        RTCHitN_Ng_y(args->hit, args->N, i) * RTCRayN_dir_y(args->ray, args->N, i) +
+                        RTCHitN_Ng_z(args->hit, args->N, i) * RTCRayN_dir_z(args->ray, args->N, i);
+      if (!(dot < 0)) args->valid[i] = 0;
+    }
+  }
+
+  // Nearest hit (either side, or only front faces: a scene made front_only) of origin + t dir
+  // for t in [tnear, tfar].
+  bool intersect(const Vec3f& origin, const Vec3f& dir, float tnear, float tfar, RTCRayHit& rh,
+                 bool front = false) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
+    if (front) context.filter = &EmbreeScene::reject_back_faces;
     rh = {};
     rh.ray.org_x = origin.x();
     rh.ray.org_y = origin.y();
@@ -312,6 +327,55 @@ class EmbreeMethod final : public CollisionMethod {
   Vec3f proxy_ = Vec3f::Zero();
 };
 
+// The god-object on the grid (the default response).
+class GodObjectMethod final : public CollisionMethod {
+ public:
+  explicit GodObjectMethod(const HapticModel& model) : god_(model.mesh, model.grid) {}
+  const char* name() const override { return "god-object"; }
+  void reset(const Vec3f& hip) override { god_.reset(hip); }
+  void warm(const Vec3f& predicted_hip) override { god_.warm(predicted_hip); }
+  MethodTick tick(const Vec3f& hip) override {
+    const ContactReport r = god_.detect(hip);
+    return {r.contact, r.proxy, {}};
+  }
+
+ private:
+  GodObject god_;
+};
+
+// The same god-object step with each of its segment queries asked of Embree (rtcIntersect1,
+// back faces filtered out): what the grid walk is measured against.
+class GodObjectEmbreeMethod final : public CollisionMethod {
+ public:
+  explicit GodObjectEmbreeMethod(const HapticModel& model) : god_(model.mesh, model.grid), scene_(model.mesh, true) {}
+  const char* name() const override { return "god-object-embree"; }
+  void reset(const Vec3f& hip) override { god_.reset(hip); }
+  void warm(const Vec3f& predicted_hip) override { god_.warm_with(predicted_hip, first_hit()); }
+  MethodTick tick(const Vec3f& hip) override {
+    const ContactReport r = god_.detect_with(hip, first_hit());
+    return {r.contact, r.proxy, {}};
+  }
+
+ private:
+  // The first front face a segment enters, asked of Embree.
+  struct FrontHit {
+    const EmbreeScene* scene;
+    bool operator()(const Vec3d& p, const Vec3d& q, ProxyHit& hit, ContactReport&) const {
+      const Vec3f origin = p.cast<float>(), dir = (q - p).cast<float>();
+      RTCRayHit rh;
+      if (!(dir.squaredNorm() > 0) || !scene->intersect(origin, dir, 0.0f, 1.0f, rh, true)) return false;
+      hit.face = rh.hit.primID;
+      hit.t = rh.ray.tfar;
+      hit.barycentric = Vec3d(1.0 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v);
+      return true;
+    }
+  };
+  FrontHit first_hit() const { return {&scene_}; }
+
+  GodObject god_;
+  EmbreeScene scene_;
+};
+
 class EmptyTickMethod final : public CollisionMethod {
  public:
   const char* name() const override { return "empty-tick"; }
@@ -329,6 +393,12 @@ std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& mode
   return std::make_unique<BruteForceMethod>(model);
 }
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model) { return std::make_unique<EmbreeMethod>(model); }
+std::unique_ptr<CollisionMethod> make_god_object_method(const HapticModel& model) {
+  return std::make_unique<GodObjectMethod>(model);
+}
+std::unique_ptr<CollisionMethod> make_god_object_embree_method(const HapticModel& model) {
+  return std::make_unique<GodObjectEmbreeMethod>(model);
+}
 std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel) {
   return std::make_unique<GridScanMethod>(model, max_travel);
 }

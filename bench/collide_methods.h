@@ -1,6 +1,7 @@
 // The collision methods compared by `tangible-bench collide`, behind one small interface:
-// the hybrid detector, brute force over all faces, Embree (BVH), and a grid scan in the
-// manner of ActivePolygon. Each keeps a proxy and a contact flag the same way.
+// the god-object on the grid and on Embree's queries; the paper's hybrid detector against
+// brute force over all faces, Embree (BVH), and a grid scan in the manner of ActivePolygon,
+// which keep a proxy and a contact flag the same way.
 #pragma once
 
 #include <memory>
@@ -46,6 +47,9 @@ class CollisionMethod {
 std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options = {});
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
+// The god-object on the grid, and the same step on Embree's segment queries.
+std::unique_ptr<CollisionMethod> make_god_object_method(const HapticModel& model);
+std::unique_ptr<CollisionMethod> make_god_object_embree_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_grid_scan_method(const HapticModel& model, float max_travel);
 // Does nothing and reports no contact: what the harness and the machine add to every tick (the
 // clock, the virtual call, a process descheduled), the floor under the other rows' times.

@@ -41,6 +41,14 @@ struct GodObjectOptions {
 // The proxy is kept in double; every query is a grid walk over a segment of about the
 // tick's motion, so a tick's cost does not grow with the mesh. detect() is noexcept and
 // allocates nothing.
+// A face a segment p -> q enters from its front: where (p + t (q - p)) and the barycentrics
+// of that point on the face's corners.
+struct ProxyHit {
+  FaceId face = kInvalidId;
+  double t = 0;
+  Vec3d barycentric = Vec3d::Zero();
+};
+
 class GodObject {
  public:
   // `mesh` and `grid` (built over the same positions and faces) must outlive the proxy.
@@ -48,6 +56,14 @@ class GodObject {
 
   void reset(const Vec3f& hip) noexcept;
   ContactReport detect(const Vec3f& hip) noexcept;
+  // The same tick with another structure answering the segment queries:
+  // first_hit(const Vec3d& p, const Vec3d& q, ProxyHit& hit, ContactReport& report) -> bool, the
+  // first face p -> q enters from its front. For comparisons (the benchmark runs the step on
+  // Embree's queries); detect() is this with the grid walk.
+  template <typename FirstHit>
+  ContactReport detect_with(const Vec3f& hip, FirstHit&& first_hit) noexcept;
+  template <typename FirstHit>
+  void warm_with(const Vec3f& predicted_hip, FirstHit&& first_hit) noexcept;
   // A tick at `predicted_hip` whose result is thrown away (the state is put back): it brings
   // the lines the next real tick reads into the caches.
   void warm(const Vec3f& predicted_hip) noexcept;
@@ -61,11 +77,7 @@ class GodObject {
   static constexpr int kMaxSubSteps = 4;
 
  private:
-  struct Hit {
-    FaceId face = kInvalidId;
-    double t = 0;
-    Vec3d barycentric = Vec3d::Zero();
-  };
+  using Hit = ProxyHit;
   struct Plane {
     Vec3d n = Vec3d::Zero();  // unit; free where n . x >= d
     double d = 0;
@@ -76,6 +88,7 @@ class GodObject {
   Vec3d stop_before(const Vec3d& p, const Vec3d& q, const Hit& hit) const noexcept;
   Vec3d shaded_normal(const Hit& hit, const Vec3d& face_normal) const noexcept;
   Vec3d face_normal(FaceId f) const noexcept;
+  Plane constraint_of(FaceId f, const Vec3d& unit_normal) const noexcept;  // the face's plane moved out by the offset
   Vec3d friction(const Vec3d& p, const Vec3d& target, double normal_depth) noexcept;
 
   const HapticMesh* mesh_;
@@ -94,3 +107,5 @@ class GodObject {
 };
 
 }  // namespace tangible
+
+#include "tangible/collision/god_object_step.inl"
