@@ -13,18 +13,26 @@ target_compile_definitions(tangible_test_support PUBLIC TANGIBLE_SHARED_DATA="${
 # thread lost 16 deadlines in half a second, a measure of the neighbour, not of the loop.
 set(TANGIBLE_REALTIME_TESTS "*RealTime*:*RealThread*:UdpEndToEnd.*:ServoAllocation.*")
 
-# One test binary per module; REALTIME where some of its tests match the filter above.
+# The tests that read the real reconstructions in ../shared or make a full sample scene (label
+# "slow"): scripts/test runs them once, in Release, and not again under the sanitizers.
+set(TANGIBLE_SLOW_TESTS "Real*:ReadPlyShared.*:Shared*:StressRegression.*:UniformGridRealData.*:CliScene.*:ColmapScene.*:Replay.RealMesh*:CliSample.*:ViewerTest.*:SampleViewerTest.*:SampleAlignment.*")
+
+# Discovers a test binary's tests in three groups: the real-time ones (RUN_SERIAL, label
+# "realtime"), the slow ones (label "slow"), and the rest; `labels` go on all of them.
+function(tangible_discover_tests name labels)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${TANGIBLE_REALTIME_TESTS}:${TANGIBLE_SLOW_TESTS}"
+                       PROPERTIES TIMEOUT 600 LABELS "${labels}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${TANGIBLE_SLOW_TESTS}-${TANGIBLE_REALTIME_TESTS}"
+                       PROPERTIES TIMEOUT 600 LABELS "${labels};slow")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${TANGIBLE_REALTIME_TESTS}"
+                       PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS "${labels};realtime")
+endfunction()
+
+# One test binary per module.
 function(tangible_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "REALTIME" "" "")
-  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE tangible_test_support GTest::gtest_main tangible_warnings TBB::tbb)
-  if(arg_REALTIME)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${TANGIBLE_REALTIME_TESTS}" PROPERTIES TIMEOUT 600)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${TANGIBLE_REALTIME_TESTS}"
-                         PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS realtime)
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-  endif()
+  tangible_discover_tests(${name} "")
 endfunction()
 
 tangible_add_test(test_core core/test_file_io.cpp)
@@ -51,17 +59,17 @@ tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
 add_executable(test_render render/render_fixtures.cpp render/test_photo_view.cpp render/test_mesh_photo.cpp
                render/test_real_frame.cpp render/test_sample_alignment.cpp)
 target_link_libraries(test_render PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
-gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
+tangible_discover_tests(test_render gl)
 
 # viewer tests (a real GLFW window, in a virtual X display through xvfb-run where no display is
 # set; without either they skip with a message)
 add_executable(test_viewer viewer/test_viewer.cpp viewer/test_viewer_sample.cpp)
 target_link_libraries(test_viewer PRIVATE tangible_test_support tangible::render GTest::gtest_main tangible_warnings)
 set_target_properties(test_viewer PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_CURRENT_SOURCE_DIR}/viewer/under-xvfb")
-gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
+tangible_discover_tests(test_viewer gl)
 
 # cli tests (the tangible program as a user runs it)
-tangible_add_test(test_cli REALTIME cli/test_cli.cpp)
+tangible_add_test(test_cli cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE TANGIBLE_CLI_PATH="$<TARGET_FILE:tangible>")
 add_dependencies(test_cli tangible)
@@ -70,7 +78,7 @@ add_dependencies(test_cli tangible)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp)
 
 # servo loop, devices and trace tests
-tangible_add_test(test_haptics REALTIME haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
+tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
 add_library(tangible_fake_hd MODULE haptics/fake_hd.cpp)
 target_link_libraries(tangible_fake_hd PRIVATE Threads::Threads)
 target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

@@ -24,6 +24,40 @@ TEST(PopThroughOracle, FrontCrossingWithoutContactIsAPopThrough) {
   EXPECT_EQ(o.check(above, Vec3f(0.5f, 0.5f, 0.01f), false, Vec3f(0.5f, 0.5f, 0.01f)).verdict, PopThrough::kNone);
 }
 
+// The path rule: the proxy's path (and a free tick's path to the HIP) enters no face from its
+// front with its end more than 1e-5 of the bounding-box diagonal behind that face's plane.
+TEST(PopThroughOracle, PathRuleFlagsAPathThatEndsBehindAFaceItEntered) {
+  const PopThroughOracle o = oracle_of(test::make_sheet(4, 0, 0, 1, 0));
+  const double tol = o.path_tolerance();
+  EXPECT_NEAR(tol, 1e-5 * std::sqrt(2.0), 1e-9);
+  const Vec3f above(0.3f, 0.4f, 0.1f), below(0.31f, 0.4f, -0.1f);
+  // A proxy that went through, in contact or not.
+  EXPECT_EQ(o.check_path(above, below, true, below).verdict, PopThrough::kPathThroughSurface);
+  EXPECT_EQ(o.check_path(above, below, false, below).verdict, PopThrough::kPathThroughSurface);
+  // In contact the proxy stopped in front: its path is clear, wherever the HIP went.
+  EXPECT_EQ(o.check_path(above, below, true, Vec3f(0.31f, 0.4f, 1e-4f)).verdict, PopThrough::kNone);
+  // A free tick is judged on its path to the HIP too.
+  EXPECT_EQ(o.check_path(above, below, false, above).verdict, PopThrough::kPathThroughSurface);
+  // An end behind the plane by less than the tolerance is on the surface, not through it.
+  const float hair = static_cast<float>(0.5 * tol);
+  EXPECT_EQ(o.check_path(above, Vec3f(0.31f, 0.4f, -hair), true, Vec3f(0.31f, 0.4f, -hair)).verdict, PopThrough::kNone);
+  // From behind out through the back is no crossing.
+  EXPECT_EQ(o.check_path(below, above, false, above).verdict, PopThrough::kNone);
+}
+
+// A proxy that slides over a convex ridge and whose straight path cuts under it passes behind
+// the first slope: the rule counts it (the god-object keeps its tick's move one checked chord).
+TEST(PopThroughOracle, PathRuleCountsAChordUnderARidge) {
+  const PopThroughOracle o = oracle_of(test::make_hinge(8, 4, 1, 0.5f, 60));
+  const Vec3f on_flat(0.5f, -0.05f, 1e-4f);
+  const float c = std::cos(60.0f * 3.14159265f / 180.0f), s = std::sin(60.0f * 3.14159265f / 180.0f);
+  const Vec3f on_slope = Vec3f(0.5f, 0.1f * c, -0.1f * s) + 1e-4f * Vec3f(0, s, c);
+  EXPECT_EQ(o.check_path(on_flat, on_slope, true, on_slope).verdict, PopThrough::kPathThroughSurface);
+  const Vec3f over(0.5f, 0.0f, 0.05f);
+  EXPECT_EQ(o.check_path(on_flat, over, true, over).verdict, PopThrough::kNone);
+  EXPECT_EQ(o.check_path(over, on_slope, true, on_slope).verdict, PopThrough::kNone);
+}
+
 TEST(PopThroughOracle, BackToFrontCrossingIsNotAPopThrough) {
   const PopThroughOracle o = oracle_of(test::make_sheet(4, 0, 0, 1, 0));
   EXPECT_FALSE(o.is_pop_through(Vec3f(0.3f, 0.4f, -0.1f), Vec3f(0.3f, 0.4f, 0.1f), false, Vec3f(0.3f, 0.4f, 0.1f)));
