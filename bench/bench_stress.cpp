@@ -17,6 +17,7 @@
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/haptic_model.h"
 #include "tangible/sample/make_sample.h"
+#include "bench_inputs.h"
 #include "trajectories.h"
 
 namespace tangible::bench {
@@ -158,9 +159,21 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
   return s;
 }
 
+// A size such as "5M": the monstree mesh subdivided to that many million faces (bench_inputs.h).
+std::optional<double> millions_of(const std::string& which) {
+  if (which.size() < 2 || which.back() != 'M') return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const double m = std::stod(which.substr(0, which.size() - 1), &used);
+    if (used + 1 == which.size() && m > 0 && m <= 100) return m;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
 // The mesh's preprocessed model, as `tangible prep` makes it (default options).
 std::optional<HapticModel> stress_model(const std::string& which, const StressBenchOptions& o, std::string& label) {
-  if (which == "monstree") {
+  if (which == "monstree" || millions_of(which)) {
     if (!std::filesystem::exists(o.monstree_path)) {
       std::cout << fmt::format("monstree: skipped, {} is absent\n", o.monstree_path);
       return std::nullopt;
@@ -169,6 +182,15 @@ std::optional<HapticModel> stress_model(const std::string& which, const StressBe
     if (!raw) {
       std::cerr << "tangible-bench: " << raw.error().message() << "\n";
       return std::nullopt;
+    }
+    if (const std::optional<double> millions = millions_of(which)) {
+      Expected<HapticModel> model = benchmark_model(*raw, *millions, o.work_dir);
+      if (!model) {
+        std::cerr << "tangible-bench: " << model.error().message() << "\n";
+        return std::nullopt;
+      }
+      label = "monstree " + which;
+      return std::move(*model);
     }
     label = "monstree";
     return preprocess(*raw, PrepOptions{});
@@ -200,15 +222,15 @@ int run_stress_benchmark(const StressBenchOptions& options) {
     }
   }
   for (const std::string& which : options.meshes) {
-    if (which != "monstree" && which != "sample") {
-      std::cerr << "tangible-bench: --meshes takes monstree and sample, not " << which << "\n";
+    if (which != "monstree" && which != "sample" && !millions_of(which)) {
+      std::cerr << "tangible-bench: --meshes takes monstree, sample and sizes such as 5M, not " << which << "\n";
       return 2;
     }
     std::string label;
     const auto m0 = std::chrono::steady_clock::now();
     std::optional<HapticModel> model = stress_model(which, options, label);
     if (!model) {
-      if (which == "monstree" && !std::filesystem::exists(options.monstree_path)) continue;
+      if (which != "sample" && !std::filesystem::exists(options.monstree_path)) continue;
       return 2;
     }
     const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();

@@ -89,7 +89,9 @@ int main(int argc, char** argv) {
   CLI::App* stress_cmd = app.add_subcommand("stress", "Pop-through stress: random trajectories judged by the oracle every tick");
   stress_cmd->add_option("--ticks", stress.ticks, "Ticks per mesh")->check(CLI::Range(std::uint64_t{100}, std::uint64_t{1'000'000'000}));
   stress_cmd->add_option("--seed", stress.seed, "Random seed of the trajectories and the sample");
-  stress_cmd->add_option("--meshes", stress.meshes, "monstree, sample or both")->delimiter(',');
+  stress_cmd->add_option("--meshes", stress.meshes, "monstree, sample, and sizes such as 1M or 20M (the monstree mesh subdivided)")
+      ->delimiter(',');
+  stress_cmd->add_option("--work-dir", stress.work_dir, "Where the subdivided meshes and their caches go");
   stress_cmd->add_option("--monstree", stress.monstree_path, "The shared MVE mesh");
   stress_cmd->add_option("--sample-triangles", stress.sample_triangles, "Faces of the sample")
       ->check(CLI::Range(std::uint64_t{2000}, std::uint64_t{50'000'000}));
