@@ -281,15 +281,15 @@ void PopThroughOracle::traverse(BoxTest&& box_test, Visit&& visit) const {
   }
 }
 
-FaceId PopThroughOracle::first_front_crossing(const Vec3f& p, const Vec3f& q, double* t_out) const {
+template <typename Accept>
+FaceId PopThroughOracle::first_crossing(const Vec3f& p, const Vec3f& q, Accept&& accept, double* t_out) const {
   const Vec3d pd = p.cast<double>(), dd = q.cast<double>() - pd;
-  const double pad = tolerance_;
   FaceId best = kInvalidId;
   double best_t = std::numeric_limits<double>::infinity();
-  traverse([&](const float* lo, const float* hi) { return segment_hits_box(pd, dd, lo, hi, pad); },
+  traverse([&](const float* lo, const float* hi) { return segment_hits_box(pd, dd, lo, hi, tolerance_); },
            [&](std::uint32_t f) {
              double t = 0;
-             if (classify(p, q, corner(f, 0), corner(f, 1), corner(f, 2), t) != Crossing::kFront) return;
+             if (classify(p, q, corner(f, 0), corner(f, 1), corner(f, 2), t) != Crossing::kFront || !accept(f)) return;
              if (t < best_t || (t == best_t && f < best)) {
                best_t = t;
                best = f;
@@ -299,22 +299,16 @@ FaceId PopThroughOracle::first_front_crossing(const Vec3f& p, const Vec3f& q, do
   return best;
 }
 
+FaceId PopThroughOracle::first_front_crossing(const Vec3f& p, const Vec3f& q, double* t_out) const {
+  return first_crossing(p, q, [](std::uint32_t) { return true; }, t_out);
+}
+
 FaceId PopThroughOracle::path_crossing(const Vec3f& p, const Vec3f& q) const {
-  const Vec3d pd = p.cast<double>(), qd = q.cast<double>(), dd = qd - pd;
+  const Vec3d qd = q.cast<double>();
   const double behind = path_tolerance();
-  FaceId best = kInvalidId;
-  double best_t = std::numeric_limits<double>::infinity();
-  traverse([&](const float* lo, const float* hi) { return segment_hits_box(pd, dd, lo, hi, tolerance_); },
-           [&](std::uint32_t f) {
-             double t = 0;
-             if (classify(p, q, corner(f, 0), corner(f, 1), corner(f, 2), t) != Crossing::kFront) return;
-             if (!((qd - corner(f, 0).cast<double>()).dot(unit_normal(f)) < -behind)) return;
-             if (t < best_t || (t == best_t && f < best)) {
-               best_t = t;
-               best = f;
-             }
-           });
-  return best;
+  return first_crossing(p, q, [&](std::uint32_t f) {
+    return (qd - corner(f, 0).cast<double>()).dot(unit_normal(f)) < -behind;
+  });
 }
 
 PopThroughCheck PopThroughOracle::check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported,

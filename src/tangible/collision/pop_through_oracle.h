@@ -85,6 +85,9 @@ class PopThroughOracle {
   void build();
   template <typename BoxTest, typename Visit>
   void traverse(BoxTest&& box_test, Visit&& visit) const;
+  // The front crossing of p -> q with the smallest parameter among the faces accept(f) keeps.
+  template <typename Accept>
+  FaceId first_crossing(const Vec3f& p, const Vec3f& q, Accept&& accept, double* t = nullptr) const;
   Vec3f corner(std::uint32_t f, int i) const;
   int faces_near(const Vec3d& p, std::uint32_t* out, int capacity) const;
   Vec3d unit_normal(std::uint32_t f) const {
