@@ -89,6 +89,51 @@ TEST(BuildHapticMesh, FlagsNonManifoldFan) {
     for (std::uint32_t i = 0; i < 3; ++i) EXPECT_EQ(mesh.face_neighbor(f, i), kInvalidId) << f << " " << i;
 }
 
+// Two closed tetrahedra that share the edge (0, 1): four faces on it, no boundary anywhere.
+TriangleMesh two_tetrahedra_on_one_edge() {
+  TriangleMesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 0.5f, 1, 0.2f, 0.5f, 0.5f, 1, 0.5f, -1, 0.2f, 0.5f, -0.5f, -1};
+  const auto tetrahedron = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+    m.faces.insert(m.faces.end(), {a, b, c, a, d, b, b, d, c, a, c, d});
+  };
+  tetrahedron(0, 1, 2, 3);
+  tetrahedron(0, 1, 4, 5);
+  return m;
+}
+
+// A rim is a boundary or a non-manifold edge, or a vertex at the end of one: where vertex
+// normals stop describing one two-sided surface (force shading stops; the hybrid detector's
+// rim search starts).
+TEST(HapticMeshRims, AreBoundaryAndNonManifoldEdgesAndTheirVertices) {
+  const HapticMesh fan = build_haptic_mesh(seven_face_fan());
+  EXPECT_FALSE(fan.on_rim({PrimitiveKind::kEdge, find_edge(fan, 0, 1)}));  // a spoke: two faces
+  EXPECT_TRUE(fan.on_rim({PrimitiveKind::kEdge, find_edge(fan, 1, 2)}));   // the outer contour
+  EXPECT_FALSE(fan.on_rim({PrimitiveKind::kVertex, 0}));                   // the centre
+  EXPECT_TRUE(fan.on_rim({PrimitiveKind::kVertex, 1}));
+  EXPECT_FALSE(fan.on_rim({PrimitiveKind::kFace, 0}));
+  EXPECT_FALSE(fan.on_rim({PrimitiveKind::kNone, 0}));
+
+  TopologyReport report;
+  const HapticMesh book = build_haptic_mesh(two_tetrahedra_on_one_edge(), &report);
+  ASSERT_EQ(report.boundary_edges, 0u);
+  ASSERT_EQ(report.nonmanifold_edges, 1u);
+  const EdgeId spine = find_edge(book, 0, 1);
+  EXPECT_TRUE(book.is_rim_edge(spine));
+  EXPECT_TRUE(book.on_rim({PrimitiveKind::kEdge, spine}));
+  EXPECT_TRUE(book.on_rim({PrimitiveKind::kVertex, 0}));  // only its non-manifold edge makes it one
+  EXPECT_FALSE(book.on_rim({PrimitiveKind::kVertex, 2}));
+  EXPECT_FALSE(book.on_rim({PrimitiveKind::kEdge, find_edge(book, 0, 2)}));
+}
+
+TEST(HapticMeshNormals, NormalOfAPrimitiveIsItsStoredNormal) {
+  const HapticMesh mesh = build_haptic_mesh(seven_face_fan());
+  EXPECT_EQ(mesh.normal_of({PrimitiveKind::kFace, 2}), mesh.face_normal(2));
+  const EdgeId e = find_edge(mesh, 0, 3);
+  EXPECT_EQ(mesh.normal_of({PrimitiveKind::kEdge, e}), mesh.edge_normal(e));
+  EXPECT_EQ(mesh.normal_of({PrimitiveKind::kVertex, 0}), mesh.vertex_normal(0));
+  EXPECT_EQ(mesh.normal_of({PrimitiveKind::kNone, 0}), Vec3f::Zero());
+}
+
 TEST(BuildHapticMesh, ClassifiesCubeEdgesAsConvexAndDiagonalsAsFlat) {
   // Closed cube from the cleaning fixture's layout, built directly on 8 corners.
   TriangleMesh m;

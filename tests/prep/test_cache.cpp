@@ -8,6 +8,8 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -36,21 +38,26 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   ASSERT_TRUE(is_cache_file(dir.file("m.tgc")));
   Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  // Every array, by the one list of them, byte for byte.
+  std::vector<std::pair<std::string, std::span<const std::byte>>> saved, reread;
+  for_each_model_array(model, [&](const char* name, auto s) { saved.emplace_back(name, std::as_bytes(s)); });
+  for_each_model_array(*loaded, [&](const char* name, auto s) { reread.emplace_back(name, std::as_bytes(s)); });
+  ASSERT_EQ(saved.size(), reread.size());
+  ASSERT_EQ(saved.size(), 17u);  // 13 mesh arrays, 3 grid arrays, the surface cells
+  for (std::size_t i = 0; i < saved.size(); ++i) {
+    EXPECT_EQ(saved[i].first, reread[i].first);
+    EXPECT_TRUE(same(saved[i].second, reread[i].second)) << saved[i].first;
+  }
+  // Every count of the report, by name.
+  const auto counts = [](const PrepReport& r) {
+    std::vector<std::pair<std::string, std::uint32_t>> out;
+    for_each_field(r.clean, [&](const char* name, std::uint32_t v) { out.emplace_back(name, v); });
+    for_each_field(r.topology, [&](const char* name, std::uint32_t v) { out.emplace_back(name, v); });
+    return out;
+  };
+  EXPECT_EQ(counts(model.report), counts(loaded->report));
   const auto& a = model.mesh.arrays();
   const auto& b = loaded->mesh.arrays();
-  EXPECT_TRUE(same(a.positions, b.positions));
-  EXPECT_TRUE(same(a.vertex_normals, b.vertex_normals));
-  EXPECT_TRUE(same(a.faces, b.faces));
-  EXPECT_TRUE(same(a.face_normals, b.face_normals));
-  EXPECT_TRUE(same(a.face_edges, b.face_edges));
-  EXPECT_TRUE(same(a.edges, b.edges));
-  EXPECT_TRUE(same(a.edge_normals, b.edge_normals));
-  EXPECT_TRUE(same(a.edge_flags, b.edge_flags));
-  EXPECT_TRUE(same(a.vertex_face_offsets, b.vertex_face_offsets));
-  EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
-  EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
-  EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
-  EXPECT_TRUE(same(a.face_neighbors, b.face_neighbors));
   EXPECT_EQ(a.bbox_min, b.bbox_min);
   EXPECT_EQ(a.median_edge_length, b.median_edge_length);
   EXPECT_EQ(a.max_vertex_valence, b.max_vertex_valence);
@@ -68,6 +75,26 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   const auto built = model.grid.faces_in_leaf(leaf), mapped = loaded->grid.faces_in_leaf(leaf);
   EXPECT_TRUE(same(built, mapped));
   EXPECT_FALSE(mapped.empty());
+}
+
+// The report is stored as "name value" lines, so it is read by name, not by position.
+TEST(Cache, StoresTheReportByFieldName) {
+  test::TempDir dir;
+  const HapticModel model = small_model();
+  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
+  const std::string bytes = test::read_text_file(dir.file("m.tgc"));
+  const PrepReport& r = model.report;
+  for (const std::string& line :
+       {"clean.duplicate_vertices " + std::to_string(r.clean.duplicate_vertices) + "\n",
+        "clean.vertices_added_filling_holes " + std::to_string(r.clean.vertices_added_filling_holes) + "\n",
+        "topology.components " + std::to_string(r.topology.components) + "\n",
+        "grid.bound " + std::to_string(r.grid.bound) + "\n",
+        std::string("grid.bound_reached ") + (r.grid.bound_reached ? "1" : "0") + "\n"})
+    EXPECT_NE(bytes.find(line), std::string::npos) << line;
+  Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  EXPECT_EQ(loaded->report.grid.mean_faces_per_nonempty_cell, r.grid.mean_faces_per_nonempty_cell);
+  EXPECT_EQ(loaded->report.topology.boundary_edges, r.topology.boundary_edges);
 }
 
 TEST(Cache, RoundTripsARefinedGrid) {

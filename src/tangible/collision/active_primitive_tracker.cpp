@@ -53,13 +53,8 @@ bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
 
 bool ActivePrimitiveTracker::allowed(PrimitiveRef p, const Vec3f* reference) const noexcept {
   if (reference == nullptr) return true;
-  Vec3f n = Vec3f::Zero();
-  switch (p.kind) {
-    case PrimitiveKind::kFace: n = mesh_->face_normal(p.id); break;
-    case PrimitiveKind::kEdge: n = mesh_->edge_normal(p.id); break;
-    case PrimitiveKind::kVertex: n = mesh_->vertex_normal(p.id); break;
-    case PrimitiveKind::kNone: return false;
-  }
+  if (p.kind == PrimitiveKind::kNone) return false;
+  const Vec3f n = mesh_->normal_of(p);
   const float len = n.norm();
   if (!(len > 1e-6f)) return true;  // no usable normal (e.g. an edge between opposite faces)
   return n.dot(*reference) >= options_.min_normal_dot * len;

@@ -45,16 +45,6 @@ Vec3f unit_or(const Vec3f& n, const Vec3f& fallback) {
   return len > 1e-6f ? Vec3f(n / len) : fallback;
 }
 
-Vec3f primitive_normal_of(const HapticMesh& m, PrimitiveRef p) {
-  switch (p.kind) {
-    case PrimitiveKind::kFace: return m.face_normal(p.id);
-    case PrimitiveKind::kEdge: return m.edge_normal(p.id);
-    case PrimitiveKind::kVertex: return m.vertex_normal(p.id);
-    case PrimitiveKind::kNone: break;
-  }
-  return Vec3f::Zero();
-}
-
 bool inside_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
   return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
 }
@@ -180,8 +170,8 @@ bool HybridDetector::faces_the_side(FaceId f) const noexcept {
 FaceId HybridDetector::foot_seed(const Vec3f& hip, bool far) const noexcept {
   const float depth = (proxy_ - last_hip_).norm(), reach = options_.seed_max_edges * mesh_->median_edge_length();
   if (!side_normal_.allFinite() || !(depth <= reach)) return kInvalidId;
-  // The expected foot's cube alone first: on a slow slide it is the one nearly every time, and
-  // looked up in one batch with the others it took longer (docs/benchmarks.md).
+  // The expected foot's cube alone first: on a slow slide it is the one nearly every time,
+  // and a batch with the others costs more (docs/experiments/2026-12-foot-seed-probes.md).
   const FaceId at_foot = surface_cells_.face_near(hip + depth * side_normal_);
   if (at_foot != kInvalidId && faces_the_side(at_foot)) return at_foot;
   if (!far) return kInvalidId;
@@ -213,9 +203,9 @@ bool HybridDetector::track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip
 // The contact branch's tracking: from the previous active primitive, or after a fast move from
 // where the straight walk toward the HIP ends, or from a seed first (after a move across the
 // surface of foot_seed_trigger_edges the face kept for the cube of the HIP's expected foot,
-// after one of seed_trigger_edges the walk out along the side normal); when Algorithm 1 finds no collision
-// from a seed, the next one, the straight walk and the previous primitive are tried as without
-// it, so neither the walk nor a seed ends a contact by itself.
+// after one of seed_trigger_edges the walk out along the side normal); when Algorithm 1 finds
+// no collision from a seed, the next one, the straight walk and the previous primitive are
+// tried as without it, so neither the walk nor a seed ends a contact by itself.
 bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept {
   const float edge = mesh_->median_edge_length();
   const float trigger = options_.walk_trigger_edges * edge, seed_trigger = options_.seed_trigger_edges * edge;
@@ -265,7 +255,7 @@ void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport
     case TriangleRegion::kVertex: report.primitive = {PrimitiveKind::kVertex, m.face_vertex(f, tp.index)}; break;
   }
   report.proxy = tp.point.cast<float>();
-  report.primitive_normal = primitive_normal_of(m, report.primitive);
+  report.primitive_normal = m.normal_of(report.primitive);
   const Vec3f fn = unit_or(m.face_normal(f), Vec3f::UnitZ());
   const double distance = (tp.point - h).norm();
   report.depth = static_cast<float>(distance);
@@ -355,22 +345,9 @@ bool HybridDetector::hold_on_old_side(const Vec3f& hip, ContactReport& report) n
   return true;
 }
 
-bool HybridDetector::on_boundary(PrimitiveRef p) const noexcept {
-  const HapticMesh& m = *mesh_;
-  if (p.kind == PrimitiveKind::kEdge) return (m.edge_flags(p.id) & kEdgeBoundary) != 0;
-  if (p.kind != PrimitiveKind::kVertex) return false;
-  for (const FaceId f : m.faces_of_vertex(p.id))
-    for (std::uint32_t i = 0; i < 3; ++i) {
-      const EdgeId e = m.face_edge(f, i);
-      if ((m.edge_flags(e) & kEdgeBoundary) != 0 && (m.edge_vertex(e, 0) == p.id || m.edge_vertex(e, 1) == p.id))
-        return true;
-    }
-  return false;
-}
-
 // Guard step 4: from a rim, look for the surface right above the HIP.
 void HybridDetector::reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept {
-  if (!on_boundary(report.primitive) || !(report.depth > 0) || !side_normal_.allFinite()) return;
+  if (!mesh_->on_rim(report.primitive) || !(report.depth > 0) || !side_normal_.allFinite()) return;
   // Whether the search finds a closer surface depends only on these four; a HIP held still
   // on a rim (a hand at rest, the encoders reading the same counts) asks the same question
   // every tick, and a walk of hundreds of grid leaves (a deep HIP on a fine mesh) need not

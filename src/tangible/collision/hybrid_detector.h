@@ -83,11 +83,8 @@ struct DetectorOptions {
   // constrained_iterations, so the guard's own tracking still runs after a long one. A HIP
   // pushed far behind a rough surface (a closest primitive tens of edges away) is then tracked
   // over several ticks, each starting where the last stopped, instead of costing hundreds of
-  // passes (some hundreds of microseconds) in one. 0: no budget (each call max_iterations).
-  // 16: many of the slowest ticks were crawls of Algorithm 1 at the budget (a HIP many edges
-  // deep on a fine mesh, one vertex or edge a pass). Against 64 at 5M-20M the fast slide's and
-  // the strikes' p99 fell by 49-57 % in one back-to-back pair of runs and by 10-55 % between
-  // two full runs; the slow slide's tail moved both ways; 0 pop-throughs (docs/benchmarks.md).
+  // passes in one. 0: no budget (each call max_iterations).
+  // Why 16: docs/experiments/2026-12-tick-budget.md.
   std::uint32_t tick_iterations = 16;
   // In contact, when the HIP is more than this many median edge lengths from the last proxy,
   // a straight walk over the faces (ActivePrimitiveTracker::walk_toward) moves the tracker's
@@ -97,8 +94,7 @@ struct DetectorOptions {
   // walks, a slow slide too. A walk that stays on its face costs nothing the tracker does not
   // read anyway, and one face step (a neighbour id, then its corners) is a shorter chain of
   // loads than Algorithm 1's way onto the next face (an edge's faces through its CSR list,
-  // then their corners): on the benchmark's slow slide at 100k faces, tracker passes fell
-  // from 2.7 to 1.2 a tick and the paced p50 by about 40 % against 1.5 (docs/benchmarks.md).
+  // then their corners). Why 0.1: docs/experiments/2026-12-walk-from-a-tenth-of-an-edge.md.
   float walk_trigger_edges = 0.1f;
   // In contact, when the HIP moved more than this many median edge lengths across the surface
   // since the last tick (the motion less its part along the side normal: a push straight into
@@ -112,22 +108,23 @@ struct DetectorOptions {
   // from the seed, not the whole motion, so it does not grow with the mesh's resolution. No
   // such face, or no collision from it: the straight walk from the active primitive, as
   // above. 12: a grid leaf costs a chain of dependent loads (slot, face list, faces, corners)
-  // where a face step costs one, so a short move walks (chosen so, not from a sweep; see
-  // docs/benchmarks.md). <= 0 turns seeding off.
+  // where a face step costs one, so a short move walks; chosen so, not swept
+  // (docs/experiments/2026-12-grid-seed.md). <= 0 turns seeding off.
   float seed_trigger_edges = 12.0f;
   // In contact, when the HIP moved more than this many median edge lengths across the surface
-  // (as above) since the last tick, a cheaper seed is tried before the one above: the HIP's expected foot (the HIP moved out
-  // along the side normal by the last tick's depth: where the proxy lands if the surface goes
-  // on as it did) is looked up in SurfaceCells, cubes of foot_cell_edges median edges that
-  // each keep one face, and that face, if it is turned less than acos(seed_min_normal_dot)
-  // from the side the proxy is on, starts the straight walk and Algorithm 1. One hash probe
-  // instead of a walk over every face the motion crossed (a face step each, a memory latency
-  // each when the caches are cold), so a slow slide on a fine mesh costs about what it does on
-  // a coarse one. An empty cube, a face turned away, or no collision from it: the seed above,
-  // then the straight walk, as without it. <= 0 turns it off. The cubes come from the model
-  // (built in preprocessing, kept in the cache: HapticModel::surface_cells) when their size is
-  // the one asked; otherwise the detector builds its own at construction (0.6 s and 64 MiB at
-  // 10M faces). 4: measured on the benchmark's slides (docs/benchmarks.md), not swept.
+  // (as above) since the last tick, a cheaper seed is tried before the one above: the HIP's
+  // expected foot (the HIP moved out along the side normal by the last tick's depth: where
+  // the proxy lands if the surface goes on as it did) is looked up in SurfaceCells, cubes of
+  // foot_cell_edges median edges that each keep one face, and that face, if it is turned less
+  // than acos(seed_min_normal_dot) from the side the proxy is on, starts the straight walk and
+  // Algorithm 1. One hash probe instead of a walk over every face the motion crossed (a face
+  // step each, a memory latency each when the caches are cold), so a slow slide on a fine mesh
+  // costs about what it does on a coarse one. An empty cube, a face turned away, or no
+  // collision from it: the seed above, then the straight walk, as without it. <= 0 turns it
+  // off. The cubes come from the model (built in preprocessing, kept in the cache:
+  // HapticModel::surface_cells) when their size is the one asked; otherwise the detector
+  // builds its own at construction, which costs time and memory on a large mesh.
+  // Why 4 (picked, not swept): docs/experiments/2026-12-foot-seed-cubes.md.
   float foot_seed_trigger_edges = 4.0f;
   // The edge of SurfaceCells' cubes, in median edge lengths (<= 0: no cubes, no foot seed).
   // A foot deeper than seed_max_edges is not looked up, as for the seed below.
@@ -135,23 +132,20 @@ struct DetectorOptions {
   // Cubes looked up for the foot seed: the expected foot's, and when it is empty (or its face
   // turned away) the next ones together (one memory latency for all): one cube farther out
   // along the side normal, one nearer the HIP, two out, ... (1 to SurfaceCells::kMaxBatch + 1).
-  // More than one finds the surface where it bent away from the expected foot within the tick
-  // (docs/benchmarks.md: on the fast slide at 10M the expected foot's cube alone was empty on
-  // 69 % of the tries, all of 8 cubes on 24 %).
+  // More than one finds the surface where it bent away from the expected foot within the tick.
+  // Why 9: docs/experiments/2026-12-foot-seed-probes.md.
   std::uint32_t foot_seed_probes = 9;
   // The cubes after the expected foot's are looked up only after a move across the surface of
   // more than this many median edges: 12, the grid seed's trigger, where the alternative is a
-  // walk through the grid. On shorter moves (a slow slide at 10M, 6.4 edges a tick; the part of
-  // a strike across the surface) the batch cost more than it saved (docs/benchmarks.md).
+  // walk through the grid. On shorter moves (a slow slide; the part of a strike across the
+  // surface) the batch costs more than it saves (docs/experiments/2026-12-foot-seed-probes.md).
   float foot_probe_trigger_edges = 12.0f;
   float seed_reach = 0.5f;
   float seed_max_edges = 64.0f;
   // A seed's face must not be turned more than acos(this) from the side the proxy is on. 0: any
   // face on the side's half of the sphere, so the back of a thin wall lying along the surface
   // (turned about 180 degrees) is never a start, and a surface that turned up to 90 degrees
-  // within a fast slide is. With 0.5 (60 degrees) the 10M fast slide found no seed on 603 of
-  // 5,000 ticks (the surface had turned 60 degrees at the median where the walk ended), 343
-  // with 0; the 20M fast slide ran 25 % faster paced, 16 % warmed (docs/benchmarks.md).
+  // within a fast slide is. Why 0: docs/experiments/2026-12-seeds-within-90-degrees.md.
   float seed_min_normal_dot = 0.0f;
   // Guard step 5: a front face crossed this many median edge lengths or less before the end of
   // the path P0 -> new proxy is the surface the proxy lies on, not one it went behind (and
@@ -198,8 +192,9 @@ struct DetectorOptions {
 //     imperfect meshes, and on strikes faster than a wall's thickness. While held so,
 //     the hold lasts as long as the HIP stays behind that face's plane and a short tracking
 //     (constrained_iterations) finds no colliding neighbour.
-//  4. Rims: when tracking holds the proxy on a boundary edge or vertex (the paper's rule that
-//     keeps a cursor from falling into a hole), a short segment from the HIP along the side
+//  4. Rims: when tracking holds the proxy on a rim (HapticMesh::on_rim: a boundary or
+//     non-manifold edge, or a vertex on one; the paper's rule that keeps a cursor from
+//     falling into a hole), a short segment from the HIP along the side
 //     normal (as long as |proxy - HIP|) is walked for the surface above the HIP, hit from
 //     behind. If tracking from that face finds a closer collision and the straight path
 //     from the proxy to the new proxy crosses no front face, the proxy moves there: a slide
@@ -251,7 +246,8 @@ class HybridDetector {
   // the HIP extrapolated from the last two, so that the lines the real tick reads (the active
   // primitive, its neighbourhood, the faces on the way) are in the caches when the device's
   // position comes: at 1 kHz, with the renderer streaming through memory, every one of them
-  // is a cold load otherwise (docs/benchmarks.md). Same bounds as detect(); allocation-free.
+  // is a cold load otherwise (docs/experiments/2026-12-warm-up-in-the-spin.md). Same bounds
+  // as detect(); allocation-free.
   void warm(const Vec3f& predicted_hip) noexcept;
 
   bool in_contact() const { return in_contact_; }
@@ -270,7 +266,6 @@ class HybridDetector {
   enum class Side : std::uint8_t { kAny, kFront, kBack };
   bool walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_min, double t_max, Entry& out,
             ContactReport& report) const noexcept;
-  bool on_boundary(PrimitiveRef p) const noexcept;
   FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
   FaceId foot_seed(const Vec3f& hip, bool far) const noexcept;  // far: more cubes (foot_probe_trigger_edges)
   bool faces_the_side(FaceId f) const noexcept;  // a seed's normal test (seed_min_normal_dot)

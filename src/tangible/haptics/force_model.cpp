@@ -49,18 +49,6 @@ void ForceModel::reset() noexcept {
   last_force_ = Vec3f::Zero();
 }
 
-bool ForceModel::vertex_on_boundary(VertexId v) const noexcept {
-  const HapticMesh& m = *mesh_;
-  for (const FaceId f : m.faces_of_vertex(v))
-    for (std::uint32_t i = 0; i < 3; ++i) {
-      const EdgeId e = m.face_edge(f, i);
-      if ((m.edge_vertex(e, 0) == v || m.edge_vertex(e, 1) == v) &&
-          (m.edge_flags(e) & (kEdgeBoundary | kEdgeNonManifold)) != 0)
-        return true;
-    }
-  return false;
-}
-
 // Morgenbesser & Srinivasan 1996: the force direction follows the vertex normals
 // interpolated at the proxy (Phong's idea applied to force).
 bool ForceModel::shaded_direction(const ContactReport& c, const Vec3f& contact_dir, Vec3f& out) const noexcept {
@@ -68,11 +56,10 @@ bool ForceModel::shaded_direction(const ContactReport& c, const Vec3f& contact_d
   switch (c.primitive.kind) {
     case PrimitiveKind::kFace: break;
     case PrimitiveKind::kEdge:
-      if (c.primitive.id >= m.edge_count() || (m.edge_flags(c.primitive.id) & (kEdgeBoundary | kEdgeNonManifold)) != 0)
-        return false;
+      if (c.primitive.id >= m.edge_count() || m.on_rim(c.primitive)) return false;
       break;
     case PrimitiveKind::kVertex:
-      if (c.primitive.id >= m.vertex_count() || vertex_on_boundary(c.primitive.id)) return false;
+      if (c.primitive.id >= m.vertex_count() || m.on_rim(c.primitive)) return false;
       break;
     case PrimitiveKind::kNone: return false;
   }

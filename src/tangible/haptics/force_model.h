@@ -75,8 +75,9 @@ struct ForceSample {
 // anchor - HIP across the spring direction; while k |tangential| <= mu_s x normal force the
 // anchor stays (sticking); beyond it, the anchor is pulled along so that the tangential
 // force is mu_d x normal force, and it sticks again once inside mu_d (two cones, so that a
-// slow slide does not stick and slip every few ticks). The force is the normal part plus k x tangential. Measuring
-// from the HIP keeps the friction force continuous where the frictionless proxy steps.
+// slow slide does not stick and slip every few ticks). The force is the normal part plus
+// k x tangential. Measuring from the HIP keeps the friction force continuous where the
+// frictionless proxy steps.
 // Then the clamp to max_force_N, then the force-rate limit (from the last tick's force, zero
 // out of contact; leaving contact drops the force at once).
 class ForceModel {
@@ -91,7 +92,6 @@ class ForceModel {
 
  private:
   bool shaded_direction(const ContactReport& c, const Vec3f& contact_dir, Vec3f& out) const noexcept;
-  bool vertex_on_boundary(VertexId v) const noexcept;
 
   const HapticMesh* mesh_;
   ForceParams params_;

@@ -58,12 +58,9 @@ std::uint64_t touch(std::span<const T> s) noexcept {
 }  // namespace
 
 std::uint64_t prefault(const HapticModel& model) noexcept {
-  const HapticMesh::Arrays& m = model.mesh.arrays();
-  const UniformGrid::Arrays& g = model.grid.arrays();
-  return touch(m.positions) + touch(m.vertex_normals) + touch(m.faces) + touch(m.face_normals) + touch(m.face_edges) +
-         touch(m.edges) + touch(m.edge_normals) + touch(m.edge_flags) + touch(m.vertex_face_offsets) +
-         touch(m.vertex_faces) + touch(m.edge_face_offsets) + touch(m.edge_faces) + touch(m.face_neighbors) +
-         touch(g.slots) + touch(g.cell_faces) + touch(g.sub_offsets) + touch(model.surface_cells.arrays().slots);
+  std::uint64_t sum = 0;
+  for_each_model_array(model, [&](const char*, auto s) { sum += touch(s); });
+  return sum;
 }
 
 void use_least_timer_slack() noexcept {

@@ -22,10 +22,9 @@ namespace {
 
 // Owned storage behind the spans of a built HapticMesh.
 struct HapticMeshStorage {
-  std::vector<float> positions, vertex_normals, face_normals, edge_normals;
-  std::vector<std::uint32_t> faces, face_edges, edges, vertex_face_offsets, vertex_faces, edge_face_offsets,
-      edge_faces, face_neighbors;
-  std::vector<std::uint8_t> edge_flags;
+#define TANGIBLE_DECLARE_VECTOR(name, type) std::vector<type> name;
+  TANGIBLE_HAPTIC_MESH_ARRAYS(TANGIBLE_DECLARE_VECTOR)
+#undef TANGIBLE_DECLARE_VECTOR
 };
 
 std::span<const std::uint32_t> vertex_face_list(const HapticMeshStorage& s, std::uint32_t v) {
@@ -314,19 +313,9 @@ HapticMesh build_from_storage(std::shared_ptr<HapticMeshStorage> s, TopologyRepo
   });
 
   HapticMesh::Arrays a;
-  a.positions = s->positions;
-  a.vertex_normals = s->vertex_normals;
-  a.faces = s->faces;
-  a.face_normals = s->face_normals;
-  a.face_edges = s->face_edges;
-  a.edges = s->edges;
-  a.edge_normals = s->edge_normals;
-  a.edge_flags = s->edge_flags;
-  a.vertex_face_offsets = s->vertex_face_offsets;
-  a.vertex_faces = s->vertex_faces;
-  a.edge_face_offsets = s->edge_face_offsets;
-  a.edge_faces = s->edge_faces;
-  a.face_neighbors = s->face_neighbors;
+#define TANGIBLE_VIEW_VECTOR(name, type) a.name = s->name;
+  TANGIBLE_HAPTIC_MESH_ARRAYS(TANGIBLE_VIEW_VECTOR)
+#undef TANGIBLE_VIEW_VECTOR
   if (V > 0) {
     const Bounds b = tbb::parallel_reduce(
         tbb::blocked_range<std::uint32_t>(0, V, 1u << 14), Bounds{position(pos, 0), position(pos, 0)},

@@ -2,7 +2,9 @@
 // first step, and more): duplicate vertices, zero-area and duplicate faces, unused vertices.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "tangible/mesh/triangle_mesh.h"
@@ -31,6 +33,25 @@ struct CleanReport {
   std::uint32_t faces_added_filling_holes = 0;
   std::uint32_t vertices_added_filling_holes = 0;     // one centroid per loop of 4+ edges
 };
+
+// f(name, field) for each count of a CleanReport (const or not): how the cache stores it.
+template <typename Report, typename F>
+  requires std::same_as<std::remove_const_t<Report>, CleanReport>
+void for_each_field(Report& r, F&& f) {
+  f("vertices_in", r.vertices_in);
+  f("faces_in", r.faces_in);
+  f("duplicate_groups", r.duplicate_groups);
+  f("duplicate_vertices", r.duplicate_vertices);
+  f("faces_removed_duplicate_vertices", r.faces_removed_duplicate_vertices);
+  f("faces_removed_zero_area", r.faces_removed_zero_area);
+  f("faces_removed_duplicate", r.faces_removed_duplicate);
+  f("vertices_removed_unreferenced", r.vertices_removed_unreferenced);
+  f("vertices", r.vertices);
+  f("faces", r.faces);
+  f("holes_filled", r.holes_filled);
+  f("faces_added_filling_holes", r.faces_added_filling_holes);
+  f("vertices_added_filling_holes", r.vertices_added_filling_holes);
+}
 
 struct CleanResult {
   TriangleMesh mesh;

@@ -7,8 +7,28 @@
 #include <memory>
 #include <span>
 
+#include "tangible/core/array_list.h"
 #include "tangible/core/types.h"
 #include "tangible/mesh/conventions.h"
+
+// Every array of a HapticMesh, once: X(name, element type). It declares HapticMesh::Arrays
+// and drives everything that walks all of them (resident size, prefault, build storage, cache).
+#define TANGIBLE_HAPTIC_MESH_ARRAYS(X)                                                          \
+  X(positions, float)                 /* 3V */                                                 \
+  X(vertex_normals, float)            /* 3V, angle-weighted (eq. 1) */                         \
+  X(faces, std::uint32_t)             /* 3F vertex ids */                                      \
+  X(face_normals, float)              /* 3F, unit */                                           \
+  X(face_edges, std::uint32_t)        /* 3F edge ids (conventions.h) */                        \
+  X(edges, std::uint32_t)             /* 2E vertex ids, v0 < v1 */                             \
+  X(edge_normals, float)              /* 3E, mean of incident face normals */                  \
+  X(edge_flags, std::uint8_t)         /* E, EdgeFlag bits */                                   \
+  X(vertex_face_offsets, std::uint32_t) /* V + 1 */                                            \
+  X(vertex_faces, std::uint32_t)      /* 3F */                                                 \
+  X(edge_face_offsets, std::uint32_t) /* E + 1 */                                              \
+  X(edge_faces, std::uint32_t)        /* sum of edge valences */                               \
+  /* 3F: the face across each face's edge i (conventions.h), kInvalidId where that edge is a */ \
+  /* boundary or non-manifold: one read per step for the straight walk over the faces. */      \
+  X(face_neighbors, std::uint32_t)
 
 namespace tangible {
 
@@ -23,28 +43,19 @@ enum EdgeFlag : std::uint8_t {
 
 class HapticMesh {
  public:
-  // Every array the mesh is made of. Sizes: V vertices, F faces, E edges.
+  // Every array the mesh is made of, in the cache's section order. Sizes: V vertices, F faces,
+  // E edges.
   struct Arrays {
-    std::span<const float> positions;               // 3V
-    std::span<const float> vertex_normals;          // 3V, angle-weighted (eq. 1)
-    std::span<const std::uint32_t> faces;           // 3F vertex ids
-    std::span<const float> face_normals;            // 3F, unit
-    std::span<const std::uint32_t> face_edges;      // 3F edge ids (conventions.h)
-    std::span<const std::uint32_t> edges;           // 2E vertex ids, v0 < v1
-    std::span<const float> edge_normals;            // 3E, mean of incident face normals
-    std::span<const std::uint8_t> edge_flags;       // E, EdgeFlag bits
-    std::span<const std::uint32_t> vertex_face_offsets;  // V + 1
-    std::span<const std::uint32_t> vertex_faces;         // 3F
-    std::span<const std::uint32_t> edge_face_offsets;    // E + 1
-    std::span<const std::uint32_t> edge_faces;           // sum of edge valences
-    // 3F: the face across each face's edge i (conventions.h), kInvalidId where that edge is a
-    // boundary or non-manifold: one read per step for the straight walk over the faces.
-    std::span<const std::uint32_t> face_neighbors;
+    TANGIBLE_HAPTIC_MESH_ARRAYS(TANGIBLE_DECLARE_ARRAY)
     std::array<float, 3> bbox_min{};
     std::array<float, 3> bbox_max{};
     float median_edge_length = 0;
     std::uint32_t max_vertex_valence = 0;  // most faces around one vertex
     std::uint32_t max_edge_valence = 0;    // most faces on one edge
+
+    // f(name, span) for each array above, in order: the one loop behind the resident size,
+    // the servo loop's prefault and the cache's sections.
+    TANGIBLE_FOR_EACH_ARRAY(TANGIBLE_HAPTIC_MESH_ARRAYS)
   };
 
   HapticMesh() = default;
@@ -89,17 +100,41 @@ class HapticMesh {
     return {};
   }
 
+  // The stored normal of a primitive: a face's, an edge's or a vertex's; zero for kNone.
+  Vec3f normal_of(PrimitiveRef p) const {
+    switch (p.kind) {
+      case PrimitiveKind::kFace: return face_normal(p.id);
+      case PrimitiveKind::kEdge: return edge_normal(p.id);
+      case PrimitiveKind::kVertex: return vertex_normal(p.id);
+      case PrimitiveKind::kNone: break;
+    }
+    return Vec3f::Zero();
+  }
+
+  // Whether an edge is a rim: where the surface is not a two-sided patch across it (a
+  // boundary or a non-manifold edge), so vertex normals there do not describe one surface.
+  bool is_rim_edge(EdgeId e) const { return (a_.edge_flags[e] & (kEdgeBoundary | kEdgeNonManifold)) != 0; }
+  // Whether a primitive lies on a rim: a rim edge, or a vertex at the end of one.
+  bool on_rim(PrimitiveRef p) const {
+    if (p.kind == PrimitiveKind::kEdge) return is_rim_edge(p.id);
+    if (p.kind != PrimitiveKind::kVertex) return false;
+    for (const FaceId f : faces_of_vertex(p.id))
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        const EdgeId e = face_edge(f, i);
+        if (is_rim_edge(e) && (edge_vertex(e, 0) == p.id || edge_vertex(e, 1) == p.id)) return true;
+      }
+    return false;
+  }
+
   Vec3f bbox_min() const { return {a_.bbox_min[0], a_.bbox_min[1], a_.bbox_min[2]}; }
   Vec3f bbox_max() const { return {a_.bbox_max[0], a_.bbox_max[1], a_.bbox_max[2]}; }
   float median_edge_length() const { return a_.median_edge_length; }
 
   // Bytes of all arrays (the resident size of the mesh).
   std::size_t bytes() const {
-    return a_.positions.size_bytes() + a_.vertex_normals.size_bytes() + a_.faces.size_bytes() +
-           a_.face_normals.size_bytes() + a_.face_edges.size_bytes() + a_.edges.size_bytes() +
-           a_.edge_normals.size_bytes() + a_.edge_flags.size_bytes() + a_.vertex_face_offsets.size_bytes() +
-           a_.vertex_faces.size_bytes() + a_.edge_face_offsets.size_bytes() + a_.edge_faces.size_bytes() +
-           a_.face_neighbors.size_bytes();
+    std::size_t n = 0;
+    a_.for_each_array([&](const char*, auto s) { n += s.size_bytes(); });
+    return n;
   }
 
   // The most faces around one vertex / on one edge: bound the tracker's neighbour scan.

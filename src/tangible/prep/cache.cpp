@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <new>
+#include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -17,11 +21,13 @@
 
 // File layout (little-endian; version kCacheVersion):
 //   CacheHeader                        fixed size, starts with kMagic
-//   SectionEntry[section_count]        one per array, in SectionId order
+//   SectionEntry[section_count]        one per array (for_each_model_array's order), then the
+//                                      report
 //   array data                         each section at a 64-byte aligned offset
 // header_checksum covers the header (with that field zero) and the section table; each
 // section has its own checksum. Every index is checked against its range on load, so a
-// cache that passes is as safe for the servo loop as a freshly built model.
+// cache that passes is as safe for the servo loop as a freshly built model. The report
+// section is text, one "name value" line per field, so it is read by name, not by position.
 
 namespace tangible {
 
@@ -32,13 +38,18 @@ namespace {
 constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\x1a'};
 constexpr std::uint64_t kAlignment = 64;
 
-enum class SectionId : std::uint32_t {
-  kPositions, kVertexNormals, kFaces, kFaceNormals, kFaceEdges, kEdges, kEdgeNormals, kEdgeFlags,
-  kVertexFaceOffsets, kVertexFaces, kEdgeFaceOffsets, kEdgeFaces, kFaceNeighbors, kGridSlots, kGridCellFaces, kGridSubOffsets, kSurfaceCellSlots, kCount
-};
-constexpr std::uint32_t kSectionCount = static_cast<std::uint32_t>(SectionId::kCount);
+// The sections: every array of the model, then the report.
+std::uint32_t array_section_count() {
+  static const std::uint32_t count = [] {
+    std::uint32_t n = 0;
+    for_each_model_array(HapticModel{}, [&](const char*, auto) { ++n; });
+    return n;
+  }();
+  return count;
+}
+std::uint32_t section_count() { return array_section_count() + 1; }
 
-// Scalars of the model and its report, fixed-width.
+// Scalars of the model's arrays, fixed-width.
 struct CacheScalars {
   float bbox_min[3], bbox_max[3];
   float median_edge_length;
@@ -46,18 +57,14 @@ struct CacheScalars {
   float grid_origin[3];
   float grid_cell_size;
   std::uint32_t grid_dims[3];
-  std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells, grid_bound, grid_bound_reached;
-  double grid_mean_faces_per_nonempty_cell;
+  std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells;
   std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
-  std::uint32_t clean[13];     // CleanReport, field order
-  std::uint32_t clean_reserved;
-  std::uint32_t topology[6];   // TopologyReport, field order
   double surface_origin[3];    // SurfaceCells::Arrays
   float surface_cell_size, surface_asked_cell_size;
   std::uint32_t surface_dims[3], surface_reserved;
   std::uint64_t surface_cubes;
 };
-static_assert(sizeof(CacheScalars) == 240, "no padding: the header checksum covers every byte");
+static_assert(sizeof(CacheScalars) == 144, "no padding: the header checksum covers every byte");
 
 struct CacheHeader {
   char magic[8];
@@ -115,31 +122,49 @@ std::uint64_t checksum(const std::byte* data, std::size_t size) {
 
 std::uint64_t align_up(std::uint64_t x) { return (x + kAlignment - 1) / kAlignment * kAlignment; }
 
-template <typename T>
-std::span<const std::byte> as_bytes_of(std::span<const T> s) {
-  return std::as_bytes(s);
-}
-
 struct SectionSource {
   std::span<const std::byte> bytes;
   std::uint32_t element_bytes;
 };
 
-std::vector<SectionSource> sections_of(const HapticModel& m) {
-  const auto& a = m.mesh.arrays();
-  const auto& g = m.grid.arrays();
-  return {
-      {as_bytes_of(a.positions), 4},          {as_bytes_of(a.vertex_normals), 4},
-      {as_bytes_of(a.faces), 4},              {as_bytes_of(a.face_normals), 4},
-      {as_bytes_of(a.face_edges), 4},         {as_bytes_of(a.edges), 4},
-      {as_bytes_of(a.edge_normals), 4},       {as_bytes_of(a.edge_flags), 1},
-      {as_bytes_of(a.vertex_face_offsets), 4}, {as_bytes_of(a.vertex_faces), 4},
-      {as_bytes_of(a.edge_face_offsets), 4},  {as_bytes_of(a.edge_faces), 4},
-      {as_bytes_of(a.face_neighbors), 4},
-      {as_bytes_of(g.slots), sizeof(GridSlot)}, {as_bytes_of(g.cell_faces), 4},
-      {as_bytes_of(g.sub_offsets), 4},
-      {as_bytes_of(m.surface_cells.arrays().slots), sizeof(SurfaceCellSlot)},
-  };
+// f(name, field) for each field of the report the cache keeps (the rest is derived on load).
+template <typename Report, typename F>
+  requires std::same_as<std::remove_const_t<Report>, PrepReport>
+void for_each_stored_field(Report& r, F&& f) {
+  for_each_field(r.clean, [&](const char* name, auto& v) { f(std::string("clean.") + name, v); });
+  for_each_field(r.topology, [&](const char* name, auto& v) { f(std::string("topology.") + name, v); });
+  f("grid.bound", r.grid.bound);
+  f("grid.bound_reached", r.grid.bound_reached);
+  f("grid.mean_faces_per_nonempty_cell", r.grid.mean_faces_per_nonempty_cell);
+}
+
+template <typename T>
+void append_field(std::string& out, const std::string& name, T value) {
+  char buffer[40];
+  std::to_chars_result end{};
+  if constexpr (std::is_same_v<T, bool>)
+    end = std::to_chars(buffer, buffer + sizeof buffer, value ? 1 : 0);
+  else
+    end = std::to_chars(buffer, buffer + sizeof buffer, value);  // shortest round-trip form
+  out += name;
+  out += ' ';
+  out.append(buffer, end.ptr);
+  out += '\n';
+}
+
+std::string report_text(const PrepReport& r) {
+  std::string out;
+  for_each_stored_field(r, [&](const std::string& name, auto v) { append_field(out, name, v); });
+  return out;
+}
+
+std::vector<SectionSource> sections_of(const HapticModel& m, const std::string& report) {
+  std::vector<SectionSource> out;
+  for_each_model_array(m, [&](const char*, auto s) {
+    out.push_back({std::as_bytes(s), static_cast<std::uint32_t>(sizeof(typename decltype(s)::element_type))});
+  });
+  out.push_back({std::as_bytes(std::span<const char>(report)), 1});
+  return out;
 }
 
 CacheScalars scalars_of(const HapticModel& m) {
@@ -158,22 +183,9 @@ CacheScalars scalars_of(const HapticModel& m) {
   s.grid_cell_size = g.cell_size;
   s.grid_max_faces_per_cell = g.max_faces_per_cell;
   s.grid_nonempty_cells = g.nonempty_cells;
-  s.grid_bound = m.report.grid.bound;
-  s.grid_bound_reached = m.report.grid.bound_reached ? 1 : 0;
-  s.grid_mean_faces_per_nonempty_cell = m.report.grid.mean_faces_per_nonempty_cell;
   s.grid_refined_cells = g.refined_cells;
   s.grid_leaf_cells = g.leaf_cells;
   s.grid_max_level = g.max_level;
-  const CleanReport& c = m.report.clean;
-  const std::uint32_t clean[13] = {c.vertices_in, c.faces_in, c.duplicate_groups, c.duplicate_vertices,
-                                   c.faces_removed_duplicate_vertices, c.faces_removed_zero_area,
-                                   c.faces_removed_duplicate, c.vertices_removed_unreferenced, c.vertices, c.faces,
-                                   c.holes_filled, c.faces_added_filling_holes, c.vertices_added_filling_holes};
-  std::memcpy(s.clean, clean, sizeof clean);
-  const TopologyReport& t = m.report.topology;
-  const std::uint32_t topology[6] = {t.edges, t.boundary_edges, t.nonmanifold_edges,
-                                     t.inconsistent_orientation_edges, t.components, t.faces_flipped};
-  std::memcpy(s.topology, topology, sizeof topology);
   const SurfaceCells::Arrays& surface = m.surface_cells.arrays();
   for (int i = 0; i < 3; ++i) {
     s.surface_origin[i] = surface.origin[i];
@@ -235,16 +247,18 @@ bool offsets_valid(std::span<const std::uint32_t> offsets, std::uint64_t total) 
 }  // namespace
 
 Status save_cache(const std::string& path, const HapticModel& model) {
-  const std::vector<SectionSource> sources = sections_of(model);
+  const std::string report = report_text(model.report);
+  const std::vector<SectionSource> sources = sections_of(model, report);
+  const std::uint32_t sections = section_count();
   CacheHeader header{};
   std::memcpy(header.magic, kMagic, sizeof kMagic);
   header.version = kCacheVersion;
   header.header_bytes = sizeof(CacheHeader);
-  header.section_count = kSectionCount;
+  header.section_count = sections;
   header.scalars = scalars_of(model);
-  std::vector<SectionEntry> table(kSectionCount);
-  std::uint64_t offset = align_up(sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry));
-  for (std::uint32_t i = 0; i < kSectionCount; ++i) {
+  std::vector<SectionEntry> table(sections);
+  std::uint64_t offset = align_up(sizeof(CacheHeader) + sections * sizeof(SectionEntry));
+  for (std::uint32_t i = 0; i < sections; ++i) {
     table[i] = SectionEntry{i, sources[i].element_bytes, sources[i].bytes.size() / sources[i].element_bytes, offset,
                             checksum(sources[i].bytes.data(), sources[i].bytes.size())};
     offset = align_up(offset + sources[i].bytes.size());
@@ -260,7 +274,7 @@ Status save_cache(const std::string& path, const HapticModel& model) {
     static const std::byte kZeros[kAlignment] = {};
     out.write(head.data(), head.size());
     std::uint64_t at = head.size();
-    for (std::uint32_t i = 0; i < kSectionCount; ++i) {
+    for (std::uint32_t i = 0; i < sections; ++i) {
       out.write(kZeros, table[i].offset - at);
       out.write(sources[i].bytes);
       at = table[i].offset + sources[i].bytes.size();
@@ -277,79 +291,106 @@ bool is_cache_file(const std::string& path) {
 
 namespace {
 
-// Validates `bytes` (kept alive by `owner`, which the model then holds) and builds the model
-// on them without copying.
-Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::shared_ptr<const void> owner,
-                                       const std::string& path) {
+// A cache's header, section table and the sections' bytes, each checked against the file's
+// size and its checksum.
+struct CacheLayout {
+  CacheHeader header;
+  std::vector<SectionEntry> table;
+  std::vector<std::span<const std::byte>> sections;
+};
+
+Expected<CacheLayout> read_layout(std::span<const std::byte> bytes, const std::string& path) {
+  const std::uint32_t count = section_count();
+  const std::size_t head_bytes = sizeof(CacheHeader) + count * sizeof(SectionEntry);
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     return Error{path, "byte 0", "not a tangible cache (bad magic)"};
-  if (bytes.size() < sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry))
-    return corrupt(path, bytes.size(), "file ends inside the header");
-  CacheHeader header;
+  if (bytes.size() < sizeof(CacheHeader)) return corrupt(path, bytes.size(), "file ends inside the header");
+  CacheLayout layout;
+  CacheHeader& header = layout.header;
   std::memcpy(&header, bytes.data(), sizeof header);
   if (header.version != kCacheVersion)
     return Error{path, "byte 8",
                  "cache version " + std::to_string(header.version) + " is not the supported version " +
                      std::to_string(kCacheVersion) + "; run `tangible prep` again to rebuild it"};
-  if (header.header_bytes != sizeof(CacheHeader) || header.section_count != kSectionCount)
+  if (bytes.size() < head_bytes) return corrupt(path, bytes.size(), "file ends inside the header");
+  if (header.header_bytes != sizeof(CacheHeader) || header.section_count != count)
     return corrupt(path, 12, "unexpected header layout");
   if (header.file_bytes != bytes.size())
     return corrupt(path, bytes.size(),
                    "file is " + std::to_string(bytes.size()) + " bytes but the header says " +
                        std::to_string(header.file_bytes) + " (truncated?)");
-  {
-    std::vector<std::byte> head(bytes.begin(), bytes.begin() + sizeof(CacheHeader) + kSectionCount * sizeof(SectionEntry));
-    std::memset(head.data() + offsetof(CacheHeader, header_checksum), 0, sizeof(std::uint64_t));
-    if (checksum(head.data(), head.size()) != header.header_checksum) return corrupt(path, 0, "header checksum mismatch");
-  }
-  std::vector<SectionEntry> table(kSectionCount);
-  std::memcpy(table.data(), bytes.data() + sizeof(CacheHeader), kSectionCount * sizeof(SectionEntry));
-  std::vector<std::span<const std::byte>> section(kSectionCount);
-  for (std::uint32_t i = 0; i < kSectionCount; ++i) {
-    const SectionEntry& s = table[i];
+  std::vector<std::byte> head(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(head_bytes));
+  std::memset(head.data() + offsetof(CacheHeader, header_checksum), 0, sizeof(std::uint64_t));
+  if (checksum(head.data(), head.size()) != header.header_checksum) return corrupt(path, 0, "header checksum mismatch");
+  layout.table.resize(count);
+  std::memcpy(layout.table.data(), bytes.data() + sizeof(CacheHeader), count * sizeof(SectionEntry));
+  layout.sections.resize(count);
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const SectionEntry& s = layout.table[i];
     const std::uint64_t entry_at = sizeof(CacheHeader) + i * sizeof(SectionEntry);
     if (s.id != i || s.element_bytes == 0 || s.offset % kAlignment != 0 || s.offset > bytes.size() ||
         s.count > (bytes.size() - s.offset) / s.element_bytes)
       return corrupt(path, entry_at, "section " + std::to_string(i) + " lies outside the file");
-    section[i] = bytes.subspan(s.offset, s.count * s.element_bytes);
-    if (checksum(section[i].data(), section[i].size()) != s.checksum)
+    layout.sections[i] = bytes.subspan(s.offset, s.count * s.element_bytes);
+    if (checksum(layout.sections[i].data(), layout.sections[i].size()) != s.checksum)
       return corrupt(path, s.offset, "checksum mismatch in section " + std::to_string(i));
   }
-  auto u32 = [&](SectionId id) {
-    const auto& b = section[static_cast<std::uint32_t>(id)];
-    return std::span<const std::uint32_t>(reinterpret_cast<const std::uint32_t*>(b.data()), b.size() / 4);
-  };
-  auto f32 = [&](SectionId id) {
-    const auto& b = section[static_cast<std::uint32_t>(id)];
-    return std::span<const float>(reinterpret_cast<const float*>(b.data()), b.size() / 4);
-  };
-  const CacheScalars& sc = header.scalars;
-  HapticMesh::Arrays a;
-  a.positions = f32(SectionId::kPositions);
-  a.vertex_normals = f32(SectionId::kVertexNormals);
-  a.faces = u32(SectionId::kFaces);
-  a.face_normals = f32(SectionId::kFaceNormals);
-  a.face_edges = u32(SectionId::kFaceEdges);
-  a.edges = u32(SectionId::kEdges);
-  a.edge_normals = f32(SectionId::kEdgeNormals);
-  {
-    const auto& b = section[static_cast<std::uint32_t>(SectionId::kEdgeFlags)];
-    a.edge_flags = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
-  }
-  a.vertex_face_offsets = u32(SectionId::kVertexFaceOffsets);
-  a.vertex_faces = u32(SectionId::kVertexFaces);
-  a.edge_face_offsets = u32(SectionId::kEdgeFaceOffsets);
-  a.edge_faces = u32(SectionId::kEdgeFaces);
-  a.face_neighbors = u32(SectionId::kFaceNeighbors);
-  for (int i = 0; i < 3; ++i) {
-    a.bbox_min[i] = sc.bbox_min[i];
-    a.bbox_max[i] = sc.bbox_max[i];
-  }
-  a.median_edge_length = sc.median_edge_length;
-  a.max_vertex_valence = sc.max_vertex_valence;
-  a.max_edge_valence = sc.max_edge_valence;
+  return layout;
+}
 
-  // Shapes and ranges: everything the servo loop will index must be in bounds.
+// The model's arrays and their scalars, as views of the sections (no copy).
+struct ModelArrays {
+  HapticMesh::Arrays mesh;
+  UniformGrid::Arrays grid;
+  SurfaceCells::Arrays cells;
+};
+
+Expected<ModelArrays> bind_arrays(const CacheLayout& layout, const std::string& path) {
+  ModelArrays m;
+  std::uint32_t i = 0;
+  std::uint32_t wrong_size = kInvalidId;
+  for_each_model_array(m.mesh, m.grid, m.cells, [&](const char*, auto& span) {
+    using Element = typename std::remove_reference_t<decltype(span)>::element_type;
+    const std::span<const std::byte> b = layout.sections[i];
+    if (layout.table[i].element_bytes != sizeof(Element) && wrong_size == kInvalidId) wrong_size = i;
+    span = {reinterpret_cast<Element*>(b.data()), b.size() / sizeof(Element)};
+    ++i;
+  });
+  if (wrong_size != kInvalidId)
+    return corrupt(path, sizeof(CacheHeader) + wrong_size * sizeof(SectionEntry),
+                   "section " + std::to_string(wrong_size) + " has the wrong element size");
+  const CacheScalars& sc = layout.header.scalars;
+  for (int k = 0; k < 3; ++k) {
+    m.mesh.bbox_min[k] = sc.bbox_min[k];
+    m.mesh.bbox_max[k] = sc.bbox_max[k];
+    m.grid.origin[k] = sc.grid_origin[k];
+    m.grid.dims[k] = sc.grid_dims[k];
+    m.cells.origin[k] = sc.surface_origin[k];
+    m.cells.dims[k] = sc.surface_dims[k];
+  }
+  m.mesh.median_edge_length = sc.median_edge_length;
+  m.mesh.max_vertex_valence = sc.max_vertex_valence;
+  m.mesh.max_edge_valence = sc.max_edge_valence;
+  m.grid.cell_size = sc.grid_cell_size;
+  m.grid.max_faces_per_cell = sc.grid_max_faces_per_cell;
+  m.grid.nonempty_cells = sc.grid_nonempty_cells;
+  m.grid.refined_cells = sc.grid_refined_cells;
+  m.grid.leaf_cells = sc.grid_leaf_cells;
+  m.grid.max_level = sc.grid_max_level;
+  m.cells.cell_size = sc.surface_cell_size;
+  m.cells.asked_cell_size = sc.surface_asked_cell_size;
+  m.cells.cubes = sc.surface_cubes;
+  return m;
+}
+
+// Where a section starts in the file (for error messages): the sections are views of it.
+template <typename T>
+std::uint64_t offset_in(std::span<const std::byte> file, std::span<const T> section) {
+  return static_cast<std::uint64_t>(reinterpret_cast<const std::byte*>(section.data()) - file.data());
+}
+
+// Shapes and ranges: everything the servo loop will index must be in bounds.
+Status check_mesh(const HapticMesh::Arrays& a, std::span<const std::byte> file, const std::string& path) {
   const std::uint64_t V = a.positions.size() / 3, F = a.faces.size() / 3, E = a.edges.size() / 2;
   const bool shapes = a.positions.size() == 3 * V && a.vertex_normals.size() == 3 * V && a.faces.size() == 3 * F &&
                       a.face_normals.size() == 3 * F && a.face_edges.size() == 3 * F && a.edges.size() == 2 * E &&
@@ -359,49 +400,44 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
                       a.face_neighbors.size() == 3 * F;
   if (!shapes) return corrupt(path, sizeof(CacheHeader), "array sizes disagree with each other");
   if (!all_below(a.faces, V) || !all_below(a.edges, V) || !all_below(a.face_edges, E) ||
-      !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !all_below_or_invalid(a.face_neighbors, F) || !offsets_valid(a.vertex_face_offsets, 3 * F) ||
-      !offsets_valid(a.edge_face_offsets, 3 * F))
+      !all_below(a.vertex_faces, F) || !all_below(a.edge_faces, F) || !all_below_or_invalid(a.face_neighbors, F) ||
+      !offsets_valid(a.vertex_face_offsets, 3 * F) || !offsets_valid(a.edge_face_offsets, 3 * F))
     return corrupt(path, sizeof(CacheHeader), "an index is out of range");
   if (!all_of_range(V, [&](std::size_t v) {
         return a.vertex_face_offsets[v + 1] - a.vertex_face_offsets[v] <= a.max_vertex_valence;
       }))
-    return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kVertexFaceOffsets)].offset, "vertex valence above its bound");
+    return corrupt(path, offset_in(file, a.vertex_face_offsets), "vertex valence above its bound");
   if (!all_of_range(E, [&](std::size_t e) {
         const std::uint32_t n = a.edge_face_offsets[e + 1] - a.edge_face_offsets[e];
         return n <= a.max_edge_valence && n != 0;
       }))
-    return corrupt(path, table[static_cast<std::uint32_t>(SectionId::kEdgeFaceOffsets)].offset, "edge valence out of range");
+    return corrupt(path, offset_in(file, a.edge_face_offsets), "edge valence out of range");
+  return {};
+}
 
-  UniformGrid::Arrays g;
-  {
-    const auto& b = section[static_cast<std::uint32_t>(SectionId::kGridSlots)];
-    if (b.size() % sizeof(GridSlot) != 0) return corrupt(path, 0, "grid table has a partial slot");
-    g.slots = std::span<const GridSlot>(reinterpret_cast<const GridSlot*>(b.data()), b.size() / sizeof(GridSlot));
-  }
-  g.cell_faces = u32(SectionId::kGridCellFaces);
-  g.sub_offsets = u32(SectionId::kGridSubOffsets);
-  for (int i = 0; i < 3; ++i) {
-    g.origin[i] = sc.grid_origin[i];
-    g.dims[i] = sc.grid_dims[i];
-  }
-  g.cell_size = sc.grid_cell_size;
-  g.max_faces_per_cell = sc.grid_max_faces_per_cell;
-  g.nonempty_cells = sc.grid_nonempty_cells;
-  g.refined_cells = sc.grid_refined_cells;
-  g.leaf_cells = sc.grid_leaf_cells;
-  g.max_level = sc.grid_max_level;
-  const std::uint64_t grid_at = table[static_cast<std::uint32_t>(SectionId::kGridSlots)].offset;
+// One refined cell's r^3 + 1 offsets must lie in sub_offsets and not decrease, and each
+// sub-cell must hold at most max_faces_per_cell faces.
+bool refined_cell_valid(const UniformGrid::Arrays& g, const GridSlot& s, std::uint32_t level) {
+  const std::uint64_t n = (std::uint64_t{1} << (3 * level)) + 1;
+  if (s.begin > g.sub_offsets.size() || n > g.sub_offsets.size() - s.begin) return false;
+  const std::uint32_t* o = g.sub_offsets.data() + s.begin;
+  if (o[n - 1] > g.cell_faces.size()) return false;
+  for (std::uint64_t i = 0; i + 1 < n; ++i)
+    if (o[i + 1] < o[i] || o[i + 1] - o[i] > g.max_faces_per_cell) return false;
+  return true;
+}
+
+Status check_grid(const UniformGrid::Arrays& g, std::uint64_t faces, std::uint64_t at, const std::string& path) {
   const bool finite_frame = std::isfinite(g.cell_size) && std::isfinite(g.origin[0]) && std::isfinite(g.origin[1]) &&
                             std::isfinite(g.origin[2]);
   if (!std::has_single_bit(g.slots.size()) || !(g.cell_size > 0) || !finite_frame || g.dims[0] == 0 || g.dims[1] == 0 ||
       g.dims[2] == 0)
-    return corrupt(path, grid_at, "grid parameters out of range");
+    return corrupt(path, at, "grid parameters out of range");
   std::uint64_t cells = 0;
   if (__builtin_mul_overflow(std::uint64_t{g.dims[0]} * g.dims[1], std::uint64_t{g.dims[2]}, &cells))
-    return corrupt(path, grid_at, "grid dimensions overflow");
-  if (g.max_level > kMaxRefinementLevel) return corrupt(path, grid_at, "grid refinement level out of range");
-  // Every leaf's range must lie in cell_faces and hold at most max_faces_per_cell; a refined
-  // cell's r^3 + 1 offsets must lie in sub_offsets and not decrease.
+    return corrupt(path, at, "grid dimensions overflow");
+  if (g.max_level > kMaxRefinementLevel) return corrupt(path, at, "grid refinement level out of range");
+  // Every leaf's range must lie in cell_faces and hold at most max_faces_per_cell.
   std::uint64_t empty = 0, used = 0, refined = 0, deepest = 0;
   const std::uint64_t entries = g.cell_faces.size();
   for (const GridSlot& s : g.slots) {
@@ -410,95 +446,115 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
       continue;
     }
     ++used;
-    if (s.key >= cells) return corrupt(path, grid_at, "grid cell out of range");
+    if (s.key >= cells) return corrupt(path, at, "grid cell out of range");
     if ((s.count & kRefinedCell) == 0) {
       if (s.begin > entries || s.count > entries - s.begin || s.count > g.max_faces_per_cell)
-        return corrupt(path, grid_at, "grid cell out of range");
+        return corrupt(path, at, "grid cell out of range");
       continue;
     }
     const std::uint32_t level = s.count & ~kRefinedCell;
-    if (level == 0 || level > g.max_level) return corrupt(path, grid_at, "grid refinement level out of range");
-    const std::uint64_t n = (std::uint64_t{1} << (3 * level)) + 1;
-    if (s.begin > g.sub_offsets.size() || n > g.sub_offsets.size() - s.begin)
-      return corrupt(path, grid_at, "grid sub-cell offsets out of range");
-    const std::uint32_t* o = g.sub_offsets.data() + s.begin;
-    if (o[n - 1] > entries) return corrupt(path, grid_at, "grid sub-cell out of range");
-    for (std::uint64_t i = 0; i + 1 < n; ++i)
-      if (o[i + 1] < o[i] || o[i + 1] - o[i] > g.max_faces_per_cell)
-        return corrupt(path, grid_at, "grid sub-cell out of range");
+    if (level == 0 || level > g.max_level) return corrupt(path, at, "grid refinement level out of range");
+    if (!refined_cell_valid(g, s, level)) return corrupt(path, at, "grid sub-cell out of range");
     ++refined;
     deepest = std::max<std::uint64_t>(deepest, level);
   }
   if (empty == 0 || used != g.nonempty_cells || refined != g.refined_cells || deepest != g.max_level)
-    return corrupt(path, grid_at, "grid table is inconsistent");
-  if (!all_below(g.cell_faces, F)) return corrupt(path, grid_at, "grid face id out of range");
+    return corrupt(path, at, "grid table is inconsistent");
+  if (!all_below(g.cell_faces, faces)) return corrupt(path, at, "grid face id out of range");
+  return {};
+}
 
-  // Surface cells: a probe ends at a free slot, so one must be left; every kept face in range.
-  SurfaceCells::Arrays c;
-  {
-    const auto& b = section[static_cast<std::uint32_t>(SectionId::kSurfaceCellSlots)];
-    c.slots = std::span<const SurfaceCellSlot>(reinterpret_cast<const SurfaceCellSlot*>(b.data()), b.size() / sizeof(SurfaceCellSlot));
+// Surface cells: a probe ends at a free slot, so one must be left; every kept face in range.
+Status check_surface_cells(const SurfaceCells::Arrays& c, std::uint64_t faces, std::uint64_t at,
+                           const std::string& path) {
+  if (c.slots.empty())
+    return c.cubes == 0 ? Status{} : Status{corrupt(path, at, "surface cell table is inconsistent")};
+  const bool frame = std::isfinite(c.origin[0]) && std::isfinite(c.origin[1]) && std::isfinite(c.origin[2]) &&
+                     std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
+  const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
+                    c.dims[2] - 1 < kMaxSurfaceCubesPerAxis - 1;  // 1 .. 2^21 - 1 each
+  if (!std::has_single_bit(c.slots.size()) || !frame || !dims || c.cubes > c.slots.size() / 2)
+    return corrupt(path, at, "surface cell parameters out of range");
+  const std::uint64_t mask = kMaxSurfaceCubesPerAxis - 1;
+  const bool slots_valid = all_of_range(c.slots.size(), [&](std::size_t i) {
+    const SurfaceCellSlot& slot = c.slots[i];
+    return slot.key == kEmptySurfaceCell ||
+           ((slot.key >> 63) == 0 && (slot.key & mask) < c.dims[0] && ((slot.key >> 21) & mask) < c.dims[1] &&
+            ((slot.key >> 42) & mask) < c.dims[2] && slot.face < faces);
+  });
+  if (!slots_valid) return corrupt(path, at, "surface cell out of range");
+  const std::uint64_t kept = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, c.slots.size(), kCheckGrain), std::uint64_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t n) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) n += c.slots[i].key != kEmptySurfaceCell ? 1 : 0;
+        return n;
+      },
+      [](std::uint64_t x, std::uint64_t y) { return x + y; });
+  if (kept != c.cubes) return corrupt(path, at, "surface cell table is inconsistent");
+  return {};
+}
+
+template <typename T>
+bool parse_field(std::string_view text, T& value) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (text != "0" && text != "1") return false;
+    value = text == "1";
+    return true;
+  } else {
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    return error == std::errc{} && end == text.data() + text.size();
   }
-  for (int i = 0; i < 3; ++i) {
-    c.origin[i] = sc.surface_origin[i];
-    c.dims[i] = sc.surface_dims[i];
-  }
-  c.cell_size = sc.surface_cell_size;
-  c.asked_cell_size = sc.surface_asked_cell_size;
-  c.cubes = sc.surface_cubes;
-  const std::uint64_t cells_at = table[static_cast<std::uint32_t>(SectionId::kSurfaceCellSlots)].offset;
-  if (!c.slots.empty()) {
-    const bool frame = std::isfinite(c.origin[0]) && std::isfinite(c.origin[1]) && std::isfinite(c.origin[2]) &&
-                       std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
-    const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
-                      c.dims[2] - 1 < kMaxSurfaceCubesPerAxis - 1;  // 1 .. 2^21 - 1 each
-    if (!std::has_single_bit(c.slots.size()) || !frame || !dims || c.cubes > c.slots.size() / 2)
-      return corrupt(path, cells_at, "surface cell parameters out of range");
-    const std::uint64_t mask = kMaxSurfaceCubesPerAxis - 1;
-    const bool slots_valid = all_of_range(c.slots.size(), [&](std::size_t i) {
-      const SurfaceCellSlot& slot = c.slots[i];
-      return slot.key == kEmptySurfaceCell ||
-             ((slot.key >> 63) == 0 && (slot.key & mask) < c.dims[0] && ((slot.key >> 21) & mask) < c.dims[1] &&
-              ((slot.key >> 42) & mask) < c.dims[2] && slot.face < F);
-    });
-    if (!slots_valid) return corrupt(path, cells_at, "surface cell out of range");
-    const std::uint64_t kept = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, c.slots.size(), kCheckGrain), std::uint64_t{0},
-        [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t n) {
-          for (std::size_t i = r.begin(); i != r.end(); ++i) n += c.slots[i].key != kEmptySurfaceCell ? 1 : 0;
-          return n;
-        },
-        [](std::uint64_t x, std::uint64_t y) { return x + y; });
-    if (kept != c.cubes) return corrupt(path, cells_at, "surface cell table is inconsistent");
-  } else if (c.cubes != 0) {
-    return corrupt(path, cells_at, "surface cell table is inconsistent");
-  }
+}
+
+// The report section: "name value" lines; every stored field must be there, read by name.
+Status read_report(std::span<const std::byte> section, std::uint64_t at, const std::string& path, PrepReport& r) {
+  const std::string_view text(reinterpret_cast<const char*>(section.data()), section.size());
+  Status status;
+  for_each_stored_field(r, [&](const std::string& name, auto& value) {
+    if (!status) return;
+    std::size_t line = 0;
+    while (line < text.size()) {
+      const std::size_t end = std::min(text.find('\n', line), text.size());
+      const std::string_view entry = text.substr(line, end - line);
+      if (entry.size() > name.size() && entry.substr(0, name.size()) == name && entry[name.size()] == ' ') {
+        if (!parse_field(entry.substr(name.size() + 1), value))
+          status = corrupt(path, at + line, "report field " + name + " has a bad value");
+        return;
+      }
+      line = end + 1;
+    }
+    status = corrupt(path, at, "report field " + name + " is missing");
+  });
+  return status;
+}
+
+// Validates `bytes` (kept alive by `owner`, which the model then holds) and builds the model
+// on them without copying.
+Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::shared_ptr<const void> owner,
+                                       const std::string& path) {
+  Expected<CacheLayout> layout = read_layout(bytes, path);
+  if (!layout) return layout.error();
+  Expected<ModelArrays> arrays = bind_arrays(*layout, path);
+  if (!arrays) return arrays.error();
+  const ModelArrays& m = *arrays;
+  const std::uint64_t faces = m.mesh.faces.size() / 3;
+  if (Status s = check_mesh(m.mesh, bytes, path); !s) return s.error();
+  if (Status s = check_grid(m.grid, faces, offset_in(bytes, m.grid.slots), path); !s) return s.error();
+  if (Status s = check_surface_cells(m.cells, faces, offset_in(bytes, m.cells.slots), path); !s) return s.error();
 
   HapticModel model;
-  model.mesh = HapticMesh(a, owner);
-  model.grid = UniformGrid(g, owner);
-  model.surface_cells = SurfaceCells(c, std::move(owner));
+  const std::span<const std::byte> report = layout->sections.back();
+  if (Status s = read_report(report, offset_in(bytes, report), path, model.report); !s) return s.error();
+  model.mesh = HapticMesh(m.mesh, owner);
+  model.grid = UniformGrid(m.grid, owner);
+  model.surface_cells = SurfaceCells(m.cells, std::move(owner));
   PrepReport& r = model.report;
-  std::uint32_t* clean_fields[13] = {&r.clean.vertices_in, &r.clean.faces_in, &r.clean.duplicate_groups,
-                                     &r.clean.duplicate_vertices, &r.clean.faces_removed_duplicate_vertices,
-                                     &r.clean.faces_removed_zero_area, &r.clean.faces_removed_duplicate,
-                                     &r.clean.vertices_removed_unreferenced, &r.clean.vertices, &r.clean.faces,
-                                     &r.clean.holes_filled, &r.clean.faces_added_filling_holes,
-                                     &r.clean.vertices_added_filling_holes};
-  for (int i = 0; i < 13; ++i) *clean_fields[i] = sc.clean[i];
-  std::uint32_t* topology_fields[6] = {&r.topology.edges, &r.topology.boundary_edges, &r.topology.nonmanifold_edges,
-                                       &r.topology.inconsistent_orientation_edges, &r.topology.components,
-                                       &r.topology.faces_flipped};
-  for (int i = 0; i < 6; ++i) *topology_fields[i] = sc.topology[i];
-  r.grid.dims = g.dims;
-  r.grid.cell_size = g.cell_size;
-  r.grid.max_faces_per_cell = g.max_faces_per_cell;
-  r.grid.bound = sc.grid_bound;
-  r.grid.bound_reached = sc.grid_bound_reached != 0;
-  r.grid.mean_faces_per_nonempty_cell = sc.grid_mean_faces_per_nonempty_cell;
-  r.grid.nonempty_cells = g.nonempty_cells;
-  r.grid.refined_cells = g.refined_cells;
-  r.grid.leaf_cells = g.leaf_cells;
+  r.grid.dims = m.grid.dims;
+  r.grid.cell_size = m.grid.cell_size;
+  r.grid.max_faces_per_cell = m.grid.max_faces_per_cell;
+  r.grid.nonempty_cells = m.grid.nonempty_cells;
+  r.grid.refined_cells = m.grid.refined_cells;
+  r.grid.leaf_cells = m.grid.leaf_cells;
   r.grid.finest_cell_size = model.grid.finest_cell_size();
   r.grid.bytes = model.grid.bytes();
   r.surface_cells_bytes = model.surface_cells.bytes();

@@ -12,7 +12,9 @@
 
 namespace tangible {
 
-inline constexpr std::uint32_t kCacheVersion = 6;  // 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks; 4: face neighbours; 5: surface cells; 6: holes filled
+// 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks; 4: face
+// neighbours; 5: surface cells; 6: holes filled; 7: the report by field name.
+inline constexpr std::uint32_t kCacheVersion = 7;
 
 // Written to a temporary file and renamed, so an interrupted write never leaves a cache that
 // looks valid.
@@ -21,9 +23,8 @@ Status save_cache(const std::string& path, const HapticModel& model);
 // Where a loaded cache's arrays live. kMapped: the file's pages (page cache, 4 KiB pages, shared
 // with other processes, nothing copied). kHugePages: a copy in anonymous memory advised for
 // transparent huge pages (Linux, THP "madvise" or "always"): one TLB entry then covers 2 MiB
-// instead of 4 KiB, so a cold load into a gigabyte of mesh does not also miss the TLB (see
-// docs/benchmarks.md); costs the copy and memory of its own. The program maps: in the
-// benchmark the copy gave no gain that cleared the noise.
+// instead of 4 KiB, so a cold load into a gigabyte of mesh does not also miss the TLB; costs
+// the copy and memory of its own. The program maps (why: docs/experiments/2026-12-huge-pages.md).
 enum class CacheMemory { kMapped, kHugePages };
 
 // Maps the file (and, for kHugePages, copies it into memory of its own) and checks magic,

@@ -48,6 +48,19 @@ struct HapticModel {
   PrepReport report;
 };
 
+// f(name, span) for every array of a model, in the cache's section order: the mesh's, the
+// grid's, then the surface cells'. Const or not, as the three Arrays are.
+template <typename MeshArrays, typename GridArrays, typename CellArrays, typename F>
+void for_each_model_array(MeshArrays& mesh, GridArrays& grid, CellArrays& cells, F&& f) {
+  mesh.for_each_array(f);
+  grid.for_each_array(f);
+  cells.for_each_array(f);
+}
+template <typename F>
+void for_each_model_array(const HapticModel& m, F&& f) {
+  for_each_model_array(m.mesh.arrays(), m.grid.arrays(), m.surface_cells.arrays(), f);
+}
+
 struct PrepOptions {
   CleanOptions clean;
   bool orient = false;  // make orientation consistent per component

@@ -28,12 +28,12 @@ inline constexpr float kSurfaceCellEdges = 2.0f;
 
 // Cubes of cell_size over the box of the referenced vertices, from half a cube below it; a cube
 // is kept when some face's centroid lies in it, with the face whose centroid is nearest the
-// cube's centre (ties to the smaller id), so the result does not depend on the face order. Open addressing, power-of-two
-// capacity, load factor <= 0.5; 16 bytes a slot (figures for the benchmark meshes in
-// docs/benchmarks.md). Built in parallel (runs of faces, then their cubes merged in run order:
-// the same bytes for any number of threads), in preprocessing, and kept in the .tgc cache, so
-// that a detector takes it over (a copy of two pointers) instead of building it (0.6 s at 10M
-// faces on two cores).
+// cube's centre (ties to the smaller id), so the result does not depend on the face order.
+// Open addressing, power-of-two capacity, load factor <= 0.5; 16 bytes a slot. Built in
+// parallel (runs of faces, then their cubes merged in run order: the same bytes for any number
+// of threads), in preprocessing, and kept in the .tgc cache, so that a detector takes it over
+// (a copy of two pointers) instead of building it
+// (docs/experiments/2026-12-surface-cells-in-parallel.md).
 class SurfaceCells {
  public:
   struct Arrays {
@@ -43,6 +43,16 @@ class SurfaceCells {
     float asked_cell_size = 0;  // what the build was asked for: a detector compares its own wish with it
     std::array<std::uint32_t, 3> dims{};  // each below kMaxSurfaceCubesPerAxis
     std::uint64_t cubes = 0;              // slots in use
+
+    // f(name, span) for the one array (as the mesh's and the grid's for_each_array).
+    template <typename F>
+    void for_each_array(F&& f) const {
+      f("surface_cell_slots", slots);
+    }
+    template <typename F>
+    void for_each_array(F&& f) {
+      f("surface_cell_slots", slots);
+    }
   };
 
   SurfaceCells() = default;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 
+#include "tangible/core/array_list.h"
 #include "tangible/core/types.h"
 
 namespace tangible {
@@ -72,12 +73,16 @@ struct GridLeaf {
   friend bool operator==(const GridLeaf&, const GridLeaf&) = default;
 };
 
+// The grid's arrays, once: X(name, element type) (core/array_list.h).
+#define TANGIBLE_UNIFORM_GRID_ARRAYS(X)                                                 \
+  X(slots, GridSlot)              /* power-of-two capacity, load factor <= 0.5 */        \
+  X(cell_faces, std::uint32_t)    /* face ids of each leaf, increasing within a leaf */  \
+  X(sub_offsets, std::uint32_t)   /* r^3 + 1 offsets into cell_faces per refined cell */
+
 class UniformGrid {
  public:
   struct Arrays {
-    std::span<const GridSlot> slots;            // power-of-two capacity, load factor <= 0.5
-    std::span<const std::uint32_t> cell_faces;  // face ids of each leaf, increasing within a leaf
-    std::span<const std::uint32_t> sub_offsets;  // r^3 + 1 offsets into cell_faces per refined cell
+    TANGIBLE_UNIFORM_GRID_ARRAYS(TANGIBLE_DECLARE_ARRAY)
     std::array<float, 3> origin{};              // min corner of top cell (0, 0, 0)
     float cell_size = 0;                        // top cells
     std::array<std::uint32_t, 3> dims{};        // top cells per axis
@@ -86,6 +91,8 @@ class UniformGrid {
     std::uint32_t refined_cells = 0;            // of those, refined ones
     std::uint32_t leaf_cells = 0;               // non-empty leaves
     std::uint32_t max_level = 0;                // finest refinement level (finest leaf cell_size / 2^max_level)
+
+    TANGIBLE_FOR_EACH_ARRAY(TANGIBLE_UNIFORM_GRID_ARRAYS)
   };
 
   UniformGrid() = default;
@@ -98,7 +105,9 @@ class UniformGrid {
   std::array<std::uint32_t, 3> dims() const { return a_.dims; }
   std::uint32_t max_faces_per_cell() const { return a_.max_faces_per_cell; }
   std::size_t bytes() const {
-    return a_.slots.size_bytes() + a_.cell_faces.size_bytes() + a_.sub_offsets.size_bytes();
+    std::size_t n = 0;
+    a_.for_each_array([&](const char*, auto s) { n += s.size_bytes(); });
+    return n;
   }
   double finest_cell_size() const { return grid_leaf_size(a_.cell_size, a_.max_level); }
 
@@ -167,7 +176,7 @@ class UniformGrid {
 };
 
 struct GridBuildOptions {
-  std::uint32_t max_faces_per_cell = 64;  // bound on faces per leaf (64: see docs/benchmarks.md)
+  std::uint32_t max_faces_per_cell = 64;  // bound on faces per leaf (why 64: docs/experiments/2026-12-two-level-grid.md)
   float cell_size = 0;                    // > 0: top cells of exactly this size (no estimate)
 };
 
