@@ -11,23 +11,8 @@
 #include <gtest/gtest.h>
 
 #include "collision_fixtures.h"
+#include "../support/counting_allocator.h"
 #include "tangible/mesh/generate.h"
-
-// Counting allocator for the whole test binary: the real-time test reads it around its loop.
-// The out-of-line helpers keep GCC from pairing the inlined operators with malloc and free.
-static std::atomic<std::size_t> g_allocations{0};
-[[gnu::noinline]] static void* counted_alloc(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] static void counted_free(void* p) noexcept { std::free(p); }
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
 
 namespace tangible {
 namespace {
@@ -811,7 +796,7 @@ WarmedRun run_warmed(Scene& s, const std::vector<Vec3f>& hips, bool good_guess) 
   plain.reset(hips[0]);
   warmed.reset(hips[0]);
   WarmedRun r;
-  const std::size_t before = g_allocations.load();
+  test::CountAllocations counting;
   for (std::size_t i = 1; i < hips.size(); ++i) {
     const Vec3f guess = i >= 2 ? Vec3f(2 * hips[i - 1] - hips[i - 2]) : hips[i - 1];
     warmed.warm(good_guess ? guess : Vec3f(-3 * guess));
@@ -821,7 +806,7 @@ WarmedRun run_warmed(Scene& s, const std::vector<Vec3f>& hips, bool good_guess) 
     r.rim_searched += a.rim_searched ? 1 : 0;
     r.constrained += a.path == DetectPath::kConstrained ? 1 : 0;
   }
-  r.allocations = g_allocations.load() - before;
+  r.allocations = counting.stop().news;
   if (warmed.in_contact() != plain.in_contact() || warmed.proxy() != plain.proxy()) ++r.differ;
   return r;
 }
@@ -885,15 +870,14 @@ TEST(HybridDetector, TickAllocatesNothing) {
   for (const Vec3f& p : sphere_slide(s.model.mesh.median_edge_length(), 6, 0.02f, 300)) hips.push_back(p);
   d.reset(hips[0]);
   std::uint32_t contact = 0, seeded = 0, foot_seeded = 0;
-  const std::size_t before = g_allocations.load();
+  test::CountAllocations counting;
   for (const Vec3f& p : hips) {
     const ContactReport r = d.detect(p);
     contact += r.contact ? 1 : 0;
     seeded += r.seed_face != kInvalidId ? 1 : 0;
     foot_seeded += r.foot_seeded ? 1 : 0;
   }
-  const std::size_t after = g_allocations.load();
-  EXPECT_EQ(after - before, 0u);
+  EXPECT_EQ(counting.stop().news, 0u);
   EXPECT_GT(contact, 500u);
   EXPECT_LT(contact, 4800u);
   EXPECT_GT(seeded, 100u);

@@ -1,5 +1,5 @@
-// Proof that the steady-state servo tick allocates nothing: a counting global operator new
-// and delete (this file replaces them for the whole test binary; they count only when asked).
+// Proof that the steady-state servo tick allocates nothing, with the tests' counting
+// operator new and delete (support/counting_allocator.h).
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -8,58 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/counting_allocator.h"
 #include "haptics_fixtures.h"
 #include "tangible/devices/sim_device.h"
 #include "tangible/devices/udp_device.h"
 #include "tangible/haptics/servo_loop.h"
-
-namespace {
-std::atomic<bool> g_count_all_threads{false};
-thread_local bool t_count_this_thread = false;
-std::atomic<std::uint64_t> g_news{0}, g_deletes{0};
-
-bool counting() { return t_count_this_thread || g_count_all_threads.load(std::memory_order_relaxed); }
-
-// Out of line, so GCC does not pair the inlined operators with malloc and free in its warnings.
-[[gnu::noinline]] void* counted_new(std::size_t size, std::size_t align = 0) {
-  if (counting()) g_news.fetch_add(1, std::memory_order_relaxed);
-  if (size == 0) size = 1;
-  void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (size + align - 1) / align * align) : std::malloc(size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-[[gnu::noinline]] void counted_delete(void* p) noexcept {
-  if (p != nullptr && counting()) g_deletes.fetch_add(1, std::memory_order_relaxed);
-  std::free(p);
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_new(n); }
-void* operator new[](std::size_t n) { return counted_new(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted_new(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_new(n, static_cast<std::size_t>(a)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { counted_delete(p); }
-void operator delete[](void* p) noexcept { counted_delete(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_delete(p); }
-void operator delete(void* p, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { counted_delete(p); }
 
 namespace tangible {
 namespace {
@@ -81,11 +34,6 @@ Trajectory sphere_script() {
   return t;
 }
 
-struct Counts {
-  std::uint64_t news, deletes;
-};
-Counts snapshot() { return {g_news.load(), g_deletes.load()}; }
-
 TEST(ServoAllocation, SteadyStateTickAllocatesNothing) {
   SimDeviceOptions o;
   o.script = sphere_script();
@@ -104,17 +52,15 @@ TEST(ServoAllocation, SteadyStateTickAllocatesNothing) {
     loop.tick(in, out);
     device.write(out);
   }
-  const Counts before = snapshot();
-  t_count_this_thread = true;
+  test::CountAllocations counting;
   for (int i = 0; i < 5000; ++i) {
     device.read(in);
     loop.tick(in, out);
     device.write(out);
   }
-  t_count_this_thread = false;
-  const Counts after = snapshot();
-  EXPECT_EQ(after.news - before.news, 0u);
-  EXPECT_EQ(after.deletes - before.deletes, 0u);
+  const test::AllocationCounts counted = counting.stop();
+  EXPECT_EQ(counted.news, 0u);
+  EXPECT_EQ(counted.deletes, 0u);
   EXPECT_GT(loop.contact_ticks(), 2000u);  // the ticks did real work
   EXPECT_GT(loop.lost_trace_samples(), 0u);
 }
@@ -140,13 +86,11 @@ TEST(ServoAllocation, UdpTickAllocatesNothing) {
     if (peer->receive_force().norm() > 0) ++forces;
   };
   for (int i = 0; i < 50; ++i) one(i);
-  const Counts before = snapshot();
-  t_count_this_thread = true;
+  test::CountAllocations counting;
   for (int i = 50; i < 3050; ++i) one(i);
-  t_count_this_thread = false;
-  const Counts after = snapshot();
-  EXPECT_EQ(after.news - before.news, 0u);
-  EXPECT_EQ(after.deletes - before.deletes, 0u);
+  const test::AllocationCounts counted = counting.stop();
+  EXPECT_EQ(counted.news, 0u);
+  EXPECT_EQ(counted.deletes, 0u);
   EXPECT_GT(forces, 2500u);
 }
 
@@ -161,16 +105,14 @@ TEST(ServoAllocation, ServoThreadAllocatesNothing) {
   ASSERT_TRUE(loop.start());
   ASSERT_TRUE(loop.wait_acknowledged(1, std::chrono::milliseconds(500)));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const Counts before = snapshot();
   const std::uint64_t ticks_before = loop.ticks();
-  g_count_all_threads = true;
+  test::CountAllocations counting(test::CountAllocations::Scope::kAllThreads);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  g_count_all_threads = false;
-  const Counts after = snapshot();
+  const test::AllocationCounts counted = counting.stop();
   const std::uint64_t ticks = loop.ticks() - ticks_before;
   loop.stop();
-  EXPECT_EQ(after.news - before.news, 0u);
-  EXPECT_EQ(after.deletes - before.deletes, 0u);
+  EXPECT_EQ(counted.news, 0u);
+  EXPECT_EQ(counted.deletes, 0u);
   EXPECT_GT(ticks, 250u);
 }
 

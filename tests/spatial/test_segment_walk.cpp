@@ -13,21 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/counting_allocator.h"
 #include "spatial_test_meshes.h"
 #include "tangible/spatial/aabb.h"
-
-// Counts every allocation of this test binary, so a test can prove the walk makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-// noinline: g++ would otherwise pair the inlined malloc/free against new/delete and warn.
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tangible {
 namespace {
@@ -382,13 +370,13 @@ TEST(UniformGridWalk, AllocatesNothing) {
   std::vector<Vec3f> ends(2000);
   for (Vec3f& p : ends) p = Vec3f(unit(rng), unit(rng), unit(rng));
   double sum = 0;
-  const long before = g_allocations.load();
+  test::CountAllocations counting;
   for (std::size_t i = 0; i + 1 < ends.size(); ++i)
     grid.walk_segment(ends[i], ends[i + 1], [&](const GridLeaf& leaf, std::span<const FaceId>, float t0, float t1) {
       sum += static_cast<double>(leaf.cell.x + leaf.sub.x) + t1 - t0;
       return true;
     });
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(counting.stop().news, 0u);
   EXPECT_GT(sum, 0.0);
 }
 
