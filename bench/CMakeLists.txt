@@ -17,10 +17,13 @@ add_executable(tangible-bench
   bench_stress.cpp
   collide_methods.cpp
   trajectories.cpp
-  assimp_baseline.cpp)
+  assimp_baseline.cpp
+  markdown_table.cpp)
 target_link_libraries(tangible-bench PRIVATE tangible::core assimp::assimp embree CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json tangible_warnings)
-target_compile_definitions(tangible-bench PRIVATE TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA_FOR_BENCH}")
+target_compile_definitions(tangible-bench PRIVATE TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA_FOR_BENCH}"
+  # collide.png's gnuplot script, read from the source tree at run time.
+  TANGIBLE_BENCH_COLLIDE_PLOT="${CMAKE_CURRENT_SOURCE_DIR}/collide_plot.gp")
 
 if(TANGIBLE_BUILD_TESTS)
   # Smoke run: the benchmark works end to end on a small size (skipped without ../shared).

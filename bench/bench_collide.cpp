@@ -18,6 +18,7 @@
 #include "bench_inputs.h"
 #include "bench_latency.h"
 #include "collide_methods.h"
+#include "markdown_table.h"
 #include "paced_load.h"
 #include "tangible/collision/hybrid_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
@@ -104,9 +105,9 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   return stats;
 }
 
-// The hybrid ticks of one run by detector path: share, time, and the work behind it.
-std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
-  std::string rows;
+// The hybrid ticks of one run by detector path: share, time, and the work behind it. `prefix`:
+// the run's faces, pacing and trajectory cells.
+void add_breakdown_rows(MarkdownTable& table, const std::vector<std::string>& prefix, const RunStats& stats) {
   for (int path = 0; path <= static_cast<int>(DetectPath::kInvalidInput); ++path) {
     std::vector<double> ns;
     double iterations = 0, steps = 0, cells = 0, tests = 0, seeded = 0, foot = 0;
@@ -123,19 +124,24 @@ std::string breakdown_rows(const std::string& prefix, const RunStats& stats) {
     if (ns.empty()) continue;
     std::sort(ns.begin(), ns.end());
     const double n = double(ns.size());
-    rows += fmt::format("| {} | {} | {:.1f} | {:.0f} | {:.0f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} | {:.0f} |\n",
-                        prefix, to_string(static_cast<DetectPath>(path)), 100.0 * n / double(stats.work.size()),
-                        percentile(ns, 0.5), percentile(ns, 0.99), iterations / n, steps / n, cells / n, tests / n,
-                        100.0 * seeded / n, 100.0 * foot / n);
+    std::vector<std::string> row = prefix;
+    for (std::string cell :
+         {std::string(to_string(static_cast<DetectPath>(path))),
+          fmt::format("{:.1f}", 100.0 * n / double(stats.work.size())), fmt::format("{:.0f}", percentile(ns, 0.5)),
+          fmt::format("{:.0f}", percentile(ns, 0.99)), fmt::format("{:.1f}", iterations / n),
+          fmt::format("{:.1f}", steps / n), fmt::format("{:.1f}", cells / n), fmt::format("{:.1f}", tests / n),
+          fmt::format("{:.0f}", 100.0 * seeded / n), fmt::format("{:.0f}", 100.0 * foot / n)})
+      row.push_back(std::move(cell));
+    table.add_row(std::move(row));
   }
-  return rows;
 }
 
 // The slowest 0.1 % of one run's hybrid ticks (at least one): what its p99.9 and maximum are
 // made of. Ticks with little work among them are the machine (an empty tick's tail), not the
 // detector. `budget`: the tick's budget of Algorithm 1 passes (0: none); a tick whose passes,
 // all tracker calls together, reached it may have stopped one before it converged.
-std::string slowest_row(const std::string& prefix, const RunStats& stats, std::uint32_t budget) {
+void add_slowest_row(MarkdownTable& table, const std::vector<std::string>& prefix, const RunStats& stats,
+                     std::uint32_t budget) {
   const auto reached_budget = [budget](const TickWork& w) { return budget > 0 && w.iterations >= budget; };
   std::vector<std::size_t> order(stats.work.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -160,9 +166,13 @@ std::string slowest_row(const std::string& prefix, const RunStats& stats, std::u
   const auto budget_ticks = std::count_if(stats.work.begin(), stats.work.end(),
                                           [&](const auto& tick) { return reached_budget(tick.second); });
   const double slow = double(n);
-  return fmt::format("| {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} | {} |\n", prefix, n,
-                     stats.work[order[n - 1]].first, mix, iterations / slow, steps / slow, cells / slow,
-                     tests / slow, 100.0 * at_budget / slow, budget_ticks);
+  std::vector<std::string> row = prefix;
+  for (std::string cell : {fmt::format("{}", n), fmt::format("{:.0f}", stats.work[order[n - 1]].first), mix,
+                           fmt::format("{:.1f}", iterations / slow), fmt::format("{:.1f}", steps / slow),
+                           fmt::format("{:.1f}", cells / slow), fmt::format("{:.1f}", tests / slow),
+                           fmt::format("{:.0f}", 100.0 * at_budget / slow), fmt::format("{}", budget_ticks)})
+    row.push_back(std::move(cell));
+  table.add_row(std::move(row));
 }
 
 // One god-object row of the run, for the targets table.
@@ -191,13 +201,15 @@ std::string god_object_targets(const std::vector<GodRow>& rows) {
     smallest = std::min(smallest, r.faces);
     largest = std::max(largest, r.faces);
   }
-  std::string out =
-      "\nThe god-object's targets in this run: p50 of the same step on Embree's queries over the grid's (goal: 5x on "
-      "slide-slow, 2x on slide-fast and strikes), the grid's p50 on the largest mesh over the smallest (goal: at most "
-      "1.5x), the worst tick back to back on the largest mesh (goal: under 200 us), pop-throughs by the path rule "
-      "(goal: 0):\n\n| pacing | trajectory | faces | god-object p50 ns | on Embree p50 ns | Embree / grid | met |\n"
-      "|---|---|---:|---:|---:|---:|---|\n";
-  std::string scaling, worst;
+  MarkdownTable ratios({{"pacing"},
+                        {"trajectory"},
+                        {"faces", Align::kRight},
+                        {"god-object p50 ns", Align::kRight},
+                        {"on Embree p50 ns", Align::kRight},
+                        {"Embree / grid", Align::kRight},
+                        {"met"}});
+  MarkdownTable scaling({{"pacing"}, {"trajectory"}, {"faces"}, {"p50 ratio", Align::kRight}, {"met"}});
+  MarkdownTable worst({{"back to back"}, {"faces", Align::kRight}, {"max ns", Align::kRight}, {"met"}});
   std::uint64_t pops = 0;
   for (const GodRow& r : rows) pops += r.method == "god-object" ? r.pop_throughs : 0;
   for (Pacing pacing : {Pacing::kBackToBack, Pacing::kPaced, Pacing::kPacedWarmed})
@@ -208,22 +220,43 @@ std::string god_object_targets(const std::vector<GodRow>& rows) {
         const GodRow* e = find("god-object-embree", r.faces, pacing, t);
         if (e == nullptr || !(r.p50 > 0)) continue;
         const double ratio = e->p50 / r.p50;
-        out += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.2f}x | {} |\n", to_string(pacing), t, r.faces, r.p50,
-                           e->p50, ratio, ratio >= goal ? "met" : "not met");
+        ratios.add_row({to_string(pacing), t, fmt::format("{}", r.faces), fmt::format("{:.0f}", r.p50),
+                        fmt::format("{:.0f}", e->p50), fmt::format("{:.2f}x", ratio),
+                        ratio >= goal ? "met" : "not met"});
       }
       const GodRow* lo = find("god-object", smallest, pacing, t);
       const GodRow* hi = find("god-object", largest, pacing, t);
       if (lo != nullptr && hi != nullptr && lo->p50 > 0 && largest != smallest)
-        scaling += fmt::format("| {} | {} | {} / {} | {:.2f}x | {} |\n", to_string(pacing), t, largest, smallest,
-                               hi->p50 / lo->p50, hi->p50 / lo->p50 <= 1.5 ? "met" : "not met");
+        scaling.add_row({to_string(pacing), t, fmt::format("{} / {}", largest, smallest),
+                         fmt::format("{:.2f}x", hi->p50 / lo->p50), hi->p50 / lo->p50 <= 1.5 ? "met" : "not met"});
       if (pacing == Pacing::kBackToBack && hi != nullptr)
-        worst += fmt::format("| {} | {} | {:.0f} | {} |\n", t, largest, hi->max, hi->max < 200e3 ? "met" : "not met");
+        worst.add_row(
+            {t, fmt::format("{}", largest), fmt::format("{:.0f}", hi->max), hi->max < 200e3 ? "met" : "not met"});
     }
-  if (!scaling.empty())
-    out += "\n| pacing | trajectory | faces | p50 ratio | met |\n|---|---|---|---:|---|\n" + scaling;
-  if (!worst.empty()) out += "\n| back to back | faces | max ns | met |\n|---|---:|---:|---|\n" + worst;
+  std::string out =
+      "\nThe god-object's targets in this run: p50 of the same step on Embree's queries over the grid's (goal: 5x on "
+      "slide-slow, 2x on slide-fast and strikes), the grid's p50 on the largest mesh over the smallest (goal: at most "
+      "1.5x), the worst tick back to back on the largest mesh (goal: under 200 us), pop-throughs by the path rule "
+      "(goal: 0):\n\n" +
+      ratios.str();
+  if (!scaling.empty()) out += "\n" + scaling.str();
+  if (!worst.empty()) out += "\n" + worst.str();
   out += fmt::format("\nGod-object pop-throughs in all rows: {} ({}).\n", pops, pops == 0 ? "met" : "NOT MET");
   return out;
+}
+
+// `text` as one word for /bin/sh (std::system): in single quotes, each ' as '\''.
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// `text` as a gnuplot string constant: in single quotes, each ' doubled.
+std::string gnuplot_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
 }
 
 }  // namespace
@@ -233,6 +266,13 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   Expected<TriangleMesh> base = read_ply(options.base_mesh);
   if (!base) {
     std::cerr << "tangible-bench: " << base.error().message() << "\n";
+    return 2;
+  }
+  // The plot's script is a file of the source tree (bench/collide_plot.gp): found before the
+  // run, not after it.
+  if (std::error_code ec; options.plot && !fs::is_regular_file(options.plot_script, ec)) {
+    std::cerr << "tangible-bench: the gnuplot script " << options.plot_script
+              << " is missing (give it with --plot-script, or skip the plot with --no-plot)\n";
     return 2;
   }
   fs::create_directories(options.out_dir);
@@ -247,10 +287,63 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
       options.hybrid.seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_trigger_edges,
       options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_probes,
       options.huge_pages ? "copied onto huge pages" : "mapped from their caches");
-  std::cout << "| method | faces | pacing | trajectory | speed mm/tick | speed edges/tick | ticks | contact % | p50 ns | "
-               "p99 ns | p99.9 ns | max ns | pop-throughs | contact, HIP in front | free, HIP behind |\n"
-               "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string breakdown, setup, cold_rows, in_cold_loads, warm_rows, slowest;
+  const auto right = [](const char* header) { return Column{header, Align::kRight}; };
+  // Printed row by row as the runs end.
+  const MarkdownTable runs({{"method"},
+                            right("faces"),
+                            {"pacing"},
+                            {"trajectory"},
+                            right("speed mm/tick"),
+                            right("speed edges/tick"),
+                            right("ticks"),
+                            right("contact %"),
+                            right("p50 ns"),
+                            right("p99 ns"),
+                            right("p99.9 ns"),
+                            right("max ns"),
+                            right("pop-throughs"),
+                            right("contact, HIP in front"),
+                            right("free, HIP behind")});
+  runs.print_header(std::cout);
+  MarkdownTable setup({right("faces"), right("built in ms"), {"what"}, right("model MiB"), right("MiB on huge pages")});
+  MarkdownTable cold_rows({right("faces"), right("buffer MiB"), right("back to back p50 ns"), right("paced p50 ns"),
+                           right("paced p90 ns"), right("warmed p50 ns")});
+  MarkdownTable in_cold_loads(
+      {{"method"}, right("faces"), {"trajectory"}, right("paced p50 ns"), right("in cold loads")});
+  MarkdownTable warm_rows({{"method"},
+                           right("faces"),
+                           {"trajectory"},
+                           right("tick p50 ns"),
+                           right("warm-up p50 ns"),
+                           right("warm-up p99 ns"),
+                           right("woke past the deadline"),
+                           right("skipped, no time"),
+                           right("warm-up past the deadline")});
+  MarkdownTable breakdown({right("faces"),
+                           {"pacing"},
+                           {"trajectory"},
+                           {"path"},
+                           right("% of ticks"),
+                           right("p50 ns"),
+                           right("p99 ns"),
+                           right("iterations"),
+                           right("walk steps"),
+                           right("leaves"),
+                           right("tests"),
+                           right("seeded %"),
+                           right("foot-seeded %")});
+  MarkdownTable slowest({right("faces"),
+                         {"pacing"},
+                         {"trajectory"},
+                         right("ticks"),
+                         right("from ns"),
+                         {"paths"},
+                         right("iterations"),
+                         right("walk steps"),
+                         right("leaves"),
+                         right("tests"),
+                         right("passes at the budget %"),
+                         right("run's ticks at the budget")});
   std::vector<GodRow> god_rows;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir,
@@ -278,10 +371,12 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     const auto* last = reinterpret_cast<const std::byte*>(model->surface_cells.arrays().slots.data()) +
                        model->surface_cells.bytes();
     const bool one_block = first < last && std::uint64_t(last - first) <= 2 * model->report.bytes_total;
-    setup += fmt::format("| {} | {:.0f} | {} | {:.0f} | {} |\n", faces,
-                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count(),
-                         methods.back()->built(), double(model->report.bytes_total) / (1 << 20),
-                         one_block ? fmt::format("{:.0f}", huge_mib_in(first, last)) : std::string("-"));
+    setup.add_row(
+        {fmt::format("{}", faces),
+         fmt::format("{:.0f}",
+                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count()),
+         methods.back()->built(), fmt::format("{:.0f}", double(model->report.bytes_total) / (1 << 20)),
+         one_block ? fmt::format("{:.0f}", huge_mib_in(first, last)) : std::string("-")});
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)
@@ -296,8 +391,9 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
       lo.back_to_back_chains = 50;
       const std::size_t bytes = model->mesh.bytes() + model->grid.bytes();
       cold = measure_cold_load(bytes, false, lo);
-      cold_rows += fmt::format("| {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n", faces, double(bytes) / (1 << 20),
-                               cold.back_to_back_p50, cold.paced_p50, cold.paced_p90, cold.warmed_p50);
+      cold_rows.add_row({fmt::format("{}", faces), fmt::format("{:.0f}", double(bytes) / (1 << 20)),
+                         fmt::format("{:.0f}", cold.back_to_back_p50), fmt::format("{:.0f}", cold.paced_p50),
+                         fmt::format("{:.0f}", cold.paced_p90), fmt::format("{:.0f}", cold.warmed_p50)});
     }
     for (Pacing pacing : {Pacing::kBackToBack, Pacing::kPaced, Pacing::kPacedWarmed}) {
       const bool paced = pacing != Pacing::kBackToBack;
@@ -316,23 +412,26 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
           const RunStats s = run(*method, oracle, caster, t.hip, ticks + 1, pacing,
                                  static_cast<std::int64_t>(options.warm_spin_us * 1000.0));
           const auto count = [&](auto n) { return empty ? std::string("-") : fmt::format("{}", n); };
-          std::cout << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.1f} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n",
-                                   name, faces, to_string(pacing), t.name,
-                                   t.speed_mm_per_tick, t.speed_mm_per_tick / edge_mm, s.ticks,
-                                   count(fmt::format("{:.0f}", 100.0 * double(s.contact_ticks) / double(std::max<std::uint64_t>(1, s.ticks)))),
-                                   s.p50, s.p99, s.p999, s.max, count(s.pop_throughs), count(s.contact_in_front),
-                                   count(s.free_behind));
+          const auto ns0 = [](double v) { return fmt::format("{:.0f}", v); };
+          runs.print_row(std::cout, {name, fmt::format("{}", faces), to_string(pacing), t.name,
+                                     fmt::format("{:.2f}", t.speed_mm_per_tick),
+                                     fmt::format("{:.1f}", t.speed_mm_per_tick / edge_mm), fmt::format("{}", s.ticks),
+                                     count(fmt::format("{:.0f}", 100.0 * double(s.contact_ticks) /
+                                                                     double(std::max<std::uint64_t>(1, s.ticks)))),
+                                     ns0(s.p50), ns0(s.p99), ns0(s.p999), ns0(s.max), count(s.pop_throughs),
+                                     count(s.contact_in_front), count(s.free_behind)});
           std::cout.flush();
           if (pacing == Pacing::kPaced && cold.paced_p50 > 0)
-            in_cold_loads += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} |\n", name, faces, t.name, s.p50,
-                                         s.p50 / cold.paced_p50);
+            in_cold_loads.add_row(
+                {name, fmt::format("{}", faces), t.name, ns0(s.p50), fmt::format("{:.1f}", s.p50 / cold.paced_p50)});
           if (pacing == Pacing::kPacedWarmed)
-            warm_rows += fmt::format("| {} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {} |\n", name, faces, t.name,
-                                     s.p50, s.warm_p50, s.warm_p99, s.woke_late, s.skipped, s.overran);
+            warm_rows.add_row({name, fmt::format("{}", faces), t.name, ns0(s.p50), ns0(s.warm_p50), ns0(s.warm_p99),
+                               fmt::format("{}", s.woke_late), fmt::format("{}", s.skipped),
+                               fmt::format("{}", s.overran)});
           if (!s.work.empty()) {
-            const std::string prefix = fmt::format("{} | {} | {}", faces, to_string(pacing), t.name);
-            breakdown += breakdown_rows(prefix, s);
-            slowest += slowest_row(prefix, s, options.hybrid.tick_iterations);
+            const std::vector<std::string> prefix = {fmt::format("{}", faces), to_string(pacing), t.name};
+            add_breakdown_rows(breakdown, prefix, s);
+            add_slowest_row(slowest, prefix, s, options.hybrid.tick_iterations);
           }
           if (name == "god-object" || name == "god-object-embree")
             god_rows.push_back({name, faces, pacing, t.name, s.p50, s.max, s.pop_throughs});
@@ -353,70 +452,51 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "call and the machine put under every row.\n";
   std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks, and surface cells unless it "
                "shares the model's, on top of the loaded model), and the model's memory (huge pages: what the kernel "
-               "gave the mapping that holds the model's arrays, from /proc/self/smaps):\n\n| faces | built in ms | what "
-               "| model MiB | MiB on huge pages |\n|---:|---:|---|---:|---:|\n"
+               "gave the mapping that holds the model's arrays, from /proc/self/smaps):\n\n"
             << setup;
   if (!cold_rows.empty())
     std::cout << "\nThis machine's cold load (tangible-bench latency, in this run): ns per load of a chain of "
                  "dependent loads at random over a buffer of the model's size, 4 KiB pages, paced as the rows "
                  "above (warmed: the chain walked first in the spin 100 us before the deadline, then timed from "
-                 "it):\n\n| faces | buffer MiB | back to back p50 ns | paced p50 ns | paced p90 ns | warmed p50 ns |\n"
-                 "|---:|---:|---:|---:|---:|---:|\n"
+                 "it):\n\n"
               << cold_rows
               << "\nThe paced p50 of each row in those loads: about how many cold loads the tick waited for one "
                  "after another (a figure that carries over to another machine where the times do not):\n\n"
-                 "| method | faces | trajectory | paced p50 ns | in cold loads |\n|---|---:|---|---:|---:|\n"
               << in_cold_loads;
   if (!warm_rows.empty())
-    std::cout << fmt::format("\nThe warmed rows' warm-up (paced, warmed: as the servo loop waits, the last {:.0f} us before "
-                             "each deadline spinning instead of asleep, and in that spin a tick at the HIP extrapolated from "
-                             "the last two, its result thrown away; the tick is timed from the end of the wait as in the other rows): "
-                             "its own time, the ticks not warmed because the sleep itself ended past the deadline or "
-                             "WarmGate judged that a warm-up would not fit, and the warm-ups that ran past it (their "
-                             "tick started late by the overrun, which its time does not count):\n\n",
-                             options.warm_spin_us)
-              << "| method | faces | trajectory | tick p50 ns | warm-up p50 ns | warm-up p99 ns | woke past the deadline | "
-                 "skipped, no time | warm-up past the deadline |\n|---|---:|---|---:|---:|---:|---:|---:|---:|\n"
+    std::cout << fmt::format(
+                     "\nThe warmed rows' warm-up (paced, warmed: as the servo loop waits, the last {:.0f} us before "
+                     "each deadline spinning instead of asleep, and in that spin a tick at the HIP extrapolated from "
+                     "the last two, its result thrown away; the tick is timed from the end of the wait as in the other "
+                     "rows): its own time, the ticks not warmed because the sleep itself ended past the deadline or "
+                     "WarmGate judged that a warm-up would not fit, and the warm-ups that ran past it (their "
+                     "tick started late by the overrun, which its time does not count):\n\n",
+                     options.warm_spin_us)
               << warm_rows;
   if (!breakdown.empty())
-    std::cout << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
-                 "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
-                 "segment-triangle tests (the seed's walks included), % of ticks that tracked from a seed (ContactReport::"
-                 "seed_face, whether or not the contact came from it), and % that tracked from the cube of the HIP's "
-                 "expected foot (SurfaceCells) last.\n\n"
-                 "| faces | pacing | trajectory | path | % of ticks | p50 ns | p99 ns | iterations | walk steps | leaves | "
-                 "tests | seeded % | foot-seeded % |\n|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
-              << breakdown;
+    std::cout
+        << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
+           "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
+           "segment-triangle tests (the seed's walks included), % of ticks that tracked from a seed (ContactReport::"
+           "seed_face, whether or not the contact came from it), and % that tracked from the cube of the HIP's "
+           "expected foot (SurfaceCells) last.\n\n"
+        << breakdown;
   if (!slowest.empty())
     std::cout << "\nThe hybrid detector's slowest 0.1 % of ticks per run (at least one; what p99.9 and max are made "
                  "of): how many, the fastest of them, their paths, their mean work as above, the share of them whose "
                  "Algorithm 1 passes (all tracker calls together) reached the tick's budget (tick_iterations), and the "
                  "run's ticks that reached it. A slow tick with little work is the machine (compare empty-tick's "
                  "p99.9), not the detector.\n\n"
-                 "| faces | pacing | trajectory | ticks | from ns | paths | iterations | walk steps | leaves | tests | "
-                 "passes at the budget % | run's ticks at the budget |\n|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|\n"
               << slowest;
   if (options.plot) {
-    const fs::path gp = fs::path(options.out_dir) / "collide.gp";
-    std::ofstream script(gp);
-    script << "set terminal pngcairo size 1000,640\n"
-              "set output '" << (fs::path(options.out_dir) / "collide.png").string() << "'\n"
-              "set logscale xy\nset xlabel 'triangles'\nset ylabel 'ns per tick, slide-fast at 2.5 mm/tick, paced at 1 kHz'\n"
-              "set key outside right\nset grid\n"
-              "set title 'Collision query per tick, paced at 1 kHz with memory traffic: p50 (solid), p99.9 (dashed)'\n";
-    script << "plot ";
-    const char* names[] = {"hybrid", "brute-force", "embree", "grid-scan"};
-    for (int i = 0; i < 4; ++i) {
-      const std::string data = (fs::path(options.out_dir) / "collide.dat").string();
-      // The slide-fast rows (the hardest sliding) of each method, paced.
-      script << fmt::format("'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:5 "
-                            "with linespoints lw 2 lc {2} title '{0} p50', "
-                            "'< awk \"\\$1==\\\"{0}\\\" && \\$3==\\\"paced\\\" && \\$4==\\\"slide-fast\\\"\" {1}' using 2:7 "
-                            "with linespoints dt 2 lc {2} title '{0} p99.9'{3}",
-                            names[i], data, i + 1, i < 3 ? ", " : "\n");
-    }
-    script.close();
-    const int rc = std::system(("gnuplot " + gp.string()).c_str());
+    const fs::path gp(options.plot_script);
+    const std::string data = (fs::path(options.out_dir) / "collide.dat").string();
+    const std::string png = (fs::path(options.out_dir) / "collide.png").string();
+    // The script gets the data and the image on the command line.
+    const std::string command = "gnuplot -e " +
+                                shell_quoted("dat=" + gnuplot_quoted(data) + "; out=" + gnuplot_quoted(png)) + " " +
+                                shell_quoted(gp.string());
+    const int rc = std::system(command.c_str());
     if (rc != 0) std::cerr << "tangible-bench: gnuplot failed (is gnuplot-nox installed?)\n";
   }
   return 0;

@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include "markdown_table.h"
 #include "paced_load.h"
 
 namespace tangible::bench {
@@ -145,8 +146,18 @@ int run_latency_benchmark(const LatencyBenchOptions& o) {
       "thread streams through 512 MB; warmed: paced, the same chain walked first in a spin 100 us before each "
       "deadline, then timed from the deadline\n\n",
       o.back_to_back_chains, o.loads_per_back_to_back_chain, o.loads_per_paced_chain, o.paced_chains);
-  std::cout << "| buffer MiB | pages asked | MiB on huge pages | back to back p50 ns | paced p50 ns | paced p90 ns | "
-               "paced p99 ns | warmed p50 ns | warmed p90 ns |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  const auto right = [](const char* header) { return Column{header, Align::kRight}; };
+  // Printed row by row as the sizes are measured.
+  const MarkdownTable table({right("buffer MiB"),
+                             {"pages asked"},
+                             right("MiB on huge pages"),
+                             right("back to back p50 ns"),
+                             right("paced p50 ns"),
+                             right("paced p90 ns"),
+                             right("paced p99 ns"),
+                             right("warmed p50 ns"),
+                             right("warmed p90 ns")});
+  table.print_header(std::cout);
   for (const double mib : o.sizes_mib) {
     const auto bytes = static_cast<std::size_t>(mib * 1024 * 1024) / kHugePage * kHugePage;
     if (bytes == 0 || bytes / kLine > std::size_t{1} << 32) {
@@ -155,10 +166,11 @@ int run_latency_benchmark(const LatencyBenchOptions& o) {
     }
     for (const bool huge : {false, true}) {
       const ColdLoadCost r = measure_cold_load(bytes, huge, o);
-      std::cout << fmt::format("| {:.0f} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {:.0f} |\n",
-                               double(bytes) / (1 << 20), huge ? "2 MiB" : "4 KiB", r.huge_mib, r.back_to_back_p50,
-                               r.paced_p50, r.paced_p90, r.paced_p99, r.warmed_p50, r.warmed_p90)
-                << std::flush;
+      const auto ns = [](double v) { return fmt::format("{:.0f}", v); };
+      table.print_row(std::cout,
+                      {ns(double(bytes) / (1 << 20)), huge ? "2 MiB" : "4 KiB", ns(r.huge_mib), ns(r.back_to_back_p50),
+                       ns(r.paced_p50), ns(r.paced_p90), ns(r.paced_p99), ns(r.warmed_p50), ns(r.warmed_p90)});
+      std::cout << std::flush;
     }
   }
   std::cout << "\nA paced tick of the collide benchmark divided by the paced p50 at its mesh's size (a 10M-face "

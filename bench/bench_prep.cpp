@@ -22,6 +22,7 @@
 
 #include "assimp_baseline.h"
 #include "bench_inputs.h"
+#include "markdown_table.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/mesh/generate.h"
 #include "tangible/prep/cache.h"
@@ -148,10 +149,14 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
   }
   std::cout << fmt::format("# prep benchmark: base {} ({} faces), {} repetitions, hardware threads {}\n\n",
                            options.base_mesh, base->face_count(), options.repetitions, std::thread::hardware_concurrency());
-  std::cout << "| faces | read Mtri/s | clean Mtri/s | topology Mtri/s | grid Mtri/s | end-to-end Mtri/s | end-to-end s"
-               " | cache load Mtri/s | load speedup | Assimp read Mtri/s | read vs Assimp | model B/tri | peak prep B/tri"
-               " | load RSS B/tri |\n"
-               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  const auto right = [](const char* header) { return Column{header, Align::kRight}; };
+  // Printed row by row as the sizes are measured.
+  const MarkdownTable table({right("faces"), right("read Mtri/s"), right("clean Mtri/s"), right("topology Mtri/s"),
+                             right("grid Mtri/s"), right("end-to-end Mtri/s"), right("end-to-end s"),
+                             right("cache load Mtri/s"), right("load speedup"), right("Assimp read Mtri/s"),
+                             right("read vs Assimp"), right("model B/tri"), right("peak prep B/tri"),
+                             right("load RSS B/tri")});
+  table.print_header(std::cout);
   for (double millions : options.sizes_millions) {
     const auto faces = static_cast<std::uint64_t>(std::llround(millions * 1e6));
     const std::string input = input_path(options.work_dir, faces);
@@ -195,15 +200,18 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
     const double load_s = med(loads, [](const auto& j) { return j["load_s"].template get<double>(); });
     const double assimp_s = options.assimp ? med(assimps, [](const auto& j) { return j["read_s"].template get<double>(); }) : 0;
     const double faces_out = double(preps[0]["faces"].get<std::uint64_t>());
-    std::cout << fmt::format(
-        "| {:.2f}M | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.2f} | {:.1f} | {:.0f}x | {} | {} | {:.0f} | {:.0f} | {:.0f} |\n",
-        n / 1e6, n / read_s / 1e6, n / step("clean") / 1e6, n / step("topology") / 1e6, n / step("grid") / 1e6,
-        n / total_s / 1e6, total_s, faces_out / load_s / 1e6, total_s / load_s,
-        options.assimp ? fmt::format("{:.2f}", n / assimp_s / 1e6) : "-",
-        options.assimp ? fmt::format("{:.1f}x", assimp_s / read_s) : "-",
-        preps[0]["model_bytes"].get<double>() / faces_out,
-        med(preps, [](const auto& j) { return j["peak_rss"].template get<double>(); }) / n,
-        med(loads, [](const auto& j) { return j["peak_rss"].template get<double>(); }) / faces_out);
+    const auto f1 = [](double v) { return fmt::format("{:.1f}", v); };
+    const auto f2 = [](double v) { return fmt::format("{:.2f}", v); };
+    const auto f0 = [](double v) { return fmt::format("{:.0f}", v); };
+    table.print_row(std::cout,
+                    {fmt::format("{:.2f}M", n / 1e6), f1(n / read_s / 1e6), f1(n / step("clean") / 1e6),
+                     f1(n / step("topology") / 1e6), f1(n / step("grid") / 1e6), f2(n / total_s / 1e6), f2(total_s),
+                     f1(faces_out / load_s / 1e6), fmt::format("{:.0f}x", total_s / load_s),
+                     options.assimp ? f2(n / assimp_s / 1e6) : "-",
+                     options.assimp ? fmt::format("{:.1f}x", assimp_s / read_s) : "-",
+                     f0(preps[0]["model_bytes"].get<double>() / faces_out),
+                     f0(med(preps, [](const auto& j) { return j["peak_rss"].template get<double>(); }) / n),
+                     f0(med(loads, [](const auto& j) { return j["peak_rss"].template get<double>(); }) / faces_out)});
     std::cout.flush();
     if (!options.keep_files) {
       fs::remove(cache);

@@ -11,13 +11,14 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "bench_inputs.h"
+#include "markdown_table.h"
 #include "tangible/collision/contact_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "tangible/haptics/force_model.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/haptic_model.h"
 #include "tangible/sample/make_sample.h"
-#include "bench_inputs.h"
 #include "trajectories.h"
 
 namespace tangible::bench {
@@ -212,7 +213,29 @@ int run_stress_benchmark(const StressBenchOptions& options) {
       "runs them (1 ms ticks), every tick judged by PopThroughOracle::check_path (the proxy's path enters no face "
       "from its front and ends behind it); presets: {}\n\n",
       options.ticks, options.seed, fmt::join(options.presets, ", "));
-  std::vector<std::string> rows, slide_rows, worst, targets;
+  const auto right = [](const char* header) { return Column{header, Align::kRight}; };
+  MarkdownTable rows({{"mesh"},
+                      {"preset"},
+                      {"trajectory"},
+                      right("ticks"),
+                      right("contact ticks"),
+                      right("pop-throughs"),
+                      right("NaN forces"),
+                      right("max HIP mm/tick"),
+                      right("max depth mm"),
+                      right("proxy steps within bound %"),
+                      right("p50 ns"),
+                      right("p99 ns")});
+  MarkdownTable slide_rows({{"mesh"},
+                            {"preset"},
+                            right("ticks"),
+                            right("within bound %"),
+                            right("proxy step p50 / p99 / p99.9 / max"),
+                            right("HIP step p50 / p99.9"),
+                            right("spring step / (k HIP step) p99 / p99.9"),
+                            right("max spring step sliding N"),
+                            right("turn deg/mm p50 / p99")});
+  std::vector<std::string> worst, targets;
   std::vector<PopRecord> pops;
   for (const std::string& name : options.presets) {
     ForceParams probe;
@@ -266,11 +289,20 @@ int run_stress_benchmark(const StressBenchOptions& options) {
         const std::size_t before = pops.size();
         const KindStats s = run_one(*model, oracle, t, params, options.sliding_mm_per_tick, slide, pops);
         for (std::size_t i = before; i < pops.size(); ++i) pops[i].kind = label + " " + preset + " " + pops[i].kind;
-        rows.push_back(fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.0f} | {:.0f} |",
-                                   label, preset, s.kind, s.ticks, s.contact_ticks, s.pop_throughs, s.nan_forces,
-                                   s.max_hip_mm_per_tick, s.max_depth_mm, s.within_percent(), percentile(s.ns, 0.5),
-                                   percentile(s.ns, 0.99)));
-        std::cerr << rows.back() << "\n";
+        std::vector<std::string> row = {label,
+                                        preset,
+                                        s.kind,
+                                        fmt::format("{}", s.ticks),
+                                        fmt::format("{}", s.contact_ticks),
+                                        fmt::format("{}", s.pop_throughs),
+                                        fmt::format("{}", s.nan_forces),
+                                        fmt::format("{:.1f}", s.max_hip_mm_per_tick),
+                                        fmt::format("{:.1f}", s.max_depth_mm),
+                                        fmt::format("{:.2f}", s.within_percent()),
+                                        fmt::format("{:.0f}", percentile(s.ns, 0.5)),
+                                        fmt::format("{:.0f}", percentile(s.ns, 0.99))};
+        rows.print_row(std::cerr, row);  // progress
+        rows.add_row(std::move(row));
         total.ticks += s.ticks;
         total.contact_ticks += s.contact_ticks;
         total.pop_throughs += s.pop_throughs;
@@ -282,21 +314,25 @@ int run_stress_benchmark(const StressBenchOptions& options) {
         all_ns.insert(all_ns.end(), s.ns.begin(), s.ns.end());
       }
       std::sort(all_ns.begin(), all_ns.end());
-      rows.push_back(fmt::format(
-          "| **{}** | **{}** | **all** | {} | {} | {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.0f} | {:.0f} |", label, preset,
-          total.ticks, total.contact_ticks, total.pop_throughs, total.nan_forces, total.max_hip_mm_per_tick,
-          total.max_depth_mm, total.within_percent(), percentile(all_ns, 0.5), percentile(all_ns, 0.99)));
+      rows.add_row({fmt::format("**{}**", label), fmt::format("**{}**", preset), "**all**",
+                    fmt::format("{}", total.ticks), fmt::format("{}", total.contact_ticks),
+                    fmt::format("{}", total.pop_throughs), fmt::format("{}", total.nan_forces),
+                    fmt::format("{:.1f}", total.max_hip_mm_per_tick), fmt::format("{:.1f}", total.max_depth_mm),
+                    fmt::format("{:.2f}", total.within_percent()), fmt::format("{:.0f}", percentile(all_ns, 0.5)),
+                    fmt::format("{:.0f}", percentile(all_ns, 0.99))});
       for (auto* v : {&slide.proxy_edges, &slide.hip_edges, &slide.spring_ratio, &slide.turn_deg_per_mm})
         std::sort(v->begin(), v->end());
       const double within = total.within_percent();
-      slide_rows.push_back(fmt::format(
-          "| {} | {} | {} | {:.3f} | {:.3f} / {:.3f} / {:.3f} / {:.2f} | {:.3f} / {:.3f} | {:.2f} / {:.2f} | {:.3f} | "
-          "{:.2f} / {:.2f} |",
-          label, preset, total.both_contact, within, percentile(slide.proxy_edges, 0.5),
-          percentile(slide.proxy_edges, 0.99), percentile(slide.proxy_edges, 0.999),
-          slide.proxy_edges.empty() ? 0.0f : slide.proxy_edges.back(), percentile(slide.hip_edges, 0.5),
-          percentile(slide.hip_edges, 0.999), percentile(slide.spring_ratio, 0.99), percentile(slide.spring_ratio, 0.999),
-          slide.max_unlimited_step_N, percentile(slide.turn_deg_per_mm, 0.5), percentile(slide.turn_deg_per_mm, 0.99)));
+      slide_rows.add_row(
+          {label, preset, fmt::format("{}", total.both_contact), fmt::format("{:.3f}", within),
+           fmt::format("{:.3f} / {:.3f} / {:.3f} / {:.2f}", percentile(slide.proxy_edges, 0.5),
+                       percentile(slide.proxy_edges, 0.99), percentile(slide.proxy_edges, 0.999),
+                       slide.proxy_edges.empty() ? 0.0f : slide.proxy_edges.back()),
+           fmt::format("{:.3f} / {:.3f}", percentile(slide.hip_edges, 0.5), percentile(slide.hip_edges, 0.999)),
+           fmt::format("{:.2f} / {:.2f}", percentile(slide.spring_ratio, 0.99), percentile(slide.spring_ratio, 0.999)),
+           fmt::format("{:.3f}", slide.max_unlimited_step_N),
+           fmt::format("{:.2f} / {:.2f}", percentile(slide.turn_deg_per_mm, 0.5),
+                       percentile(slide.turn_deg_per_mm, 0.99))});
       const ProxyStepRecord& w = slide.worst;
       if (!w.kind.empty())
         worst.push_back(fmt::format(
@@ -313,19 +349,14 @@ int run_stress_benchmark(const StressBenchOptions& options) {
       }
     }
   }
-  std::cout << "\n| mesh | preset | trajectory | ticks | contact ticks | pop-throughs | NaN forces | max HIP mm/tick | "
-               "max depth mm | proxy steps within bound % | p50 ns | p99 ns |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string& r : rows) std::cout << r << "\n";
+  std::cout << "\n" << rows;
   std::cout << "\nTicks in contact on both sides, all trajectories: the share whose proxy step is at most 1.5 x the "
                "HIP's step + 0.05 median edge (target: 99.9 % for the god-object presets), proxy and HIP steps in "
                "median edges, the spring's step before the rate limit over k x the HIP's step (HIP steps over 1e-3 "
                "edge), the largest such step while the HIP moved under "
             << options.sliding_mm_per_tick
             << " mm, and the force's turn per mm of HIP motion where both ticks' faces lie within 10 degrees.\n\n"
-               "| mesh | preset | ticks | within bound % | proxy step p50 / p99 / p99.9 / max | HIP step p50 / p99.9 | "
-               "spring step / (k HIP step) p99 / p99.9 | max spring step sliding N | turn deg/mm p50 / p99 |\n"
-               "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string& r : slide_rows) std::cout << r << "\n";
+            << slide_rows;
   std::cout << "\nTick cost: ContactDetector::detect + ForceModel::compute, steady_clock around both (the oracle is "
                "not counted). The paper preset can pop through (it is the paper's HIP criterion); the run fails on a "
                "pop-through or a NaN force of a god-object preset.\n";

@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--warm-spin-us", collide.warm_spin_us,
                           "Warmed rows: spin this long before each deadline and warm the method there (0: no warmed rows)");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
+  collide_cmd->add_option("--plot-script", collide.plot_script, "The gnuplot script that draws collide.png")
+      ->capture_default_str();
   collide_cmd->add_flag("--huge-pages", collide.huge_pages,
                         "Load each model's cache into memory on transparent huge pages instead of mapping it");
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
@@ -72,16 +74,38 @@ int main(int argc, char** argv) {
 
   ServoBenchOptions servo;
   servo.base_mesh = prep.base_mesh;
-  CLI::App* servo_cmd = app.add_subcommand("servo", "1 kHz loop quality on a large mesh while other threads load both cores");
-  servo_cmd->add_option("--model", servo.model_path, "A .tgc or mesh (default: the subdivided shared mesh)");
+  CLI::App* servo_cmd = app.add_subcommand(
+      "servo", "1 kHz loop quality on a large mesh against a bare timer thread in the same run, with and without load");
+  servo_cmd->option_defaults()->always_capture_default();  // every option's help shows its default
+  servo_cmd->add_option("--model", servo.model_path, "A .tgc or mesh (empty: the subdivided shared mesh)");
   servo_cmd->add_option("--base", servo.base_mesh, "Real mesh to subdivide");
   servo_cmd->add_option("--millions", servo.millions, "Triangles of the subdivided mesh, in millions");
   servo_cmd->add_option("--work-dir", servo.work_dir, "Where the generated inputs and caches go");
-  servo_cmd->add_option("--seconds", servo.seconds, "Length of the loop run");
-  servo_cmd->add_option("--baseline-seconds", servo.baseline_seconds, "Length of the bare timer run");
-  servo_cmd->add_option("--load-threads", servo.load_threads, "Memory-streaming threads (-1: one per core)");
-  servo_cmd->add_option("--trace", servo.trace_path, "Write the loop's TRACE.csv here");
-  servo_cmd->add_flag("!--no-warm", servo.warm_detector, "No detector warm-up in the spin before each deadline");
+  servo_cmd->add_option("--seconds", servo.seconds, "Run time per arm (bare timer, loop, loop + render traffic), s");
+  servo_cmd->add_option("--block-seconds", servo.block_seconds,
+                        "Length of one block, s (the arms and load conditions take turns by block; rounded so that "
+                        "each arm gets --seconds)");
+  servo_cmd
+      ->add_option("--load-threads", servo.load_threads,
+                   "Memory-streaming threads of the render-traffic arm (-1: one per core)")
+      ->check(CLI::Range(-1, 256));
+  servo_cmd->add_option("--load-mib", servo.load_mib, "Buffer each memory-streaming thread sweeps, MiB")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 16));
+  servo_cmd
+      ->add_option("--cpu-load-threads", servo.cpu_load_threads,
+                   "Busy arithmetic threads in the CPU-loaded blocks (-1: one per core)")
+      ->check(CLI::Range(-1, 256));
+  servo_cmd->add_flag(
+      "!--no-realtime", servo.realtime,
+      "Normal scheduling for the servo and bare timer threads instead of SCHED_FIFO (default: SCHED_FIFO)");
+  servo_cmd->add_option("--cpu", servo.cpu, "Pin the servo and bare timer threads to this CPU (-1: no pinning)")
+      ->check(CLI::Range(-1, 1023));
+  servo_cmd->add_option("--trace", servo.trace_path,
+                        "Write each loop block's TRACE.csv here, the block, arm and load inserted before the "
+                        "extension (empty: none)");
+  servo_cmd->add_option("--seed", servo.seed, "Random seed of the strike positions");
+  servo_cmd->add_flag("!--no-warm", servo.warm_detector,
+                      "No detector warm-up in the spin before each deadline (default: warm-up on)");
   servo_cmd->callback([&] { exit_code = run_servo_benchmark(servo); });
 
   StressBenchOptions stress;
@@ -110,6 +134,11 @@ int main(int argc, char** argv) {
   c3->add_option("input", a)->required();
   c3->callback([&] { exit_code = child_assimp_one(a); });
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and the like exit 0; a bad command line exits 2, as bad input does in every benchmark.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   return exit_code;
 }
