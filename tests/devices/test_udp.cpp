@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "haptics_fixtures.h"
+#include "../haptics/haptics_fixtures.h"
 #include "tangible/devices/udp_device.h"
 #include "tangible/haptics/servo_loop.h"
 

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "collision_fixtures.h"
+#include "../collision/collision_fixtures.h"
 #include "tangible/mesh/generate.h"
 
 namespace tangible {

@@ -63,6 +63,34 @@ TEST(TrajectoryCsv, EmptyFileAndHeaderOnlyAreErrors) {
   EXPECT_EQ(error_of("t_ms,x,y,z\n"), "T.csv: line 2: no samples after the header");
 }
 
+TEST(TrajectoryWarnings, TimesThatLookLikeSecondsAreNamed) {
+  Trajectory seconds, millis;
+  for (int i = 0; i <= 2000; ++i) {  // 2 s at 1 kHz, written in seconds, then in milliseconds
+    seconds.t_ms.push_back(i * 0.001);
+    millis.t_ms.push_back(i * 1.0);
+    seconds.points.emplace_back(0.0f, 0.0f, 0.0f);
+    millis.points.emplace_back(0.0f, 0.0f, 0.0f);
+  }
+  const std::vector<std::string> said = trajectory_warnings(seconds, "press.csv", false);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0], "press.csv: the times look like seconds: 2001 samples over 2 ms, one every 0.001 ms; "
+                     "t_ms is in milliseconds");
+  EXPECT_TRUE(trajectory_warnings(millis, "press.csv", true).empty());
+}
+
+TEST(TrajectoryWarnings, ATraceOverOneGigabyteIsAnnounced) {
+  Trajectory t;
+  t.t_ms = {0.0, 3.0 * 3600 * 1000};  // three hours
+  t.points = {Vec3f::Zero(), Vec3f::Zero()};
+  EXPECT_TRUE(trajectory_warnings(t, "long.csv", false).empty());
+  const std::vector<std::string> said = trajectory_warnings(t, "long.csv", true);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0].find("long.csv: the trace of this trajectory would be about "), 0u) << said[0];
+  EXPECT_NE(said[0].find(" GB (10800001 ticks at 1 kHz)"), std::string::npos) << said[0];
+  t.t_ms = {0.0, 60.0 * 1000};  // a minute: no warning
+  EXPECT_TRUE(trajectory_warnings(t, "short.csv", true).empty());
+}
+
 TEST(TrajectoryCsv, MissingFileNamesThePath) {
   Expected<Trajectory> t = read_trajectory_csv("/nonexistent/T.csv");
   ASSERT_FALSE(t);

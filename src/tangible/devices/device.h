@@ -65,6 +65,23 @@ class Device {
   virtual void write(const DeviceCommand& command) noexcept = 0;
 
   virtual DeviceStats stats() const noexcept { return {}; }
+
+  // A device that plays a script (the sim) ends by itself, and says so once it has: a run
+  // without --seconds then stops there instead of waiting for Ctrl-C. Any thread.
+  virtual bool ends_by_itself() const noexcept { return false; }
+  virtual bool finished() const noexcept { return false; }
+
+  // A network device names its protocol ("udp"; empty for the others): stats() then counts its
+  // packets, and a run in which not one state arrived has failed, for which no_state_hint()
+  // says what should have been sending. Any thread.
+  virtual std::string network_protocol() const { return {}; }
+  virtual std::string no_state_hint() const { return {}; }
+
+  // A device that has stopped working (a fault, a lost link) says so (any thread); condition()
+  // then says why, and while it works, what it waits for (calibration, warm motors). Empty
+  // when all is well. Control thread.
+  virtual bool failed() const noexcept { return false; }
+  virtual std::string condition() const { return {}; }
 };
 
 }  // namespace tangible

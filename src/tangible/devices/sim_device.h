@@ -71,7 +71,8 @@ class SimDevice final : public Device {
   DeviceStats stats() const noexcept override;
 
   // The script has been played to its end (any thread).
-  bool finished() const noexcept { return finished_.load(std::memory_order_acquire); }
+  bool ends_by_itself() const noexcept override { return true; }
+  bool finished() const noexcept override { return finished_.load(std::memory_order_acquire); }
   double script_duration_ms() const noexcept { return options_.script.duration_ms(); }
   // Servo thread, or after the loop stopped.
   const SimHand& hand() const noexcept { return hand_; }

@@ -236,6 +236,12 @@ DeviceStats UdpDevice::stats() const noexcept {
   return s;
 }
 
+std::string UdpDevice::no_state_hint() const {
+  const std::string port = std::to_string(bound_port_);
+  return "is the bridge (or tangible-device-sim --port " + port + ") running and sending to " + options_.bind_address +
+         ":" + port + "?";
+}
+
 UdpDeviceEndpoint::~UdpDeviceEndpoint() {
   if (fd_ >= 0) ::close(fd_);
 }

@@ -39,6 +39,8 @@ class UdpDevice final : public Device {
   void read(DeviceState& out) noexcept override;
   void write(const DeviceCommand& command) noexcept override;
   DeviceStats stats() const noexcept override;
+  std::string network_protocol() const override { return "udp"; }
+  std::string no_state_hint() const override;
 
   std::uint16_t port() const noexcept { return bound_port_; }  // after open()
   bool peer_known() const noexcept { return peer_known_.load(std::memory_order_acquire); }
