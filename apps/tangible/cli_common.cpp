@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "tangible/io/text_scan.h"
@@ -26,6 +27,21 @@ int fail(const Error& error) {
   std::cerr << "tangible: " << error.message() << "\n";
   return kExitBadInput;
 }
+
+Status check_output_path(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return Error{path, {}, flag + ": is a folder; give a file name"};
+  const fs::path folder = fs::path(path).parent_path();
+  if (!folder.empty() && !fs::is_directory(folder, ec))
+    return Error{path, {}, flag + ": the folder " + folder.string() + " does not exist"};
+  if (::access(folder.empty() ? "." : folder.c_str(), W_OK) != 0)
+    return Error{path, {}, flag + ": the folder " + (folder.empty() ? std::string(".") : folder.string()) +
+                               " is not writable"};
+  return {};
+}
+
+bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
 void print_json(const nlohmann::json& object) { std::cout << object.dump(2) << std::endl; }
 
@@ -82,7 +98,7 @@ nlohmann::json prep_report_json(const PrepReport& r, const HapticModel& model) {
 }
 
 ProgressLine::ProgressLine(bool enabled, int total_steps)
-    : enabled_(enabled && ::isatty(STDERR_FILENO) == 1), total_steps_(total_steps) {
+    : enabled_(enabled && stderr_is_terminal()), total_steps_(total_steps) {
   if (enabled_) thread_ = std::thread([this] { run(); });
 }
 

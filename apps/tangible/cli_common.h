@@ -27,6 +27,15 @@ inline constexpr int kExitBadInput = 2;
 // Prints "tangible: <message>" on stderr and returns kExitBadInput.
 int fail(const Error& error);
 
+// The one failure path of every verb: its work's error as one line on stderr (exit 2), or its
+// summary handed to `print` (exit 0).
+template <typename Summary, typename Print>
+int report(const Expected<Summary>& result, Print&& print) {
+  if (!result) return fail(result.error());
+  print(*result);
+  return kExitOk;
+}
+
 // --preset: its help and the parameters it names (the CLI checks the name is one of them).
 inline constexpr const char* kPresetHelp =
     "Collision response and force: god-object (the proxy never passes through the surface), smooth (the "
@@ -36,6 +45,13 @@ ForceParams preset_params(const std::string& name);
 
 // `--size WxH`: whole numbers from `min_side` to 16384 (photos, frames, windows).
 Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side);
+
+// Checks before any work that `path` can be written: its folder exists and is a folder, and
+// `path` is not a folder itself. The error names the flag and the path.
+Status check_output_path(const std::string& path, const std::string& flag);
+
+// Whether stderr is a terminal: progress redrawn with '\r' only then, else one line per step.
+bool stderr_is_terminal();
 
 // Prints exactly one JSON object on stdout.
 void print_json(const nlohmann::json& object);

@@ -1,5 +1,8 @@
 #include "device_spec.h"
 
+#include <iostream>
+
+#include "tangible/devices/dhd_device.h"
 #include "tangible/devices/mouse_device.h"
 #include "tangible/devices/openhaptics_device.h"
 #include "tangible/devices/sim_device.h"
@@ -8,7 +11,8 @@
 
 namespace tangible::cli {
 
-Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const DeviceMapping& mapping, DeviceUse use) {
+Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const DeviceMapping& mapping, DeviceUse use,
+                                              bool writes_trace) {
   if (spec == "mouse") {
     if (use == DeviceUse::kHeadless) return make_error("--device mouse needs the viewer's window (tangible view)");
     return std::unique_ptr<Device>(std::make_unique<MouseDevice>());
@@ -17,6 +21,7 @@ Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const Dev
     const std::string path = spec.substr(4);
     Expected<Trajectory> t = read_trajectory_csv(path);
     if (!t) return t.error();
+    for (const std::string& w : trajectory_warnings(*t, path, writes_trace)) std::cerr << "tangible: warning: " << w << "\n";
     SimDeviceOptions options;
     options.script = std::move(*t);
     if (options.script.frame == TrajectoryFrame::kWorld) {  // world units: through the view's mapping
@@ -42,8 +47,9 @@ Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const Dev
     return std::unique_ptr<Device>(std::make_unique<UdpDevice>(options));
   }
   if (spec == "openhaptics") return std::unique_ptr<Device>(std::make_unique<OpenHapticsDevice>());
+  if (spec == "dhd") return std::unique_ptr<Device>(std::make_unique<DhdDevice>());
   return make_error("--device " + spec + std::string(": expected ") + (use == DeviceUse::kWindow ? "mouse, " : "") +
-                    "sim:TRAJECTORY.csv, udp:PORT or openhaptics");
+                    "sim:TRAJECTORY.csv, udp:PORT, openhaptics or dhd");
 }
 
 }  // namespace tangible::cli

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   CLI::App app{"tangible: makes photographs of real scenes touchable with a haptic device"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "tangible 0.1.0");
+  app.option_defaults()->always_capture_default();  // every --help shows each option's default
+  app.footer("Example: tangible make-sample sample && tangible view sample\n`tangible VERB --help` for each verb.");
   int exit_code = kExitOk;
   register_info(app, exit_code);
   register_prep(app, exit_code);

@@ -8,81 +8,96 @@
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/cache.h"
 #include "tangible/scene/scene.h"
+#include "verbs.h"
 
 namespace tangible::cli {
+namespace {
+
+nlohmann::json bbox_json(const Vec3f& p) { return {p.x(), p.y(), p.z()}; }
+
+// A .tgc cache: its counts, bounding box and the report of the preprocessing that made it.
+Expected<nlohmann::json> cache_info(const std::string& path) {
+  Expected<HapticModel> model = load_cache(path);
+  if (!model) return model.error();
+  return nlohmann::json{{"file", path},
+                        {"kind", "cache"},
+                        {"vertices", model->mesh.vertex_count()},
+                        {"faces", model->mesh.face_count()},
+                        {"edges", model->mesh.edge_count()},
+                        {"bbox_min", bbox_json(model->mesh.bbox_min())},
+                        {"bbox_max", bbox_json(model->mesh.bbox_max())},
+                        {"prep", prep_report_json(model->report, *model)}};
+}
+
+// A PLY or OBJ mesh as read: its counts and bounding box (zero for a mesh without vertices).
+Expected<nlohmann::json> mesh_info(const std::string& path) {
+  Expected<TriangleMesh> mesh = read_mesh(path);
+  if (!mesh) return mesh.error();
+  Vec3f lo = Vec3f::Constant(0), hi = lo;
+  if (mesh->vertex_count() > 0) lo = hi = mesh->position(0);
+  for (std::uint32_t v = 1; v < mesh->vertex_count(); ++v) {
+    lo = lo.cwiseMin(mesh->position(v));
+    hi = hi.cwiseMax(mesh->position(v));
+  }
+  return nlohmann::json{{"file", path},
+                        {"kind", "mesh"},
+                        {"vertices", mesh->vertex_count()},
+                        {"faces", mesh->face_count()},
+                        {"bbox_min", bbox_json(lo)},
+                        {"bbox_max", bbox_json(hi)}};
+}
+
+// "FILE (mesh): V vertices, F faces[, E edges]" and the bounding box, on stdout.
+void print_mesh_info(const nlohmann::json& out) {
+  std::cout << fmt::format("{} ({}): {} vertices, {} faces", out["file"].get<std::string>(),
+                           out["kind"].get<std::string>(), out["vertices"].get<std::uint32_t>(),
+                           out["faces"].get<std::uint32_t>());
+  if (out.contains("edges")) std::cout << fmt::format(", {} edges", out["edges"].get<std::uint32_t>());
+  std::cout << fmt::format("\n  bbox [{}, {}, {}] .. [{}, {}, {}]\n", out["bbox_min"][0].get<float>(),
+                           out["bbox_min"][1].get<float>(), out["bbox_min"][2].get<float>(),
+                           out["bbox_max"][0].get<float>(), out["bbox_max"][1].get<float>(),
+                           out["bbox_max"][2].get<float>());
+}
+
+// The summary, on stdout: one JSON object with --json, else text.
+void print_info(const InfoSummary& summary, bool json) {
+  if (json) {
+    print_json(summary.info);
+  } else if (summary.scene) {
+    print_scene_info(summary.info, std::cout);
+  } else {
+    print_mesh_info(summary.info);
+  }
+}
+
+}  // namespace
+
+// A scene folder (its views, cameras and mesh), else a cache or a mesh by its contents.
+Expected<InfoSummary> run_info(const InfoArgs& args) {
+  if (is_scene_folder(args.input)) {
+    SceneLoadOptions options;
+    options.require_images = false;
+    options.note_missing_photos = true;  // info is where a user learns where the photos were looked for
+    options.image_dir = args.images;
+    Expected<Scene> scene = load_scene(args.input, options);
+    if (!scene) return scene.error();
+    return InfoSummary{true, scene_info_json(*scene)};
+  }
+  if (!args.images.empty()) return Error{args.input, {}, "--images needs a scene folder"};
+  Expected<nlohmann::json> info = is_cache_file(args.input) ? cache_info(args.input) : mesh_info(args.input);
+  if (!info) return info.error();
+  return InfoSummary{false, std::move(*info)};
+}
 
 void register_info(CLI::App& app, int& exit_code) {
-  struct Args {
-    std::string input;
-    bool json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<InfoArgs>();
   CLI::App* verb = app.add_subcommand("info", "Views of a scene (MVE folder or COLMAP model), or counts and bounding box of a mesh or .tgc cache");
+  verb->footer("Example: tangible info sample && tangible info sample/surface-sample.ply --json");
   verb->add_option("FILE", args->input, "Scene folder, mesh or cache")->required();
+  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    if (is_scene_folder(args->input)) {
-      SceneLoadOptions options;
-      options.require_images = false;
-      Expected<Scene> scene = load_scene(args->input, options);
-      if (!scene) {
-        exit_code = fail(scene.error());
-        return;
-      }
-      const nlohmann::json info = scene_info_json(*scene);
-      if (args->json) {
-        print_json(info);
-      } else {
-        print_scene_info(info, std::cerr);
-      }
-      return;
-    }
-    nlohmann::json out;
-    if (is_cache_file(args->input)) {
-      Expected<HapticModel> model = load_cache(args->input);
-      if (!model) {
-        exit_code = fail(model.error());
-        return;
-      }
-      const Vec3f lo = model->mesh.bbox_min(), hi = model->mesh.bbox_max();
-      out = {{"file", args->input},
-             {"kind", "cache"},
-             {"vertices", model->mesh.vertex_count()},
-             {"faces", model->mesh.face_count()},
-             {"edges", model->mesh.edge_count()},
-             {"bbox_min", {lo.x(), lo.y(), lo.z()}},
-             {"bbox_max", {hi.x(), hi.y(), hi.z()}},
-             {"prep", prep_report_json(model->report, *model)}};
-    } else {
-      Expected<TriangleMesh> mesh = read_mesh(args->input);
-      if (!mesh) {
-        exit_code = fail(mesh.error());
-        return;
-      }
-      Vec3f lo = Vec3f::Constant(0), hi = lo;
-      if (mesh->vertex_count() > 0) lo = hi = mesh->position(0);
-      for (std::uint32_t v = 1; v < mesh->vertex_count(); ++v) {
-        lo = lo.cwiseMin(mesh->position(v));
-        hi = hi.cwiseMax(mesh->position(v));
-      }
-      out = {{"file", args->input},
-             {"kind", "mesh"},
-             {"vertices", mesh->vertex_count()},
-             {"faces", mesh->face_count()},
-             {"bbox_min", {lo.x(), lo.y(), lo.z()}},
-             {"bbox_max", {hi.x(), hi.y(), hi.z()}}};
-    }
-    if (args->json) {
-      print_json(out);
-    } else {
-      std::cerr << fmt::format("{} ({}): {} vertices, {} faces", args->input, out["kind"].get<std::string>(),
-                               out["vertices"].get<std::uint32_t>(), out["faces"].get<std::uint32_t>());
-      if (out.contains("edges")) std::cerr << fmt::format(", {} edges", out["edges"].get<std::uint32_t>());
-      std::cerr << fmt::format("\n  bbox [{}, {}, {}] .. [{}, {}, {}]\n", out["bbox_min"][0].get<float>(),
-                               out["bbox_min"][1].get<float>(), out["bbox_min"][2].get<float>(),
-                               out["bbox_max"][0].get<float>(), out["bbox_max"][1].get<float>(),
-                               out["bbox_max"][2].get<float>());
-    }
+    exit_code = report(run_info(*args), [&args](const InfoSummary& s) { print_info(s, args->json); });
   });
 }
 

@@ -59,15 +59,110 @@ Expected<std::vector<Vec3d>> read_points_csv(const std::string& path) {
   return points;
 }
 
+struct ProjectArgs {
+  std::string scene, view, points, out, image_size;
+  bool undistorted = false, json = false;
+};
+
+// The projected rows (as CSV, and as JSON rows where --json prints them) and their view.
+struct ProjectSummary {
+  std::uint32_t view_id = 0;
+  std::string view_name;
+  std::uint32_t width = 0, height = 0;
+  bool undistorted = false;  // pixels of the undistorted photo (asked for, or the lens has no distortion)
+  std::size_t points = 0, visible = 0;
+  std::string csv;           // u,v,depth,visible
+  nlohmann::json rows = nlohmann::json::array();
+  std::string out;           // --out, or empty: the CSV goes to stdout
+  std::vector<std::string> warnings;
+};
+
+// The scene's registered view named by --view.
+Expected<std::uint32_t> find_registered_view(const Scene& scene, const ProjectArgs& args) {
+  const std::uint32_t index = find_view(scene, args.view);
+  if (index == kInvalidId || !scene.views[index].registered) {
+    return Error{args.scene, {},
+                 "no registered view with id or name " + io_detail::quoted(args.view) + " (tangible info lists them)"};
+  }
+  return index;
+}
+
+// Each point's pixel (distorted, unless --undistorted or behind the camera), depth and
+// whether the photo shows it.
+void project_points(const View& view, const std::vector<Vec3d>& points, const ProjectArgs& args, ProjectSummary& s) {
+  const ViewCamera camera = ViewCamera::of_photo(view);
+  s.csv = "u,v,depth,visible\n";
+  for (const Vec3d& p : points) {
+    const Vec3d c = camera.camera_from_world(p);
+    Eigen::Vector2d px = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (c.z() != 0) px = args.undistorted || c.z() < 0 ? camera.ideal_pixel_from_camera(c) : camera.pixel_from_camera(c);
+    const bool visible = c.z() > 0 && camera.in_image(px);
+    s.visible += visible ? 1 : 0;
+    s.csv += fmt::format("{:.4f},{:.4f},{:.9g},{}\n", px.x(), px.y(), c.z(), visible ? 1 : 0);
+    if (args.json && args.out.empty()) s.rows.push_back({px.x(), px.y(), c.z(), visible});
+  }
+  s.points = points.size();
+}
+
+// Loads the scene's cameras and the points, projects them and writes --out.
+Expected<ProjectSummary> run_project(const ProjectArgs& args) {
+  SceneLoadOptions options;
+  options.require_images = false;
+  options.find_mesh = false;
+  options.load_points = false;
+  Expected<Scene> scene = load_scene_with_image_size(args.scene, args.image_size, options);
+  if (!scene) return scene.error();
+  Expected<std::uint32_t> index = find_registered_view(*scene, args);
+  if (!index) return index.error();
+  Expected<std::vector<Vec3d>> points = read_points_csv(args.points);
+  if (!points) return points.error();
+  const View& view = scene->views[*index];
+  ProjectSummary s;
+  project_points(view, *points, args, s);
+  if (!args.out.empty()) {
+    Status written = write_file_atomic(args.out, [&s](FileWriter& w) {
+      w.write(s.csv);
+      return Status{};
+    });
+    if (!written) return written.error();
+  }
+  s.view_id = view.id;
+  s.view_name = view.name;
+  s.width = view.camera.width;
+  s.height = view.camera.height;
+  s.undistorted = args.undistorted || !view.camera.has_distortion();
+  s.out = args.out;
+  s.warnings = scene->warnings;
+  return s;
+}
+
+// The scene's warnings, then one JSON object on stdout with --json, else the CSV on stdout
+// (without --out) and a line on stderr.
+void print_project(const ProjectSummary& s, bool json) {
+  for (const std::string& w : s.warnings) std::cerr << "tangible: warning: " << w << "\n";
+  if (json) {
+    nlohmann::json out = {{"view", {{"id", s.view_id}, {"name", s.view_name}}},
+                          {"width", s.width},
+                          {"height", s.height},
+                          {"points", s.points},
+                          {"visible", s.visible},
+                          {"undistorted", s.undistorted},
+                          {"out", s.out.empty() ? nlohmann::json() : nlohmann::json(s.out)}};
+    if (s.out.empty()) out["rows"] = s.rows;
+    print_json(out);
+    return;
+  }
+  if (s.out.empty()) std::cout << s.csv;
+  std::cerr << fmt::format("view {} ({}): {} points, {} visible in the {}x{} photo{}\n", s.view_id, s.view_name,
+                           s.points, s.visible, s.width, s.height, s.out.empty() ? "" : "; wrote " + s.out);
+}
+
 }  // namespace
 
 void register_project(CLI::App& app, int& exit_code) {
-  struct Args {
-    std::string scene, view, points, out, image_size;
-    bool undistorted = false, json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<ProjectArgs>();
   CLI::App* verb = app.add_subcommand("project", "Project world points (x,y,z CSV) into a view's photo: u,v,depth,visible");
+  verb->footer("Example: tangible project sample --view 0 --points points.csv --out pixels.csv");
   verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
   verb->add_option("--view", args->view, "View id or photo name")->required();
   verb->add_option("--points", args->points, "CSV of world points x,y,z")->required();
@@ -77,67 +172,7 @@ void register_project(CLI::App& app, int& exit_code) {
   verb->add_option("--image-size", args->image_size, "WxH to calibrate MVE views whose photo is absent");
   verb->add_flag("--json", args->json, "Print a summary as one JSON object on stdout (with the rows when there is no --out)");
   verb->callback([args, &exit_code] {
-    SceneLoadOptions options;
-    options.require_images = false;
-    options.find_mesh = false;
-    options.load_points = false;
-    Expected<Scene> scene = load_scene_with_image_size(args->scene, args->image_size, options);
-    if (!scene) {
-      exit_code = fail(scene.error());
-      return;
-    }
-    const std::uint32_t index = find_view(*scene, args->view);
-    if (index == kInvalidId || !scene->views[index].registered) {
-      exit_code = fail(Error{args->scene, {},
-                             "no registered view with id or name " + io_detail::quoted(args->view) + " (tangible info lists them)"});
-      return;
-    }
-    Expected<std::vector<Vec3d>> points = read_points_csv(args->points);
-    if (!points) {
-      exit_code = fail(points.error());
-      return;
-    }
-    const View& view = scene->views[index];
-    const ViewCamera camera = ViewCamera::of_photo(view);
-    std::string csv = "u,v,depth,visible\n";
-    nlohmann::json rows = nlohmann::json::array();
-    std::size_t visible_count = 0;
-    for (const Vec3d& p : *points) {
-      const Vec3d c = camera.camera_from_world(p);
-      Eigen::Vector2d px = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
-      if (c.z() != 0) px = args->undistorted || c.z() < 0 ? camera.ideal_pixel_from_camera(c) : camera.pixel_from_camera(c);
-      const bool visible = c.z() > 0 && camera.in_image(px);
-      visible_count += visible ? 1 : 0;
-      csv += fmt::format("{:.4f},{:.4f},{:.9g},{}\n", px.x(), px.y(), c.z(), visible ? 1 : 0);
-      if (args->json && args->out.empty()) rows.push_back({px.x(), px.y(), c.z(), visible});
-    }
-    if (!args->out.empty()) {
-      Status written = write_file_atomic(args->out, [&csv](FileWriter& w) {
-        w.write(csv);
-        return Status{};
-      });
-      if (!written) {
-        exit_code = fail(written.error());
-        return;
-      }
-    }
-    for (const std::string& w : scene->warnings) std::cerr << "tangible: warning: " << w << "\n";
-    if (args->json) {
-      nlohmann::json out = {{"view", {{"id", view.id}, {"name", view.name}}},
-                            {"width", view.camera.width},
-                            {"height", view.camera.height},
-                            {"points", points->size()},
-                            {"visible", visible_count},
-                            {"undistorted", args->undistorted || !view.camera.has_distortion()},
-                            {"out", args->out.empty() ? nlohmann::json() : nlohmann::json(args->out)}};
-      if (args->out.empty()) out["rows"] = rows;
-      print_json(out);
-    } else {
-      if (args->out.empty()) std::cout << csv;
-      std::cerr << fmt::format("view {} ({}): {} points, {} visible in the {}x{} photo{}\n", view.id, view.name,
-                               points->size(), visible_count, view.camera.width, view.camera.height,
-                               args->out.empty() ? "" : "; wrote " + args->out);
-    }
+    exit_code = report(run_project(*args), [&args](const ProjectSummary& s) { print_project(s, args->json); });
   });
 }
 

@@ -7,11 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <span>
 
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "verbs.h"
 #include "tangible/io/csv.h"
 #include "tangible/io/image.h"
 #include "tangible/io/text_scan.h"
@@ -102,17 +105,323 @@ std::vector<std::size_t> sequence_row_counts(std::span<const TraceRow> rows, std
   return counts;
 }
 
+// What the options ask for, checked before the scene is opened so that bad options fail fast.
+struct RenderRequest {
+  std::vector<std::string> sequence_files;  // --sequence: the file of each frame, else empty
+  std::optional<Vec3d> proxy;
+  std::vector<TraceRow> trace;
+  std::optional<std::pair<std::uint32_t, std::uint32_t>> size;
+
+  bool sequence() const { return !sequence_files.empty(); }
+};
+
+// --sequence N: the N files it writes (none without --sequence).
+Expected<std::vector<std::string>> sequence_files_of(const RenderArgs& args) {
+  if (!args.sequence) return std::vector<std::string>{};
+  if (*args.sequence < 1 || *args.sequence > kMaxSequenceFrames)
+    return make_error(fmt::format("--sequence {}: expected 1 to {} frames", *args.sequence, kMaxSequenceFrames));
+  return sequence_paths(args.out, static_cast<std::uint32_t>(*args.sequence));
+}
+
+// --trace: its rows, at least one, and in time order where a sequence is drawn from them.
+Expected<std::vector<TraceRow>> read_render_trace(const std::string& path, bool sequence) {
+  Expected<std::vector<TraceRow>> rows = read_trace_csv(path);
+  if (!rows) return rows.error();
+  if (rows->empty()) return Error{path, {}, "the trace has no rows"};
+  const auto earlier = [](const TraceRow& a, const TraceRow& b) { return a.t_ms < b.t_ms; };
+  if (sequence && !std::is_sorted(rows->begin(), rows->end(), earlier))
+    return Error{path, {}, "the rows are not in time order (t_ms), so no sequence can be drawn"};
+  return rows;
+}
+
+// The options in the order they are checked: --sequence and --out, --proxy, --trace, --size.
+Expected<RenderRequest> check_render_options(const RenderArgs& args) {
+  RenderRequest request;
+  Expected<std::vector<std::string>> files = sequence_files_of(args);
+  if (!files) return files.error();
+  request.sequence_files = std::move(*files);
+  if (!args.proxy.empty()) {
+    Expected<Vec3d> p = parse_point("--proxy", args.proxy);
+    if (!p) return p.error();
+    request.proxy = *p;
+  }
+  if (!args.trace.empty()) {
+    Expected<std::vector<TraceRow>> rows = read_render_trace(args.trace, request.sequence());
+    if (!rows) return rows.error();
+    request.trace = std::move(*rows);
+  }
+  if (!args.size.empty()) {
+    auto s = parse_frame_size(args.size, 1);
+    if (!s) return s.error();
+    request.size = *s;
+  }
+  return request;
+}
+
+// The scene, the view to draw (--view, or the walkthrough's first) and that view's photo.
+struct RenderScene {
+  SceneSession session;
+  std::uint32_t view = kInvalidId;
+  Image photo;
+};
+
+Expected<RenderScene> open_render_scene(const RenderArgs& args) {
+  SceneSessionOptions options;
+  options.model_path = args.haptics_model;
+  options.scene.image_dir = args.images;
+  Expected<SceneSession> session = SceneSession::open(args.scene, options);
+  if (!session) return session.error();
+  std::uint32_t view = session->first_view();
+  if (!args.view.empty()) {
+    view = find_view(session->scene(), args.view);
+    if (view == kInvalidId) return Error{args.scene, {}, "no view with id or name " + args.view};
+  }
+  const View& v = session->scene().views[view];
+  if (v.image_path.empty()) return Error{args.scene, {}, "view " + args.view + " has no photo to draw"};
+  Expected<Image> photo = read_image(v.image_path);
+  if (!photo) return photo.error();
+  return RenderScene{std::move(*session), view, std::move(*photo)};
+}
+
+// Where the cursor is drawn: at --proxy, or at the trace's last sample with its force; nowhere
+// without either.
+struct CursorPlacement {
+  Vec3f world = Vec3f::Zero();
+  Vec3f force = Vec3f::Zero();
+  bool contact = false;
+  bool shown = false;
+};
+
+CursorPlacement place_cursor(const RenderRequest& request) {
+  CursorPlacement c;
+  if (request.proxy) {
+    c.world = request.proxy->cast<float>();
+    c.shown = true;
+  } else if (!request.trace.empty()) {
+    const TraceRow& last = request.trace.back();
+    c.world = {last.proxy[0], last.proxy[1], last.proxy[2]};
+    c.force = {last.force[0], last.force[1], last.force[2]};
+    c.contact = last.contact;
+    c.shown = true;
+  }
+  return c;
+}
+
+// The zoom centre: the cursor's pixel when there is a cursor in front of the camera.
+std::optional<Eigen::Vector2d> zoom_pixel_of(const View& view, const CursorPlacement& cursor) {
+  if (!cursor.shown) return std::nullopt;
+  const ViewCamera camera = ViewCamera::of_photo(view);
+  const Vec3d c = camera.camera_from_world(cursor.world.cast<double>());
+  if (c.z() <= 0) return std::nullopt;
+  return camera.ideal_pixel_from_camera(c);
+}
+
+// The photo view with the mesh, the view's photo and depth, and the zoom set (a GL context
+// must be current).
+Expected<PhotoView> make_photo_view(const HapticMesh& mesh, const Image& photo, const ViewSetup& setup, double zoom,
+                                    const std::optional<Eigen::Vector2d>& zoom_pixel) {
+  Expected<PhotoView> photo_view = PhotoView::create();
+  if (!photo_view) return photo_view.error();
+  if (Status s = photo_view->set_mesh(mesh.arrays().positions, mesh.arrays().faces); !s) return s.error();
+  if (Status s = photo_view->set_view(photo, setup.camera, setup.depth, setup.faces); !s) return s.error();
+  const Intrinsics& k = setup.camera.intrinsics();
+  photo_view->set_zoom(zoom, zoom_pixel.value_or(Eigen::Vector2d(k.width / 2.0, k.height / 2.0)));
+  return photo_view;
+}
+
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// What every frame shares: its size and style, and the workspace that sizes the cursor.
+struct FramePlan {
+  std::uint32_t width = 0, height = 0;
+  FrameStyle style;
+  const WorkspaceMap* workspace = nullptr;
+  double cursor_depth = 0;  // the cursor's depth in the view's camera frame
+};
+
+// Where the cursor ended up in the frame, told apart so that no case passes silently.
+std::string cursor_state(const PhotoView& view, const FramePlan& plan, float radius,
+                         const std::optional<Eigen::Vector2d>& pixel) {
+  if (!(plan.cursor_depth > 0) || !pixel) return "behind-camera";
+  if (!(pixel->x() >= 0 && pixel->y() >= 0 && pixel->x() < plan.width && pixel->y() < plan.height))
+    return "off-screen";
+  const std::optional<double> mesh = view.mesh_depth_at(*pixel);
+  return mesh && *mesh < plan.cursor_depth - radius ? "occluded" : "visible";
+}
+
+// One frame: the cursor and the whole trace, written to --out.
+Status draw_single_frame(PhotoView& photo_view, const FramePlan& plan, const RenderRequest& request,
+                         const CursorPlacement& placement, const std::string& out, RenderSummary& summary) {
+  CursorDraw cursor = cursor_in_workspace(*plan.workspace, placement.world, placement.force, placement.contact);
+  cursor.visible = placement.shown;
+  const std::vector<TraceMarker> markers = trace_markers(request.trace);
+  const auto start = std::chrono::steady_clock::now();
+  if (Status s = photo_view.compose(plan.width, plan.height, cursor, markers, plan.style); !s) return s;
+  const Image frame = photo_view.target().read_color(3);
+  summary.frame_ms = milliseconds_since(start);
+  if (Status s = write_png(out, frame); !s) return s;
+  summary.trace_markers = markers.size();
+  if (placement.shown) {
+    const std::optional<Eigen::Vector2d> pixel = photo_view.frame_pixel_of(placement.world.cast<double>());
+    summary.cursor = RenderedCursor{placement.world, cursor.radius_world, placement.contact, pixel,
+                                    cursor_state(photo_view, plan, cursor.radius_world, pixel)};
+  }
+  return {};
+}
+
+// The folder the frames go in: --out itself, or the pattern's folder (made where missing).
+Status make_sequence_folder(const std::string& out, const std::string& first_file) {
+  std::error_code ec;
+  const std::filesystem::path folder = out.find('%') == std::string::npos
+                                           ? std::filesystem::path(out)
+                                           : std::filesystem::path(first_file).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  if (ec) return Error{folder.string(), {}, "cannot create the folder: " + ec.message()};
+  return {};
+}
+
+// The frames of --sequence, the trace growing over time. The zoom centre stays the whole
+// trace's end, so the depth pass runs once for all frames and the last frame is the plain
+// render of the whole trace.
+Status draw_sequence(PhotoView& photo_view, const FramePlan& plan, const RenderRequest& request,
+                     const std::string& out, RenderSummary& summary) {
+  const std::vector<std::string>& files = request.sequence_files;
+  std::vector<double> frame_t_ms;
+  const std::vector<std::size_t> counts =
+      sequence_row_counts(request.trace, static_cast<std::uint32_t>(files.size()), frame_t_ms);
+  if (Status s = make_sequence_folder(out, files.front()); !s) return s;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    const std::span<const TraceRow> rows(request.trace.data(), counts[f]);
+    const TraceRow& last = rows.back();
+    const CursorDraw cursor = cursor_in_workspace(*plan.workspace, {last.proxy[0], last.proxy[1], last.proxy[2]},
+                                                  {last.force[0], last.force[1], last.force[2]}, last.contact);
+    if (Status s = photo_view.compose(plan.width, plan.height, cursor, trace_markers(rows), plan.style); !s) return s;
+    if (Status s = write_png(files[f], photo_view.target().read_color(3)); !s) return s;
+  }
+  summary.frames_ms = milliseconds_since(start);
+  for (std::size_t f = 0; f < files.size(); ++f)
+    summary.frames.push_back({files[f], frame_t_ms[f], counts[f], request.trace[counts[f] - 1].contact});
+  summary.trace_rows = request.trace.size();
+  summary.depth_passes = photo_view.depth_passes();
+  return {};
+}
+
+nlohmann::json view_json(const RenderSummary& s) {
+  return {{"index", s.view_index}, {"id", s.view_id}, {"name", s.view_name}};
+}
+
+void print_sequence(const RenderSummary& s, bool json) {
+  if (!json) {
+    std::cerr << fmt::format("tangible: wrote {} frames {} ... {} ({} x {}, view {} \"{}\", {} faces in view)\n",
+                             s.frames.size(), s.frames.front().file, s.frames.back().file, s.width, s.height,
+                             s.view_id, s.view_name, s.view_faces);
+    return;
+  }
+  nlohmann::json files = nlohmann::json::array(), frames = nlohmann::json::array();
+  for (const SequenceFrame& f : s.frames) {
+    files.push_back(f.file);
+    frames.push_back({{"file", f.file}, {"t_ms", f.t_ms}, {"rows", f.rows}, {"contact", f.contact}});
+  }
+  print_json({{"out", s.out},
+              {"files", files},
+              {"frames", frames},
+              {"width", s.width},
+              {"height", s.height},
+              {"view", view_json(s)},
+              {"view_faces", s.view_faces},
+              {"trace_rows", s.trace_rows},
+              {"depth_passes", s.depth_passes},
+              {"depth_pass_ms", s.depth_pass_ms},
+              {"frames_ms", s.frames_ms},
+              {"renderer", s.renderer}});
+}
+
+void print_single_frame(const RenderSummary& s, bool json) {
+  if (!json) {
+    std::cerr << fmt::format("tangible: wrote {} ({} x {}, view {} \"{}\", {} faces in view)\n", s.out, s.width,
+                             s.height, s.view_id, s.view_name, s.view_faces);
+    if (s.cursor && s.cursor->state != "visible") std::cerr << "  the cursor is " << s.cursor->state << "\n";
+    return;
+  }
+  nlohmann::json j = {{"out", s.out},
+                      {"width", s.width},
+                      {"height", s.height},
+                      {"view", view_json(s)},
+                      {"view_faces", s.view_faces},
+                      {"depth_pass_ms", s.depth_pass_ms},
+                      {"frame_ms", s.frame_ms},
+                      {"trace_markers", s.trace_markers},
+                      {"renderer", s.renderer}};
+  if (s.cursor) {
+    const RenderedCursor& c = *s.cursor;
+    j["cursor"] = {{"world", {c.world.x(), c.world.y(), c.world.z()}},
+                   {"radius_world", c.radius_world},
+                   {"contact", c.contact}};
+    if (c.frame_pixel) j["cursor"]["frame_pixel"] = {c.frame_pixel->x(), c.frame_pixel->y()};
+    j["cursor"]["state"] = c.state;
+  }
+  print_json(j);
+}
+
+// What was drawn: a line on stderr, or one JSON object on stdout with --json.
+void print_render(const RenderSummary& summary, bool json) {
+  if (summary.is_sequence()) {
+    print_sequence(summary, json);
+  } else {
+    print_single_frame(summary, json);
+  }
+}
+
 }  // namespace
 
+// Checks the options, opens the scene and its view, then draws one frame or the sequence.
+Expected<RenderSummary> run_render(const RenderArgs& args) {
+  Expected<RenderRequest> request = check_render_options(args);
+  if (!request) return request.error();
+  Expected<RenderScene> scene = open_render_scene(args);
+  if (!scene) return scene.error();
+  const View& v = scene->session.scene().views[scene->view];
+  const CursorPlacement cursor = place_cursor(*request);
+  const std::optional<Eigen::Vector2d> zoom_pixel = zoom_pixel_of(v, cursor);
+  Expected<ViewState> state = scene->session.select_view(scene->view, args.zoom, zoom_pixel);
+  if (!state) return state.error();
+  Expected<OffscreenContext> context = OffscreenContext::create();
+  if (!context) return context.error();
+  const ViewSetup& setup = *state->setup;
+  Expected<PhotoView> photo_view =
+      make_photo_view(scene->session.model()->mesh, scene->photo, setup, args.zoom, zoom_pixel);
+  if (!photo_view) return photo_view.error();
+
+  const Intrinsics& k = setup.camera.intrinsics();
+  FramePlan plan;
+  plan.width = request->size ? request->size->first : k.width;
+  plan.height = request->size ? request->size->second : k.height;
+  plan.style.tint_tangible = args.tint;
+  plan.workspace = &state->workspace;
+  plan.cursor_depth = ViewCamera::of_photo(v).camera_from_world(cursor.world.cast<double>()).z();
+  RenderSummary summary;
+  summary.out = args.out;
+  summary.width = plan.width;
+  summary.height = plan.height;
+  summary.view_index = scene->view;
+  summary.view_id = v.id;
+  summary.view_name = v.name;
+  summary.view_faces = setup.faces.size();
+  summary.renderer = context->description();
+  const Status drawn = request->sequence() ? draw_sequence(*photo_view, plan, *request, args.out, summary)
+                                           : draw_single_frame(*photo_view, plan, *request, cursor, args.out, summary);
+  if (!drawn) return drawn.error();
+  summary.depth_pass_ms = photo_view->last_depth_pass_ms();
+  return summary;
+}
+
 void register_render(CLI::App& app, int& exit_code) {
-  struct Args {
-    std::string scene, view, proxy, trace, size, out, haptics_model;
-    double zoom = 1;
-    std::int64_t sequence = 0;
-    bool tint = false, json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<RenderArgs>();
   CLI::App* verb = app.add_subcommand("render", "Render a view's frame offscreen (photo, occluded cursor, trace) to PNG");
+  verb->footer("Example: tangible render sample --view 0 --trace trace.csv --out frame.png --json");
   verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
   verb->add_option("--view", args->view, "View id or photo name (default: the first of the walkthrough)");
   verb->add_option("--proxy", args->proxy, "The cursor at this world point x,y,z");
@@ -121,232 +430,16 @@ void register_render(CLI::App& app, int& exit_code) {
                    "Write N frames of the trace growing over time (--out is then a folder, or a pattern with %d)");
   verb->add_option("--zoom", args->zoom, "Zoom about the cursor (or the photo centre)")->check(CLI::Range(1.0, 64.0));
   verb->add_option("--size", args->size, "Frame size WxH (default: the photo's own), the photo letterboxed");
-  verb->add_option("--model", args->haptics_model, "Mesh or .tgc cache to use instead of the scene's mesh");
+  verb->add_option("--mesh", args->haptics_model, "Mesh or .tgc cache to use instead of the scene's mesh");
+  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_flag("--tint", args->tint, "Tint the tangible region (where the mesh has depth)");
   verb->add_option("--out", args->out, "Write the frame here (PNG); with --sequence a folder or f-%04d.png")
       ->required();
   verb->add_flag("--json", args->json, "Print what was drawn as one JSON object on stdout");
   verb->get_option("--proxy")->excludes(verb->get_option("--trace"));
   verb->get_option("--sequence")->needs(verb->get_option("--trace"));
-  verb->callback([args, verb, &exit_code] {
-    const bool sequence = verb->count("--sequence") > 0;
-    std::vector<std::string> sequence_files;
-    if (sequence) {
-      if (args->sequence < 1 || args->sequence > kMaxSequenceFrames) {
-        exit_code = fail(make_error(fmt::format("--sequence {}: expected 1 to {} frames", args->sequence, kMaxSequenceFrames)));
-        return;
-      }
-      Expected<std::vector<std::string>> paths = sequence_paths(args->out, static_cast<std::uint32_t>(args->sequence));
-      if (!paths) {
-        exit_code = fail(paths.error());
-        return;
-      }
-      sequence_files = std::move(*paths);
-    }
-    std::optional<Vec3d> proxy;
-    if (!args->proxy.empty()) {
-      Expected<Vec3d> p = parse_point("--proxy", args->proxy);
-      if (!p) {
-        exit_code = fail(p.error());
-        return;
-      }
-      proxy = *p;
-    }
-    std::vector<TraceRow> trace;
-    if (!args->trace.empty()) {
-      Expected<std::vector<TraceRow>> rows = read_trace_csv(args->trace);
-      if (!rows) {
-        exit_code = fail(rows.error());
-        return;
-      }
-      if (rows->empty()) {
-        exit_code = fail(Error{args->trace, {}, "the trace has no rows"});
-        return;
-      }
-      trace = std::move(*rows);
-      if (sequence && !std::is_sorted(trace.begin(), trace.end(),
-                                      [](const TraceRow& a, const TraceRow& b) { return a.t_ms < b.t_ms; })) {
-        exit_code = fail(Error{args->trace, {}, "the rows are not in time order (t_ms), so no sequence can be drawn"});
-        return;
-      }
-    }
-    std::optional<std::pair<std::uint32_t, std::uint32_t>> size;
-    if (!args->size.empty()) {
-      auto s = parse_frame_size(args->size, 1);
-      if (!s) {
-        exit_code = fail(s.error());
-        return;
-      }
-      size = *s;
-    }
-    SceneSessionOptions options;
-    options.model_path = args->haptics_model;
-    Expected<SceneSession> session = SceneSession::open(args->scene, options);
-    if (!session) {
-      exit_code = fail(session.error());
-      return;
-    }
-    std::uint32_t view = session->first_view();
-    if (!args->view.empty()) {
-      view = find_view(session->scene(), args->view);
-      if (view == kInvalidId) {
-        exit_code = fail(Error{args->scene, {}, "no view with id or name " + args->view});
-        return;
-      }
-    }
-    const View& v = session->scene().views[view];
-    if (v.image_path.empty()) {
-      exit_code = fail(Error{args->scene, {}, "view " + args->view + " has no photo to draw"});
-      return;
-    }
-    Expected<Image> photo = read_image(v.image_path);
-    if (!photo) {
-      exit_code = fail(photo.error());
-      return;
-    }
-    // The cursor: the proxy, or the trace's last sample.
-    Vec3f cursor_world = Vec3f::Zero(), force = Vec3f::Zero();
-    bool contact = false, has_cursor = false;
-    if (proxy) {
-      cursor_world = proxy->cast<float>();
-      has_cursor = true;
-    } else if (!trace.empty()) {
-      const TraceRow& last = trace.back();
-      cursor_world = {last.proxy[0], last.proxy[1], last.proxy[2]};
-      force = {last.force[0], last.force[1], last.force[2]};
-      contact = last.contact;
-      has_cursor = true;
-    }
-    // Zoom about the cursor's pixel when there is one in front of the camera.
-    std::optional<Eigen::Vector2d> zoom_pixel;
-    if (has_cursor) {
-      const ViewCamera camera = ViewCamera::of_photo(v);
-      const Vec3d c = camera.camera_from_world(cursor_world.cast<double>());
-      if (c.z() > 0) zoom_pixel = camera.ideal_pixel_from_camera(c);
-    }
-    Expected<ViewState> state = session->select_view(view, args->zoom, zoom_pixel);
-    if (!state) {
-      exit_code = fail(state.error());
-      return;
-    }
-
-    Expected<OffscreenContext> context = OffscreenContext::create();
-    if (!context) {
-      exit_code = fail(context.error());
-      return;
-    }
-    Expected<PhotoView> photo_view = PhotoView::create();
-    if (!photo_view) {
-      exit_code = fail(photo_view.error());
-      return;
-    }
-    const HapticMesh& mesh = session->model()->mesh;
-    if (Status s = photo_view->set_mesh(mesh.arrays().positions, mesh.arrays().faces); !s) {
-      exit_code = fail(s.error());
-      return;
-    }
-    const ViewSetup& setup = *state->setup;
-    if (Status s = photo_view->set_view(*photo, setup.camera, setup.depth, setup.faces); !s) {
-      exit_code = fail(s.error());
-      return;
-    }
-    const Intrinsics& k = setup.camera.intrinsics();
-    photo_view->set_zoom(args->zoom, zoom_pixel.value_or(Eigen::Vector2d(k.width / 2.0, k.height / 2.0)));
-    CursorDraw cursor = cursor_in_workspace(state->workspace, cursor_world, force, contact);
-    cursor.visible = has_cursor;
-    const std::vector<TraceMarker> markers = trace_markers(trace);
-    FrameStyle style;
-    style.tint_tangible = args->tint;
-    const std::uint32_t width = size ? size->first : k.width, height = size ? size->second : k.height;
-    if (sequence) {
-      // The zoom centre stays the whole trace's end, so the depth pass runs once for all frames
-      // and the last frame is the plain render of the whole trace.
-      std::vector<double> frame_t_ms;
-      const std::vector<std::size_t> counts = sequence_row_counts(trace, static_cast<std::uint32_t>(sequence_files.size()),
-                                                                  frame_t_ms);
-      std::error_code ec;
-      const std::filesystem::path folder = args->out.find('%') == std::string::npos
-                                               ? std::filesystem::path(args->out)
-                                               : std::filesystem::path(sequence_files.front()).parent_path();
-      if (!folder.empty()) std::filesystem::create_directories(folder, ec);
-      if (ec) {
-        exit_code = fail(Error{folder.string(), {}, "cannot create the folder: " + ec.message()});
-        return;
-      }
-      const auto start = std::chrono::steady_clock::now();
-      for (std::size_t f = 0; f < sequence_files.size(); ++f) {
-        const std::span<const TraceRow> rows(trace.data(), counts[f]);
-        const TraceRow& last = rows.back();
-        const CursorDraw frame_cursor =
-            cursor_in_workspace(state->workspace, {last.proxy[0], last.proxy[1], last.proxy[2]},
-                                {last.force[0], last.force[1], last.force[2]}, last.contact);
-        if (Status s = photo_view->compose(width, height, frame_cursor, trace_markers(rows), style); !s) {
-          exit_code = fail(s.error());
-          return;
-        }
-        if (Status s = write_png(sequence_files[f], photo_view->target().read_color(3)); !s) {
-          exit_code = fail(s.error());
-          return;
-        }
-      }
-      const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      if (args->json) {
-        nlohmann::json frames = nlohmann::json::array();
-        for (std::size_t f = 0; f < sequence_files.size(); ++f)
-          frames.push_back({{"file", sequence_files[f]}, {"t_ms", frame_t_ms[f]}, {"rows", counts[f]},
-                            {"contact", trace[counts[f] - 1].contact}});
-        print_json({{"out", args->out},
-                    {"files", sequence_files},
-                    {"frames", frames},
-                    {"width", width},
-                    {"height", height},
-                    {"view", {{"index", view}, {"id", v.id}, {"name", v.name}}},
-                    {"view_faces", setup.faces.size()},
-                    {"trace_rows", trace.size()},
-                    {"depth_passes", photo_view->depth_passes()},
-                    {"depth_pass_ms", photo_view->last_depth_pass_ms()},
-                    {"frames_ms", total_ms},
-                    {"renderer", context->description()}});
-      } else {
-        std::cerr << fmt::format("tangible: wrote {} frames {} ... {} ({} x {}, view {} \"{}\", {} faces in view)\n",
-                                 sequence_files.size(), sequence_files.front(), sequence_files.back(), width, height,
-                                 v.id, v.name, setup.faces.size());
-      }
-      return;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    if (Status s = photo_view->compose(width, height, cursor, markers, style); !s) {
-      exit_code = fail(s.error());
-      return;
-    }
-    const Image frame = photo_view->target().read_color(3);
-    const double frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    if (Status s = write_png(args->out, frame); !s) {
-      exit_code = fail(s.error());
-      return;
-    }
-    if (args->json) {
-      nlohmann::json j = {{"out", args->out},
-                          {"width", width},
-                          {"height", height},
-                          {"view", {{"index", view}, {"id", v.id}, {"name", v.name}}},
-                          {"view_faces", setup.faces.size()},
-                          {"depth_pass_ms", photo_view->last_depth_pass_ms()},
-                          {"frame_ms", frame_ms},
-                          {"trace_markers", markers.size()},
-                          {"renderer", context->description()}};
-      if (has_cursor) {
-        const std::optional<Eigen::Vector2d> pixel = photo_view->frame_pixel_of(cursor_world.cast<double>());
-        j["cursor"] = {{"world", {cursor_world.x(), cursor_world.y(), cursor_world.z()}},
-                       {"radius_world", cursor.radius_world},
-                       {"contact", contact}};
-        if (pixel) j["cursor"]["frame_pixel"] = {pixel->x(), pixel->y()};
-      }
-      print_json(j);
-    } else {
-      std::cerr << fmt::format("tangible: wrote {} ({} x {}, view {} \"{}\", {} faces in view)\n", args->out, width,
-                               height, v.id, v.name, setup.faces.size());
-    }
+  verb->callback([args, &exit_code] {
+    exit_code = report(run_render(*args), [&args](const RenderSummary& s) { print_render(s, args->json); });
   });
 }
 

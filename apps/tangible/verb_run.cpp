@@ -3,6 +3,9 @@
 #include <signal.h>
 
 #include <atomic>
+#include <chrono>
+#include <memory>
+#include <thread>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -12,8 +15,6 @@
 #include "cli_common.h"
 #include "device_spec.h"
 #include "tangible/collision/pop_through_oracle.h"
-#include "tangible/devices/sim_device.h"
-#include "tangible/devices/udp_device.h"
 #include "tangible/haptics/servo_loop.h"
 #include "tangible/haptics/trace_writer.h"
 #include "tangible/io/csv.h"
@@ -40,9 +41,10 @@ struct RunTarget {
 // whole mesh or the view's part of it (Fig. 9b). The view is checked before the mesh is
 // prepared, so a bad --view fails at once.
 Expected<RunTarget> load_scene_target(const std::string& folder, const std::optional<std::string>& view,
-                                      HapticsExtent haptics, const std::string& mesh) {
+                                      HapticsExtent haptics, const std::string& mesh, const std::string& images) {
   SceneSessionOptions options;
   options.scene.mesh_path = mesh;  // a mesh or its .tgc cache, in the scene's world frame
+  options.scene.image_dir = images;
   options.scene.require_images = false;  // the loop needs cameras, not pixels
   options.scene.load_points = false;
   options.haptics = haptics;
@@ -78,7 +80,8 @@ Expected<RunTarget> load_scene_target(const std::string& folder, const std::opti
 
 // A scene folder (above); a mesh or a cache: device frame = world frame, 1 mm per mesh unit.
 Expected<RunTarget> load_run_target(const std::string& path, const std::optional<std::string>& view,
-                                    const std::optional<std::string>& haptics, const std::string& mesh) {
+                                    const std::optional<std::string>& haptics, const std::string& mesh,
+                                    const std::string& images) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     if (!is_scene_folder(path)) {
@@ -87,11 +90,12 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
                    "pass a scene folder, a mesh or a .tgc cache"};
     }
     return load_scene_target(path, view, parse_haptics_extent(haptics.value_or("full")).value_or(HapticsExtent::kFull),
-                             mesh);
+                             mesh, images);
   }
   if (view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
   if (haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
   if (!mesh.empty()) return Error{path, {}, "--mesh needs a scene folder; pass the mesh itself instead"};
+  if (!images.empty()) return Error{path, {}, "--images needs a scene folder; a mesh has no photos"};
   Expected<HapticModel> model = load_haptic_model(path, PrepOptions{});
   if (!model) return model.error();
   RunTarget t;
@@ -100,28 +104,241 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
   return t;
 }
 
-nlohmann::json summary_json(const LatencySummary& s) {
+// `tangible run`: what CLI11 parses into.
+struct RunArgs {
+  std::string input, device, trace, mesh, images, preset = "god-object";
+  std::optional<std::string> view, haptics;
+  double seconds = 0;  // 0: until the device finishes (a sim script) or Ctrl-C
+  int cpu = -1;
+  bool no_realtime = false, json = false;
+};
+
+// What a run measured: the loop's timing and counts, the device's health, what was touched.
+struct RunSummary {
+  std::string device_name;
+  std::string network_protocol;  // "udp" for a network device, whose packets are counted; else empty
+  DeviceStats device;
+  std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0, lost_trace_samples = 0;
+  double rate_hz = 0, seconds = 0;
+  LatencySummary cost, lateness, warm;
+  std::uint64_t late_100us = 0, late_1ms = 0, skipped_deadlines = 0, warm_skips = 0, warm_overruns = 0;
+  SchedulingReport scheduling;
+  std::string trace;  // --trace, or empty
+  std::optional<nlohmann::json> view;
+  std::optional<HapticsExtent> haptics;
+};
+
+// The loop's timing, its counts and the trace writer's pop-throughs, once both have stopped.
+RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const Device& device, const RunTarget& target,
+                         double seconds) {
+  RunSummary s;
+  s.device_name = device.name();
+  s.network_protocol = device.network_protocol();
+  s.device = device.stats();
+  s.ticks = loop.ticks();
+  s.contact_ticks = loop.contact_ticks();
+  s.pop_throughs = writer.summary().pop_throughs;
+  s.lost_trace_samples = loop.lost_trace_samples();
+  s.rate_hz = loop.measured_rate_hz();
+  s.seconds = seconds;
+  const TickTiming& timing = loop.timing();
+  s.cost = summarize(timing.cost_ns);
+  s.lateness = summarize(timing.lateness_ns);
+  s.warm = summarize(timing.warm_ns);
+  s.late_100us = timing.late_100us;
+  s.late_1ms = timing.late_1ms;
+  s.skipped_deadlines = timing.skipped_deadlines;
+  s.warm_skips = timing.warm_skips;
+  s.warm_overruns = timing.warm_overruns;
+  s.scheduling = loop.scheduling();
+  s.view = target.view;
+  s.haptics = target.haptics;
+  return s;
+}
+
+// "tangible: running sim in view 0 (name), full mesh, 12.5 mm per world unit": what is about
+// to run, and how it stops when neither --seconds nor the device ends it.
+void announce_run(const Device& device, const RunTarget& target, double limit_s) {
+  std::cerr << "tangible: running " << device.name();
+  if (target.view) {
+    std::cerr << " in view " << (*target.view)["id"].get<std::uint32_t>() << " ("
+              << (*target.view)["name"].get<std::string>() << "), " << to_string(*target.haptics) << " mesh, "
+              << fmt::format("{:.4g}", target.mapping.mm_per_world_unit) << " mm per world unit";
+  }
+  std::cerr << (limit_s > 0 || device.ends_by_itself() ? "" : " (Ctrl-C stops)") << "\n";
+}
+
+// Waits while the loop runs: until `limit_s` (when > 0), the device's end (when 0) or Ctrl-C,
+// telling on stderr when the device goes silent and comes back. Returns the seconds waited.
+double wait_for_end(const Device& device, double limit_s, std::chrono::steady_clock::time_point start) {
+  bool reported_silent = false;
+  std::string reported_condition;
+  while (g_interrupted == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (limit_s > 0 && elapsed >= limit_s) break;
+    if (limit_s == 0 && device.finished()) break;
+    if (device.failed()) break;  // run_loop reports why
+    if (std::string condition = device.condition(); condition != reported_condition) {
+      if (!condition.empty()) std::cerr << "tangible: " << device.name() << ": " << condition << "\n";
+      reported_condition = std::move(condition);
+    }
+    const DeviceStats ds = device.stats();
+    if (ds.silent && !reported_silent) std::cerr << "tangible: " << device.name() << ": the device stopped sending\n";
+    if (!ds.silent && reported_silent) std::cerr << "tangible: " << device.name() << ": the device is back\n";
+    reported_silent = ds.silent;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Ctrl-C ends the wait (not the program) while this lives.
+class InterruptCatcher {
+ public:
+  InterruptCatcher() {
+    struct sigaction action {};
+    action.sa_handler = on_interrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+    sigaction(SIGTERM, &action, &previous_term_);  // a service manager's stop ends the run as Ctrl-C does
+    g_interrupted = 0;
+  }
+  ~InterruptCatcher() {
+    sigaction(SIGINT, &previous_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
+  InterruptCatcher(const InterruptCatcher&) = delete;
+  InterruptCatcher& operator=(const InterruptCatcher&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+  struct sigaction previous_term_ {};
+};
+
+// Starts the loop on `device` with the target's model, waits for the end (above), stops the
+// loop and the trace writer; fails where a network device never sent a state.
+Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const RunArgs& args) {
+  ServoConfig config;
+  config.realtime = !args.no_realtime;
+  config.cpu = args.cpu;
+  config.lock_memory = true;
+  ServoLoop loop(device, config);
+  loop.publish(std::make_unique<ServoWorld>(target.model, target.mapping, preset_params(args.preset)));
+  const PopThroughOracle oracle(target.model->mesh);  // judged in the trace writer's thread
+  if (Status started = loop.start(); !started) return started.error();
+  TraceWriterOptions trace_options;
+  trace_options.path = args.trace;
+  trace_options.oracle = &oracle;
+  TraceWriter writer(*loop.trace(), trace_options);
+  writer.start();
+
+  const double limit_s = args.seconds > 0 ? args.seconds : 0.0;
+  double seconds = 0;
+  {
+    const InterruptCatcher catcher;
+    const auto start = std::chrono::steady_clock::now();
+    if (!args.json) announce_run(device, target, limit_s);
+    seconds = wait_for_end(device, limit_s, start);
+  }
+  loop.stop();
+  if (Status written = writer.finish(); !written) return written.error();
+  if (device.failed()) return make_error(device.name() + ": the device failed after " + fmt::format("{:.1f}", seconds) +
+                                         " s: " + device.condition());
+  if (!device.network_protocol().empty() && device.stats().readings == 0) {
+    return make_error(device.name() + ": no state packet arrived in " + fmt::format("{:.1f}", seconds) +
+                      " s: " + device.no_state_hint());
+  }
+  RunSummary summary = summarize_run(loop, writer, device, target, seconds);
+  summary.trace = args.trace;
+  return summary;
+}
+
+// Loads what to touch, makes the device and runs the loop on it.
+Expected<RunSummary> run_run(const RunArgs& args) {
+  // The trace's folder is checked first: a session that cannot write its result does not start.
+  if (!args.trace.empty())
+    if (Status writable = check_output_path(args.trace, "--trace"); !writable) return writable.error();
+  Expected<RunTarget> target = load_run_target(args.input, args.view, args.haptics, args.mesh, args.images);
+  if (!target) return target.error();
+  for (const std::string& w : target->warnings) std::cerr << "tangible: warning: " << w << "\n";
+  Expected<std::unique_ptr<Device>> device =
+      make_device(args.device, target->mapping, DeviceUse::kHeadless, !args.trace.empty());
+  if (!device) return device.error();
+  return run_loop(**device, *target, args);
+}
+
+nlohmann::json latency_json(const LatencySummary& s) {
   return {{"p50", s.p50}, {"p99", s.p99}, {"p999", s.p999}, {"max", s.max}};
+}
+
+void print_run_json(const RunSummary& s) {
+  const DeviceStats& ds = s.device;
+  nlohmann::json j = {
+      {"ticks", s.ticks},
+      {"rate_hz", s.rate_hz},
+      {"tick_ns", latency_json(s.cost)},
+      {"late_100us", s.late_100us},
+      {"late_1ms", s.late_1ms},
+      {"lost_trace_samples", s.lost_trace_samples},
+      {"contact_ticks", s.contact_ticks},
+      {"pop_throughs", s.pop_throughs},
+      {"lateness_ns", latency_json(s.lateness)},
+      {"warm_ns", latency_json(s.warm)},
+      {"warm_skips", s.warm_skips},
+      {"warm_overruns", s.warm_overruns},
+      {"skipped_deadlines", s.skipped_deadlines},
+      {"seconds", s.seconds},
+      {"realtime", s.scheduling.realtime ? "SCHED_FIFO" : "normal"},
+      {"pinned", s.scheduling.pinned},
+      {"memory_locked", s.scheduling.memory_locked},
+      {"device",
+       {{"name", s.device_name},
+        {"readings", ds.readings},
+        {"missed_ticks", ds.missed_ticks},
+        {"lost_packets", ds.lost_packets},
+        {"late_packets", ds.late_packets},
+        {"bad_packets", ds.bad_packets},
+        {"silent_episodes", ds.silent_episodes}}},
+  };
+  if (!s.trace.empty()) j["trace"] = s.trace;
+  if (s.view) j["view"] = *s.view;
+  if (s.haptics) j["haptics"] = to_string(*s.haptics);
+  print_json(j);
+}
+
+// The summary: a few lines on stderr, or one JSON object on stdout with --json.
+void print_run(const RunSummary& s, bool json) {
+  if (json) {
+    print_run_json(s);
+    return;
+  }
+  std::cerr << fmt::format(
+      "{}: {} ticks in {:.2f} s ({:.1f} Hz, {}), {} in contact, {} pop-throughs\n"
+      "  tick cost p50 {} ns, p99 {} ns, p99.9 {} ns, max {} ns; late >100 us: {}, >1 ms: {}; lost trace samples {}\n",
+      s.device_name, s.ticks, s.seconds, s.rate_hz, s.scheduling.realtime ? "SCHED_FIFO" : "normal scheduling",
+      s.contact_ticks, s.pop_throughs, s.cost.p50, s.cost.p99, s.cost.p999, s.cost.max, s.late_100us,
+      s.late_1ms, s.lost_trace_samples);
+  if (!s.network_protocol.empty()) {
+    const DeviceStats& ds = s.device;
+    std::cerr << fmt::format("  {}: {} states, {} ticks without one, {} lost, {} late, {} silent episodes\n",
+                             s.network_protocol, ds.readings, ds.missed_ticks, ds.lost_packets, ds.late_packets,
+                             ds.silent_episodes);
+  }
+  if (!s.trace.empty()) std::cerr << "  wrote " << s.trace << "\n";
 }
 
 }  // namespace
 
 void register_run(CLI::App& app, int& exit_code) {
-  struct Args {
-    std::string input, device, trace, mesh, preset = "god-object";
-    std::optional<std::string> view, haptics;
-    double seconds = 0;
-    int cpu = -1;
-    bool no_realtime = false, json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<RunArgs>();
   CLI::App* verb = app.add_subcommand("run", "Run the 1 kHz haptic loop headless on a device (sim, udp or openhaptics)");
+  verb->footer("Example: tangible run sample --device sim:press.csv --seconds 2 --trace trace.csv");
   verb->add_option("SCENE_OR_MESH", args->input, "Scene folder (MVE or COLMAP), PLY/OBJ mesh or .tgc cache")->required();
-  verb->add_option("--device", args->device, "sim:TRAJECTORY.csv, udp:PORT (loopback) or openhaptics")->required();
+  verb->add_option("--device", args->device, "sim:TRAJECTORY.csv, udp:PORT (loopback), openhaptics or dhd")->required();
   verb->add_option("--view", args->view, "View (id or name) whose workspace the device maps to (default: the first)");
   verb->add_option("--haptics", args->haptics, "Scene: touch the full mesh or only the view's part of it (default full)")
       ->check(CLI::IsMember({"full", "view"}));
   verb->add_option("--mesh", args->mesh, "Scene: the mesh (or its .tgc cache) to touch instead of the one found in the folder");
+  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
@@ -130,133 +347,7 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    Expected<RunTarget> target = load_run_target(args->input, args->view, args->haptics, args->mesh);
-    if (!target) {
-      exit_code = fail(target.error());
-      return;
-    }
-    for (const std::string& w : target->warnings) std::cerr << "tangible: warning: " << w << "\n";
-    Expected<std::unique_ptr<Device>> made = make_device(args->device, target->mapping, DeviceUse::kHeadless);
-    if (!made) {
-      exit_code = fail(made.error());
-      return;
-    }
-    Device& device = **made;
-    auto* sim = dynamic_cast<SimDevice*>(&device);
-    auto* udp = dynamic_cast<UdpDevice*>(&device);
-
-    ServoConfig config;
-    config.realtime = !args->no_realtime;
-    config.cpu = args->cpu;
-    config.lock_memory = true;
-    ServoLoop loop(device, config);
-    const ForceParams params = preset_params(args->preset);
-    loop.publish(std::make_unique<ServoWorld>(target->model, target->mapping, params));
-    const PopThroughOracle oracle(target->model->mesh);  // judged in the trace writer's thread
-
-    if (Status started = loop.start(); !started) {
-      exit_code = fail(started.error());
-      return;
-    }
-    TraceWriterOptions trace_options;
-    trace_options.path = args->trace;
-    trace_options.oracle = &oracle;
-    TraceWriter writer(*loop.trace(), trace_options);
-    writer.start();
-
-    struct sigaction action {}, previous {};
-    action.sa_handler = on_interrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous);
-    g_interrupted = 0;
-    const auto start = std::chrono::steady_clock::now();
-    const double limit_s = args->seconds > 0 ? args->seconds : 0.0;
-    bool reported_silent = false;
-    if (!args->json) {
-      std::cerr << "tangible: running " << device.name();
-      if (target->view) {
-        std::cerr << " in view " << (*target->view)["id"].get<std::uint32_t>() << " ("
-                  << (*target->view)["name"].get<std::string>() << "), " << to_string(*target->haptics) << " mesh, "
-                  << fmt::format("{:.4g}", target->mapping.mm_per_world_unit) << " mm per world unit";
-      }
-      std::cerr << (limit_s > 0 || sim ? "" : " (Ctrl-C stops)") << "\n";
-    }
-    while (g_interrupted == 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (limit_s > 0 && elapsed >= limit_s) break;
-      if (limit_s == 0 && sim != nullptr && sim->finished()) break;
-      const DeviceStats ds = device.stats();
-      if (ds.silent && !reported_silent) std::cerr << "tangible: " << device.name() << ": the device stopped sending\n";
-      if (!ds.silent && reported_silent) std::cerr << "tangible: " << device.name() << ": the device is back\n";
-      reported_silent = ds.silent;
-    }
-    sigaction(SIGINT, &previous, nullptr);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    loop.stop();
-    const Status written = writer.finish();
-    if (!written) {
-      exit_code = fail(written.error());
-      return;
-    }
-    const DeviceStats ds = device.stats();
-    if (udp != nullptr && ds.readings == 0) {
-      exit_code = fail(make_error(device.name() + ": no state packet arrived in " + fmt::format("{:.1f}", seconds) +
-                                  " s: is the bridge (or tangible-device-sim --port " + std::to_string(udp->port()) +
-                                  ") running and sending to 127.0.0.1:" + std::to_string(udp->port()) + "?"));
-      return;
-    }
-
-    const TickTiming& timing = loop.timing();
-    const LatencySummary cost = summarize(timing.cost_ns);
-    const LatencySummary lateness = summarize(timing.lateness_ns);
-    const TraceSummary& trace = writer.summary();
-    const SchedulingReport sched = loop.scheduling();
-    if (args->json) {
-      nlohmann::json j = {
-          {"ticks", loop.ticks()},
-          {"rate_hz", loop.measured_rate_hz()},
-          {"tick_ns", summary_json(cost)},
-          {"late_100us", timing.late_100us},
-          {"late_1ms", timing.late_1ms},
-          {"lost_trace_samples", loop.lost_trace_samples()},
-          {"contact_ticks", loop.contact_ticks()},
-          {"pop_throughs", trace.pop_throughs},
-          {"lateness_ns", summary_json(lateness)},
-          {"warm_ns", summary_json(summarize(timing.warm_ns))},
-          {"warm_skips", timing.warm_skips},
-          {"warm_overruns", timing.warm_overruns},
-          {"skipped_deadlines", timing.skipped_deadlines},
-          {"seconds", seconds},
-          {"realtime", sched.realtime ? "SCHED_FIFO" : "normal"},
-          {"pinned", sched.pinned},
-          {"memory_locked", sched.memory_locked},
-          {"device",
-           {{"name", device.name()},
-            {"readings", ds.readings},
-            {"missed_ticks", ds.missed_ticks},
-            {"lost_packets", ds.lost_packets},
-            {"late_packets", ds.late_packets},
-            {"bad_packets", ds.bad_packets},
-            {"silent_episodes", ds.silent_episodes}}},
-      };
-      if (!args->trace.empty()) j["trace"] = args->trace;
-      if (target->view) j["view"] = *target->view;
-      if (target->haptics) j["haptics"] = to_string(*target->haptics);
-      print_json(j);
-    } else {
-      std::cerr << fmt::format(
-          "{}: {} ticks in {:.2f} s ({:.1f} Hz, {}), {} in contact, {} pop-throughs\n"
-          "  tick cost p50 {} ns, p99 {} ns, p99.9 {} ns, max {} ns; late >100 us: {}, >1 ms: {}; lost trace samples {}\n",
-          device.name(), loop.ticks(), seconds, loop.measured_rate_hz(), sched.realtime ? "SCHED_FIFO" : "normal scheduling",
-          loop.contact_ticks(), trace.pop_throughs, cost.p50, cost.p99, cost.p999, cost.max, timing.late_100us,
-          timing.late_1ms, loop.lost_trace_samples());
-      if (udp != nullptr) {
-        std::cerr << fmt::format("  udp: {} states, {} ticks without one, {} lost, {} late, {} silent episodes\n",
-                                 ds.readings, ds.missed_ticks, ds.lost_packets, ds.late_packets, ds.silent_episodes);
-      }
-      if (!args->trace.empty()) std::cerr << "  wrote " << args->trace << "\n";
-    }
+    exit_code = report(run_run(*args), [&args](const RunSummary& s) { print_run(s, args->json); });
   });
 }
 

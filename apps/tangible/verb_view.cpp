@@ -23,25 +23,139 @@ double percentile(std::vector<double> values, double q) {
   return values[std::min(i, values.size() - 1)];
 }
 
+struct ViewArgs {
+  std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, images,
+      output_dir = ".", screenshot;
+  std::uint32_t width = 1280, height = 960;
+  double seconds = 0, cycle_s = 0;
+  bool no_realtime = false, no_vsync = false, json = false;
+};
+
+// What the session measured, read when the window closed.
+struct ViewSummary {
+  ViewerStatus status;
+  std::vector<double> frame_ms, switch_ms;  // frames without a view switch; the frames that held one
+  std::uint32_t mesh_faces = 0;
+  ServoSnapshot servo;
+  LiveTiming live;
+  std::string screenshot;
+};
+
+// The scene, its session on the first view (--view, or the walkthrough's first), the device
+// mapped to that view's workspace, and the window.
+Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
+  SceneLoadOptions scene_options;
+  scene_options.image_dir = args.images;
+  Expected<Scene> scene = load_scene(args.scene, scene_options);
+  if (!scene) return scene.error();
+  std::uint32_t first = kInvalidId;
+  if (!args.view.empty()) {
+    first = find_view(*scene, args.view);
+    if (first == kInvalidId) return Error{args.scene, {}, "no view with id or name " + args.view};
+  }
+  SceneSessionOptions options;
+  options.haptics = *parse_haptics_extent(args.haptics);
+  options.model_path = args.model;
+  Expected<SceneSession> session = SceneSession::open(std::move(*scene), options);
+  if (!session) return session.error();
+  if (first == kInvalidId) first = session->first_view();
+  Expected<ViewState> state = session->select_view(first);
+  if (!state) return state.error();
+  Expected<std::unique_ptr<Device>> device = make_device(args.device, state->mapping, DeviceUse::kWindow);
+  if (!device) return device.error();
+  ViewerOptions vo;
+  vo.window_width = args.width;
+  vo.window_height = args.height;
+  vo.first_view = first;
+  vo.force = preset_params(args.preset);
+  vo.realtime = !args.no_realtime;
+  vo.vsync = !args.no_vsync;
+  vo.output_dir = args.output_dir;
+  return Viewer::open(std::move(*session), std::move(*device), vo);
+}
+
+// Draws frames until the window closes or --seconds pass, stepping views every --cycle-views
+// seconds; times each frame, and each view switch apart from the frames.
+Status drive_viewer(Viewer& v, const ViewArgs& args, ViewSummary& summary) {
+  const auto start = std::chrono::steady_clock::now();
+  auto last_switch = start;
+  std::uint64_t switches_seen = v.status().view_switches;
+  while (!v.should_close()) {
+    if (Status s = v.frame(); !s) return s;
+    const auto now = std::chrono::steady_clock::now();
+    if (v.status().view_switches != switches_seen && v.status().frames > 1) {
+      // The frame after a switch holds its depth pass: count it as the switch, not a frame.
+      switches_seen = v.status().view_switches;
+      summary.switch_ms.push_back(v.status().view_switch_ms);
+    } else if (v.status().frames > 2) {
+      summary.frame_ms.push_back(v.status().frame_ms);
+    }
+    const double elapsed = std::chrono::duration<double>(now - start).count();
+    if (args.seconds > 0 && elapsed >= args.seconds) break;
+    if (args.cycle_s > 0 && std::chrono::duration<double>(now - last_switch).count() >= args.cycle_s) {
+      last_switch = now;
+      if (Status s = v.show_view(v.session().walkthrough().next(v.status().view)); !s) return s;
+    }
+  }
+  return {};
+}
+
+// Opens the window, runs it (the keys on stderr first), saves --screenshot and reads the timing.
+Expected<ViewSummary> run_view(const ViewArgs& args) {
+  Expected<std::unique_ptr<Viewer>> viewer = open_viewer(args);
+  if (!viewer) return viewer.error();
+  Viewer& v = **viewer;
+  if (!args.json) {
+    std::cerr << "tangible: viewing " << args.scene << " with " << v.device().name()
+              << ": arrows walk the photos, +/- zoom, T tint, R record, P screenshot, Esc quits\n";
+  }
+  ViewSummary summary;
+  if (Status s = drive_viewer(v, args, summary); !s) return s.error();
+  if (!args.screenshot.empty()) {
+    if (Status s = v.save_screenshot(args.screenshot); !s) return s.error();
+  }
+  summary.status = v.status();
+  summary.mesh_faces = v.session().model()->mesh.face_count();
+  summary.servo = v.servo_state();
+  summary.live = v.live_timing();
+  summary.screenshot = args.screenshot;
+  return summary;
+}
+
+// With --json, the session's timing as one JSON object on stdout; nothing otherwise.
+void print_view(const ViewSummary& s, bool json) {
+  if (!json) return;
+  const ViewerStatus& st = s.status;
+  print_json({{"frames", st.frames},
+              {"frame_ms", {{"p50", percentile(s.frame_ms, 0.5)}, {"p95", percentile(s.frame_ms, 0.95)}, {"max", percentile(s.frame_ms, 1.0)}}},
+              {"view_switches", s.switch_ms.size()},
+              {"view_switch_ms", {{"p50", percentile(s.switch_ms, 0.5)}, {"max", percentile(s.switch_ms, 1.0)}}},
+              {"depth_pass_ms", st.depth_pass_ms},
+              {"last_switch_ms", {{"setup", st.setup_ms}, {"decode", st.decode_ms},
+                                  {"upload", st.upload_ms}, {"world", st.world_ms},
+                                  {"depth_pass", st.depth_pass_ms}}},
+              {"view", st.view},
+              {"zoom", st.zoom},
+              {"mesh_faces", s.mesh_faces},
+              {"servo", {{"ticks", s.servo.tick}, {"rate_hz", s.live.rate_hz}, {"tick_p99_ns", s.live.cost_p99_ns},
+                         {"late_1ms", s.live.late_1ms}, {"contact", s.servo.contact}}},
+              {"screenshot", s.screenshot}});
+}
+
 }  // namespace
 
 void register_view(CLI::App& app, int& exit_code) {
-  struct Args {
-    std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, output_dir = ".",
-                screenshot;
-    std::uint32_t width = 1280, height = 960;
-    double seconds = 0, cycle_s = 0;
-    bool no_realtime = false, no_vsync = false, json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<ViewArgs>();
   CLI::App* verb = app.add_subcommand("view", "Open the photo viewer: touch the scene behind its photos");
+  verb->footer("Example: tangible view sample --device mouse");
   verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
   verb->add_option("--view", args->view, "First view: id or photo name (default: the first of the walkthrough)");
-  verb->add_option("--device", args->device, "mouse (default), sim:TRAJECTORY.csv, udp:PORT or openhaptics");
+  verb->add_option("--device", args->device, "mouse (default), sim:TRAJECTORY.csv, udp:PORT, openhaptics or dhd");
   verb->add_option("--haptics", args->haptics, "Touch the full mesh or only the view's faces")
       ->check(CLI::IsMember({"full", "view"}));
   verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
-  verb->add_option("--model", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
+  verb->add_option("--mesh", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
+  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_option("--width", args->width, "Window width")->check(CLI::Range(64, 16384));
   verb->add_option("--height", args->height, "Window height")->check(CLI::Range(64, 16384));
   verb->add_option("--output-dir", args->output_dir, "Where screenshots (P, F12) and traces (R) go");
@@ -53,107 +167,7 @@ void register_view(CLI::App& app, int& exit_code) {
   verb->add_flag("--no-vsync", args->no_vsync, "Draw as fast as possible (for measuring frame time)");
   verb->add_flag("--json", args->json, "Print a summary as one JSON object on stdout when closing");
   verb->callback([args, &exit_code] {
-    Expected<Scene> scene = load_scene(args->scene);
-    if (!scene) {
-      exit_code = fail(scene.error());
-      return;
-    }
-    std::uint32_t first = kInvalidId;
-    if (!args->view.empty()) {
-      first = find_view(*scene, args->view);
-      if (first == kInvalidId) {
-        exit_code = fail(Error{args->scene, {}, "no view with id or name " + args->view});
-        return;
-      }
-    }
-    SceneSessionOptions options;
-    options.haptics = *parse_haptics_extent(args->haptics);
-    options.model_path = args->model;
-    Expected<SceneSession> session = SceneSession::open(std::move(*scene), options);
-    if (!session) {
-      exit_code = fail(session.error());
-      return;
-    }
-    if (first == kInvalidId) first = session->first_view();
-    Expected<ViewState> state = session->select_view(first);
-    if (!state) {
-      exit_code = fail(state.error());
-      return;
-    }
-    Expected<std::unique_ptr<Device>> device = make_device(args->device, state->mapping, DeviceUse::kWindow);
-    if (!device) {
-      exit_code = fail(device.error());
-      return;
-    }
-    ViewerOptions vo;
-    vo.window_width = args->width;
-    vo.window_height = args->height;
-    vo.first_view = first;
-    vo.force = preset_params(args->preset);
-    vo.realtime = !args->no_realtime;
-    vo.vsync = !args->no_vsync;
-    vo.output_dir = args->output_dir;
-    Expected<std::unique_ptr<Viewer>> viewer = Viewer::open(std::move(*session), std::move(*device), vo);
-    if (!viewer) {
-      exit_code = fail(viewer.error());
-      return;
-    }
-    Viewer& v = **viewer;
-    if (!args->json) {
-      std::cerr << "tangible: viewing " << args->scene << " with " << v.device().name()
-                << ": arrows walk the photos, +/- zoom, T tint, R record, P screenshot, Esc quits\n";
-    }
-    const auto start = std::chrono::steady_clock::now();
-    auto last_switch = start;
-    std::vector<double> frame_ms, switch_ms;
-    std::uint64_t switches_seen = v.status().view_switches;
-    while (!v.should_close()) {
-      if (Status s = v.frame(); !s) {
-        exit_code = fail(s.error());
-        return;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (v.status().view_switches != switches_seen && v.status().frames > 1) {
-        // The frame after a switch holds its depth pass: count it as the switch, not a frame.
-        switches_seen = v.status().view_switches;
-        switch_ms.push_back(v.status().view_switch_ms);
-      } else if (v.status().frames > 2) {
-        frame_ms.push_back(v.status().frame_ms);
-      }
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      if (args->seconds > 0 && elapsed >= args->seconds) break;
-      if (args->cycle_s > 0 && std::chrono::duration<double>(now - last_switch).count() >= args->cycle_s) {
-        last_switch = now;
-        if (Status s = v.show_view(v.session().walkthrough().next(v.status().view)); !s) {
-          exit_code = fail(s.error());
-          return;
-        }
-      }
-    }
-    if (!args->screenshot.empty()) {
-      if (Status s = v.save_screenshot(args->screenshot); !s) {
-        exit_code = fail(s.error());
-        return;
-      }
-    }
-    const ServoSnapshot servo = v.servo_state();
-    const LiveTiming live = v.live_timing();
-    if (args->json) {
-      print_json({{"frames", v.status().frames},
-                  {"frame_ms", {{"p50", percentile(frame_ms, 0.5)}, {"p95", percentile(frame_ms, 0.95)}, {"max", percentile(frame_ms, 1.0)}}},
-                  {"view_switches", switch_ms.size()},
-                  {"view_switch_ms", {{"p50", percentile(switch_ms, 0.5)}, {"max", percentile(switch_ms, 1.0)}}},
-                  {"depth_pass_ms", v.status().depth_pass_ms},
-                  {"last_switch_ms", {{"setup", v.status().setup_ms}, {"decode", v.status().decode_ms},
-                                      {"upload", v.status().upload_ms}, {"world", v.status().world_ms},
-                                      {"depth_pass", v.status().depth_pass_ms}}},
-                  {"view", v.status().view},
-                  {"zoom", v.status().zoom},
-                  {"mesh_faces", v.session().model()->mesh.face_count()},
-                  {"servo", {{"ticks", servo.tick}, {"rate_hz", live.rate_hz}, {"tick_p99_ns", live.cost_p99_ns},
-                             {"late_1ms", live.late_1ms}, {"contact", servo.contact}}},
-                  {"screenshot", args->screenshot}});
-    }
+    exit_code = report(run_view(*args), [&args](const ViewSummary& s) { print_view(s, args->json); });
   });
 }
 

@@ -1,8 +1,14 @@
 // The `tangible` program as a user runs it: exit codes, one JSON object on stdout, one error
 // line on stderr naming the file.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -267,6 +273,125 @@ TEST(CliScene, RunWithAnUnknownViewExitsTwoWithOneLine) {
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find("--view 99"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// A sim device ends with its script: without --seconds the run stops there, and does not
+// tell the user to press Ctrl-C.
+TEST_F(Cli, RunOnASimScriptStopsWhenTheScriptEnds) {
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n300,0,0,1.3\n");
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("tangible: running sim\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Ctrl-C"), std::string::npos) << r.err;
+  const RunResult j = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime --json", dir_);
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  const auto summary = nlohmann::json::parse(j.out);
+  EXPECT_GE(summary["ticks"].get<int>(), 300);
+  EXPECT_LT(summary["seconds"].get<double>(), 30.0);
+}
+
+// A UDP port nothing else uses now: bound to port 0, the kernel's choice, then let go.
+int free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof(address);
+  int port = -1;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0)
+    port = ntohs(address.sin_port);
+  ::close(fd);
+  return port;
+}
+
+// A network device that never heard from its sender fails the run with one line that says
+// what should have been sending, and where to.
+TEST_F(Cli, RunOnUdpWithoutASenderExitsTwoAndNamesTheBridge) {
+  const int port = free_udp_port();
+  ASSERT_GT(port, 0);
+  const std::string p = std::to_string(port);
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device udp:" + p + " --seconds 0.3 --no-realtime --json", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_EQ(r.err.rfind("tangible: udp:" + p + ": no state packet arrived in ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(" s: is the bridge (or tangible-device-sim --port " + p + ") running and sending to 127.0.0.1:" + p +
+                       "?\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// Results on stdout, diagnostics on stderr: `tangible info MESH | grep faces` finds the line.
+TEST_F(Cli, InfoPrintsItsResultOnStdout) {
+  const RunResult r = run_tangible("info " + mesh_path_, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(faces_) + " faces"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(Cli, EveryHelpShowsDefaultsAndAnExample) {
+  for (const char* verb : {"info", "prep", "make-mesh", "project", "check-alignment", "replay", "run", "render",
+                           "view", "make-sample"}) {
+    const RunResult r = run_tangible(std::string(verb) + " --help", dir_);
+    ASSERT_EQ(r.exit_code, 0) << verb;
+    EXPECT_NE(r.out.find("Example: tangible " + std::string(verb)), std::string::npos) << verb << ":\n" << r.out;
+  }
+  const RunResult prep = run_tangible("prep --help", dir_);
+  EXPECT_NE(prep.out.find("--max-hole-edges UINT:UINT in [0 - 1048576]=32"), std::string::npos) << prep.out;
+  EXPECT_NE(prep.out.find("-o,--out"), std::string::npos) << prep.out;
+}
+
+TEST_F(Cli, MakeMeshRefusesToOverwriteWithoutForce) {
+  const RunResult r = run_tangible("make-mesh " + mesh_path_ + " --subdivisions 1", dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "tangible: " + mesh_path_ + ": already exists; choose another name or add --force to overwrite it\n");
+  EXPECT_EQ(read_mesh(mesh_path_)->face_count(), faces_);  // untouched
+  const RunResult forced = run_tangible("make-mesh " + mesh_path_ + " --subdivisions 1 --force", dir_);
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(read_mesh(mesh_path_)->face_count(), 80u);
+}
+
+// A session that could not write its trace fails before it starts, not after it ran.
+TEST_F(Cli, RunChecksTheTraceFolderBeforeTheSession) {
+  test::write_text_file(dir_.file("long.csv"), "t_ms,x,y,z\n0,0,0,1.3\n20000,0,0,1.3\n");
+  const auto start = std::chrono::steady_clock::now();
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("long.csv") +
+                                       " --no-realtime --trace /nonexistent-folder/t.csv",
+                                   dir_);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "tangible: /nonexistent-folder/t.csv: --trace: the folder /nonexistent-folder does not exist\n");
+  EXPECT_LT(seconds, 10.0);  // the 20 s script never ran
+  const RunResult folder = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("long.csv") +
+                                            " --out " + dir_.path().string(),
+                                        dir_);
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_NE(folder.err.find("--out: is a folder; give a file name"), std::string::npos) << folder.err;
+}
+
+TEST_F(Cli, ATrajectoryInSecondsIsWarned) {
+  std::string csv = "t_ms,x,y,z\n";
+  for (int i = 0; i <= 500; ++i) csv += std::to_string(i * 0.001) + ",0,0,1.3\n";  // 0.5 s written in seconds
+  test::write_text_file(dir_.file("seconds.csv"), csv);
+  const RunResult r = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("seconds.csv") + " --out " +
+                                       dir_.file("trace.csv"),
+                                   dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("tangible: warning: " + dir_.file("seconds.csv") + ": the times look like seconds: 501 samples"),
+            std::string::npos)
+      << r.err;
+}
+
+// Progress redrawn with '\r' belongs to a terminal; a log gets whole lines.
+TEST_F(Cli, MakeSampleProgressInALogHasNoCarriageReturn) {
+  const RunResult r =
+      run_tangible("make-sample " + dir_.file("tiny") + " --triangles 4000 --views-per-row 2 --size 64x48", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("photos: 6/6\n"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, RunOnAMeshRefusesSceneOptions) {

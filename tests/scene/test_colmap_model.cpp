@@ -224,6 +224,42 @@ TEST(ColmapScene, SkipsViewsWhosePhotoIsMissingOrHasTheWrongSize) {
   EXPECT_TRUE(contains(s.error().message(), "the photo is 320x240 but its camera is 640x480")) << s.error().message();
 }
 
+// A COLMAP workspace (sparse/0/, images/, dense/0/): each diagnostic names every place it
+// looked, and the flag that fixes it.
+TEST(ColmapScene, SaysWhereItLookedForPhotosAndTheMesh) {
+  test::TempDir dir;
+  const ColmapModel m = parse_text_model();
+  const fs::path root = fs::absolute(dir.path()).lexically_normal();
+  const fs::path model = root / "sparse" / "0";
+  fs::create_directories(model);
+  ASSERT_TRUE(write_colmap_binary(model.string(), m));
+  Expected<Scene> s = load_scene(model.string());
+  ASSERT_FALSE(s);
+  const std::string looked = "no photo folder: looked for " + (model / "images").string() + ", " +
+                             (root / "sparse" / "images").string() + " and " + (root / "images").string() +
+                             "; give it with --images DIR";
+  EXPECT_TRUE(contains(s.error().message(), looked)) << s.error().message();
+
+  fs::create_directories(root / "images");
+  test::write_text_file((root / "images" / "b.jpg").string(), test::png_header(640, 480));
+  s = load_scene(model.string());
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->mesh_path, "");
+  const std::string no_mesh = model.string() + ": no mesh: looked in " + model.string() + ", " + root.string() +
+                              " and " + (root / "dense" / "0").string() +
+                              " for a *-clean.ply, a surface-*.ply, a meshed-*.ply or a lone *.ply; give one with --mesh";
+  bool said = false;
+  for (const std::string& w : s->warnings) said |= w == no_mesh;
+  EXPECT_TRUE(said) << (s->warnings.empty() ? "no warning" : s->warnings.back());
+
+  fs::create_directories(root / "dense" / "0");
+  test::write_text_file((root / "dense" / "0" / "meshed-poisson.ply").string(), "ply\n");
+  test::write_text_file((root / "dense" / "0" / "fused.ply").string(), "ply\n");  // COLMAP's points
+  s = load_scene(model.string());
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->mesh_path, (root / "dense" / "0" / "meshed-poisson.ply").string());
+}
+
 TEST(ColmapScene, ReadsTheSharedTextModelAndRoundTripsItThroughBinary) {
   TANGIBLE_REQUIRE_SHARED("monstree/colmap/cameras.txt");
   const std::string folder = (test::shared_data() / "monstree" / "colmap").string();

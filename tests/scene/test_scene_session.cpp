@@ -134,6 +134,24 @@ TEST(SceneSession, TakesTheCacheBesideTheMeshUnlessItIsOlder) {
   Expected<SceneSession> stale = SceneSession::open(dir.path().string());
   ASSERT_TRUE(stale.has_value()) << stale.error().message();
   EXPECT_EQ(stale->model_path(), mesh.string());
+  EXPECT_TRUE(fresh->warnings().empty());
+  // The stale cache is not taken silently: the session says why it preprocessed, and how long.
+  ASSERT_EQ(stale->warnings().size(), 1u);
+  const std::string& said = stale->warnings()[0];
+  EXPECT_NE(said.find("the cache " + cache.string() + " is older than the mesh: preprocessed " + mesh.string() + " in "),
+            std::string::npos) << said;
+  EXPECT_NE(said.find(" s (`tangible prep " + mesh.string() + " -o " + cache.string() + "` writes the cache)"),
+            std::string::npos) << said;
+}
+
+TEST(SceneSession, SaysWhenNoCacheIsBesideTheMesh) {
+  const test::TempDir dir;
+  write_sphere_scene(dir.path());
+  Expected<SceneSession> s = SceneSession::open(dir.path().string());
+  ASSERT_TRUE(s.has_value()) << s.error().message();
+  ASSERT_EQ(s->warnings().size(), 1u);
+  const std::string cache = (dir.path() / "surface-clean.tgc").string();
+  EXPECT_EQ(s->warnings()[0].find("no cache beside the mesh (" + cache + "): preprocessed "), 0u) << s->warnings()[0];
 }
 
 TEST(SceneSession, BrokenCacheBesideTheMeshIsSkippedWithAWarning) {
@@ -149,6 +167,7 @@ TEST(SceneSession, BrokenCacheBesideTheMeshIsSkippedWithAWarning) {
   EXPECT_EQ(s->model_path(), (dir.path() / "surface-clean.ply").string());
   ASSERT_EQ(s->warnings().size(), 1u);
   EXPECT_NE(s->warnings()[0].find("surface-clean.tgc"), std::string::npos) << s->warnings()[0];
+  EXPECT_NE(s->warnings()[0].find(": preprocessed "), std::string::npos) << s->warnings()[0];
 }
 
 // The real MVE scene, opened once for the whole binary (prepping its 412k faces takes seconds).

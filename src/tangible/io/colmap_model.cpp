@@ -500,13 +500,35 @@ Expected<ColmapModel> read_colmap_model(const std::string& folder, bool* binary_
 
 namespace {
 
-std::string find_image_dir(const std::string& folder, const SceneLoadOptions& options) {
-  if (!options.image_dir.empty()) return options.image_dir;
+// Where a COLMAP model's photos and mesh are looked for: the model folder and the two above
+// it (a workspace keeps images/ beside sparse/, and the model is sparse/ or sparse/0/).
+std::vector<fs::path> workspace_folders(const std::string& folder) {
   std::error_code ec;
-  const fs::path base = fs::absolute(folder, ec);
-  for (const fs::path& candidate : {base / "images", base.parent_path() / "images", base.parent_path().parent_path() / "images"})
-    if (fs::is_directory(candidate, ec)) return candidate.string();
-  return {};
+  const fs::path base = fs::absolute(folder, ec).lexically_normal();
+  std::vector<fs::path> out = {base};
+  if (base.has_parent_path() && base.parent_path() != base) out.push_back(base.parent_path());
+  if (out.back().has_parent_path() && out.back().parent_path() != out.back()) out.push_back(out.back().parent_path());
+  return out;
+}
+
+struct ImageDir {
+  std::string dir;                    // empty: none found
+  std::vector<std::string> searched;  // every candidate looked at
+};
+
+ImageDir find_image_dir(const std::string& folder, const SceneLoadOptions& options) {
+  if (!options.image_dir.empty()) return {options.image_dir, {}};
+  ImageDir out;
+  std::error_code ec;
+  for (const fs::path& base : workspace_folders(folder)) {
+    const fs::path candidate = base / "images";
+    out.searched.push_back(candidate.string());
+    if (fs::is_directory(candidate, ec)) {
+      out.dir = candidate.string();
+      return out;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -520,10 +542,12 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     if (!cameras.emplace(cam.id, &cam).second)
       scene.warnings.push_back(folder + ": camera " + std::to_string(cam.id) + " is defined twice (the first is used)");
 
-  const std::string image_dir = find_image_dir(folder, options);
-  if (image_dir.empty() && options.require_images)
-    scene.warnings.push_back(folder + ": no images/ folder in, beside or two levels above the model (give the photo "
-                                      "folder)");
+  const ImageDir found = find_image_dir(folder, options);
+  const std::string& image_dir = found.dir;
+  const std::string no_photo_folder =
+      "no photo folder: looked for " + io_detail::join_places(found.searched) + "; give it with --images DIR";
+  if (image_dir.empty() && (options.require_images || options.note_missing_photos))
+    scene.warnings.push_back(folder + ": " + no_photo_folder);
   std::vector<const ColmapImage*> images;
   for (const ColmapImage& image : model.images) images.push_back(&image);
   std::stable_sort(images.begin(), images.end(), [](const ColmapImage* a, const ColmapImage* b) { return a->id < b->id; });
@@ -572,7 +596,7 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
         continue;
       }
     } else if (options.require_images) {
-      scene.warnings.push_back(where + ": no photo (view skipped)");
+      scene.warnings.push_back(where + ": no photo (" + no_photo_folder + ") (view skipped)");
       continue;
     }
     view_of_image.emplace(image->id, static_cast<std::uint32_t>(scene.views.size()));
@@ -583,7 +607,15 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     if (!scene.warnings.empty()) reason += " (first problem: " + scene.warnings.back() + ")";
     return Error{folder, {}, reason};
   }
-  if (Status s = io_detail::resolve_mesh(folder, options, scene); !s) return s.error();
+  // The mesh: in the model folder, else in the workspace whose images/ was found (its root,
+  // then COLMAP's dense/0/), never in a folder above that may hold another frame's mesh.
+  std::vector<std::string> mesh_search = {folder};
+  if (!image_dir.empty() && options.image_dir.empty()) {
+    const fs::path root = fs::path(image_dir).parent_path();
+    if (root != workspace_folders(folder).front()) mesh_search.push_back(root.string());
+    mesh_search.push_back((root / "dense" / "0").string());
+  }
+  if (Status s = io_detail::resolve_mesh(mesh_search, options, scene); !s) return s.error();
   if (!options.load_points) return scene;
 
   scene.points.reserve(model.points.size());

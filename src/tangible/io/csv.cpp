@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -189,6 +190,43 @@ Expected<Trajectory> parse_trajectory_csv(std::string_view text, const std::stri
     out.points.emplace_back(static_cast<float>(v[1]), static_cast<float>(v[2]), static_cast<float>(v[3]));
   }
   if (out.t_ms.empty()) return line_error(path, number + 1, "no samples after the header");
+  return out;
+}
+
+std::vector<std::string> trajectory_warnings(const Trajectory& trajectory, const std::string& path,
+                                             bool writes_trace) {
+  // A mean step under this many ms (over 20 kHz) is no recording at 1 kHz or slower: seconds.
+  constexpr double kSecondsLikeStepMs = 0.05;
+  constexpr std::uint64_t kLargeTraceBytes = std::uint64_t{1} << 30;
+  std::vector<std::string> out;
+  const std::size_t n = trajectory.size();
+  const double duration = trajectory.duration_ms();
+  if (n >= 10 && duration / static_cast<double>(n - 1) < kSecondsLikeStepMs) {
+    std::string step, span;
+    append_double(step, duration / static_cast<double>(n - 1));
+    append_double(span, duration);
+    out.push_back(path + ": the times look like seconds: " + std::to_string(n) + " samples over " + span +
+                  " ms, one every " + step + " ms; t_ms is in milliseconds");
+  }
+  if (writes_trace) {
+    TraceRow typical;  // full-precision floats, as a real trace has
+    typical.tick = static_cast<std::uint64_t>(duration);
+    typical.t_ms = duration;
+    typical.hip = typical.proxy = typical.force = {-1.2345678f, 2.3456789f, -3.4567891f};
+    typical.primitive_kind = PrimitiveKind::kFace;
+    typical.primitive_id = 1234567;
+    typical.query_ns = 12345;
+    std::string row;
+    append_trace_row(row, typical);
+    const double rows = duration + 1;  // one per 1 kHz tick
+    const double bytes = rows * static_cast<double>(row.size());
+    if (bytes > static_cast<double>(kLargeTraceBytes)) {
+      char gb[32];
+      std::snprintf(gb, sizeof gb, "%.1f", bytes / 1e9);
+      out.push_back(path + ": the trace of this trajectory would be about " + gb + " GB (" +
+                    std::to_string(static_cast<std::uint64_t>(rows)) + " ticks at 1 kHz)");
+    }
+  }
   return out;
 }
 

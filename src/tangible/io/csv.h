@@ -41,6 +41,12 @@ Expected<Trajectory> read_trajectory_csv(const std::string& path);
 // forward in time gets O(1) per call. noexcept, allocates nothing (servo-thread safe).
 Vec3f sample_trajectory(const Trajectory& trajectory, double t_ms, std::size_t* hint = nullptr) noexcept;
 
+// What a user should hear before a session follows `trajectory` (read from `path`): times
+// that look like seconds (t_ms is in milliseconds), and, when a trace is written, a trace of
+// more than 1 GB at one row per 1 kHz tick. One line each, naming the file; none when all is
+// well.
+std::vector<std::string> trajectory_warnings(const Trajectory& trajectory, const std::string& path, bool writes_trace);
+
 // Writes `t_ms,x,y,z` (or the device header) and one row per sample.
 std::string format_trajectory_csv(const Trajectory& trajectory);
 

@@ -423,11 +423,12 @@ std::string find_mesh_in_folder(const std::string& folder, std::string* why) {
   };
   std::string mesh = newest([](const std::string& n) { return ends_with(lower(n), "-clean.ply"); });
   if (mesh.empty()) mesh = newest([](const std::string& n) { return n.rfind("surface-", 0) == 0; });
+  if (mesh.empty()) mesh = newest([](const std::string& n) { return n.rfind("meshed-", 0) == 0; });  // COLMAP
   if (mesh.empty() && plys.size() == 1) mesh = plys[0].path().string();
   if (mesh.empty() && why != nullptr)
     *why = plys.empty() ? folder + ": no mesh (*.ply) in the folder; give one with --mesh"
                         : folder + ": " + std::to_string(plys.size()) +
-                              " PLY files but no *-clean.ply or surface-*.ply; choose one with --mesh";
+                              " PLY files but no *-clean.ply, surface-*.ply or meshed-*.ply; choose one with --mesh";
   return mesh;
 }
 
@@ -467,7 +468,7 @@ Expected<Scene> load_mve_scene(const std::string& folder, const SceneLoadOptions
     else reason += ": every view is unregistered (focal_length 0)";
     return Error{folder, {}, reason};
   }
-  if (Status s = io_detail::resolve_mesh(folder, options, scene); !s) return s.error();
+  if (Status s = io_detail::resolve_mesh({folder}, options, scene); !s) return s.error();
   if (options.load_points) load_mve_points(root, scene);
   return scene;
 }

@@ -76,7 +76,8 @@ struct MvePrebundle {
 Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, const std::string& path);
 
 // The mesh of a scene folder, MVE's rule: the newest *-clean.ply, else the newest surface-*.ply,
-// else the only *.ply. Empty (and `why` says so) when none fits.
+// else the newest meshed-*.ply (COLMAP's mesher), else the only *.ply. Empty (and `why` says so)
+// when none fits.
 std::string find_mesh_in_folder(const std::string& folder, std::string* why);
 
 // Loads an MVE scene folder. Bad views (a missing key, a non-number, a rotation that is not

@@ -26,7 +26,16 @@ bool is_rotation(const Eigen::Matrix3d& r, std::string* why) {
   return false;
 }
 
-Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, Scene& scene) {
+std::string join_places(const std::vector<std::string>& places) {
+  std::string out;
+  for (std::size_t i = 0; i < places.size(); ++i) {
+    if (i > 0) out += i + 1 == places.size() ? " and " : ", ";
+    out += places[i];
+  }
+  return out;
+}
+
+Status resolve_mesh(const std::vector<std::string>& search, const SceneLoadOptions& options, Scene& scene) {
   if (!options.mesh_path.empty()) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(options.mesh_path, ec))
@@ -34,10 +43,16 @@ Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, 
     scene.mesh_path = options.mesh_path;
     return {};
   }
-  if (!options.find_mesh) return {};
+  if (!options.find_mesh || search.empty()) return {};
   std::string why;
-  scene.mesh_path = find_mesh_in_folder(folder, &why);
-  if (scene.mesh_path.empty()) scene.warnings.push_back(why);
+  for (const std::string& folder : search) {
+    scene.mesh_path = find_mesh_in_folder(folder, search.size() == 1 ? &why : nullptr);
+    if (!scene.mesh_path.empty()) return {};
+  }
+  if (search.size() > 1)
+    why = search.front() + ": no mesh: looked in " + join_places(search) +
+          " for a *-clean.ply, a surface-*.ply, a meshed-*.ply or a lone *.ply; give one with --mesh";
+  scene.warnings.push_back(why);
   return {};
 }
 

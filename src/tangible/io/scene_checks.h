@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -15,8 +16,11 @@ namespace tangible::io_detail {
 bool is_rotation(const Eigen::Matrix3d& r, std::string* why);
 
 // Sets scene.mesh_path: options.mesh_path if given (an error if it does not exist), else the
-// MVE rule in `folder` (find_mesh_in_folder) unless options.find_mesh is false; no mesh found
-// is a warning, not an error.
-Status resolve_mesh(const std::string& folder, const SceneLoadOptions& options, Scene& scene);
+// first of `search` (in order) where find_mesh_in_folder finds one, unless options.find_mesh
+// is false. No mesh found is a warning that names every folder searched and --mesh.
+Status resolve_mesh(const std::vector<std::string>& search, const SceneLoadOptions& options, Scene& scene);
+
+// "a, b and c": the places a diagnostic says it looked in.
+std::string join_places(const std::vector<std::string>& places);
 
 }  // namespace tangible::io_detail

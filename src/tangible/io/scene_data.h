@@ -100,6 +100,8 @@ struct SceneLoadOptions {
   bool require_images = true;   // false: a view whose photo is missing still loads, with an
                                 // empty image_path and no warning (check-alignment, info and
                                 // project need no pixels)
+  bool note_missing_photos = false;  // with require_images false: still say where the photos
+                                     // were looked for when none is found (info)
   // MVE without photos: the image size to calibrate with (0: take it from the photo).
   std::uint32_t fallback_width = 0, fallback_height = 0;
   bool load_points = true;      // the sparse points and their observations

@@ -1,6 +1,8 @@
 #include "tangible/scene/scene_session.h"
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <utility>
@@ -90,18 +92,30 @@ Expected<SceneSession> SceneSession::open(const std::string& folder, const Scene
 
 namespace {
 
-// The cache beside the mesh (same name, .tgc) when it is a cache no older than the mesh.
-std::string cache_beside(const std::string& mesh_path) {
+// The cache beside a mesh (same name, .tgc), and why it cannot be used when it cannot.
+struct CacheBeside {
+  std::string path;
+  std::string unusable;  // empty: the cache is there and no older than the mesh
+};
+
+CacheBeside cache_beside(const std::string& mesh_path) {
   namespace fs = std::filesystem;
   fs::path cache = mesh_path;
   if (cache.extension() == ".tgc") return {};
   cache.replace_extension(".tgc");
+  CacheBeside out{cache.string(), {}};
   std::error_code ec;
   const auto cache_time = fs::last_write_time(cache, ec);
-  if (ec) return {};
+  if (ec) {
+    out.unusable = "no cache beside the mesh (" + out.path + ")";
+    return out;
+  }
   const auto mesh_time = fs::last_write_time(mesh_path, ec);
-  if (ec || cache_time < mesh_time || !is_cache_file(cache.string())) return {};
-  return cache.string();
+  if (ec || cache_time < mesh_time)
+    out.unusable = "the cache " + out.path + " is older than the mesh";
+  else if (!is_cache_file(out.path))
+    out.unusable = out.path + " is not a tangible cache";
+  return out;
 }
 
 }  // namespace
@@ -114,27 +128,38 @@ Expected<SceneSession> SceneSession::open(Scene scene, const SceneSessionOptions
   if (s.scene_.registered_view_count() == 0) return Error{folder, {}, "the scene has no registered view"};
 
   std::string path = options.model_path;
+  std::string why_prep, cache_path;  // why the cache beside the mesh was not used, and its path
   if (path.empty()) {
     if (s.scene_.mesh_path.empty()) {
       return Error{folder, {}, "the scene has no mesh to touch (give one with its mesh option, e.g. --mesh)"};
     }
-    const std::string cache = cache_beside(s.scene_.mesh_path);
-    if (!cache.empty()) {
-      Expected<HapticModel> cached = load_cache(cache);
+    const CacheBeside cache = cache_beside(s.scene_.mesh_path);
+    why_prep = cache.unusable;
+    cache_path = cache.path;
+    if (!cache.path.empty() && cache.unusable.empty()) {
+      Expected<HapticModel> cached = load_cache(cache.path);
       if (cached) {
         s.model_ = std::make_shared<const HapticModel>(std::move(*cached));
-        s.model_path_ = cache;
+        s.model_path_ = cache.path;
       } else {
-        s.warnings_.push_back(cached.error().message() + " (using the mesh instead)");
+        why_prep = cached.error().message();
       }
     }
     path = s.scene_.mesh_path;
   }
   if (!s.model_) {
+    const auto start = std::chrono::steady_clock::now();
     Expected<HapticModel> model = load_haptic_model(path, options.prep);
     if (!model) return model.error();
     s.model_ = std::make_shared<const HapticModel>(std::move(*model));
     s.model_path_ = path;
+    if (!why_prep.empty()) {  // the mesh was preprocessed again: say why and how long it took
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      char took[32];
+      std::snprintf(took, sizeof took, "%.2f", seconds);
+      s.warnings_.push_back(why_prep + ": preprocessed " + path + " in " + took + " s (`tangible prep " + path +
+                            " -o " + cache_path + "` writes the cache)");
+    }
   }
   if (s.model_->mesh.face_count() == 0) return Error{s.model_path_, {}, "the mesh has no face left to touch"};
 
