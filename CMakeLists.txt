@@ -16,12 +16,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+include(GNUInstallDirs)
 include(cmake/warnings.cmake)
 include(cmake/dependencies.cmake)
 
 add_subdirectory(src/tangible)
 add_subdirectory(apps/tangible)
 add_subdirectory(apps/tangible-device-sim)
+include(cmake/install.cmake)
 
 if(TANGIBLE_BUILD_TESTS)
   enable_testing()

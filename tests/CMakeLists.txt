@@ -8,6 +8,11 @@ add_library(tangible_test_support STATIC support/test_support.cpp)
 target_link_libraries(tangible_test_support PUBLIC tangible::core GTest::gtest tangible_warnings)
 target_compile_definitions(tangible_test_support PUBLIC TANGIBLE_SHARED_DATA="${TANGIBLE_SHARED_DATA}")
 
+# The counting operator new and delete of the allocation tests: an object library, so a test
+# binary links it whole (support/counting_allocator.h).
+add_library(tangible_counting_allocator OBJECT support/counting_allocator.cpp)
+target_link_libraries(tangible_counting_allocator PRIVATE tangible_warnings)
+
 # The tests that hold a real 1 kHz thread and judge its timing (a gtest filter). They run one
 # at a time (RUN_SERIAL, label "realtime"): beside another test on a 2-core machine the
 # thread lost 16 deadlines in half a second, a measure of the neighbour, not of the loop.
@@ -15,7 +20,7 @@ set(TANGIBLE_REALTIME_TESTS "*RealTime*:*RealThread*:UdpEndToEnd.*:ServoAllocati
 
 # The tests that read the real reconstructions in ../shared or make a full sample scene (label
 # "slow"): scripts/test runs them once, in Release, and not again under the sanitizers.
-set(TANGIBLE_SLOW_TESTS "Real*:ReadPlyShared.*:Shared*:StressRegression.*:UniformGridRealData.*:CliScene.*:ColmapScene.*:Replay.RealMesh*:CliSample.*:ViewerTest.*:SampleViewerTest.*:SampleAlignment.*")
+set(TANGIBLE_SLOW_TESTS "Real*:ReadPlyShared.*:Shared*:StressRegression.*:UniformGridRealData.*:CliScene.*:ColmapScene.*:Replay.RealMesh*:CliSample.*:ViewerTest.*:SampleViewerTest.*:SampleAlignment.*:VerbFunctionsSample.*")
 
 # Discovers a test binary's tests in three groups: the real-time ones (RUN_SERIAL, label
 # "realtime"), the slow ones (label "slow"), and the rest; `labels` go on all of them.
@@ -37,8 +42,8 @@ endfunction()
 
 tangible_add_test(test_core core/test_file_io.cpp)
 
-# io tests (PLY, OBJ)
-tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp)
+# io tests (PLY, OBJ, the trajectory and trace CSVs)
+tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp io/test_csv.cpp)
 
 # mesh tests (weld, clean, topology, normals)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
@@ -46,9 +51,11 @@ tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/te
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
 tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp
                   spatial/test_surface_cells.cpp)
+target_link_libraries(test_spatial PRIVATE tangible_counting_allocator)
 
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)
-tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test_ray_triangle.cpp collision/test_closest_feature.cpp collision/test_tracker.cpp collision/test_detector.cpp collision/test_god_object.cpp collision/test_force_model.cpp collision/test_oracle.cpp collision/test_real_mesh.cpp collision/test_stress_regression.cpp)
+tangible_add_test(test_collision collision/collision_fixtures.cpp collision/test_ray_triangle.cpp collision/test_closest_feature.cpp collision/test_tracker.cpp collision/test_detector.cpp collision/test_god_object.cpp haptics/test_force_model.cpp collision/test_oracle.cpp collision/test_real_mesh.cpp collision/test_stress_regression.cpp)
+target_link_libraries(test_collision PRIVATE tangible_counting_allocator)
 
 # prep tests (pipeline, cache)
 tangible_add_test(test_prep prep/test_cache.cpp prep/test_real_mesh.cpp)
@@ -73,21 +80,35 @@ tangible_add_test(test_cli cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE TANGIBLE_CLI_PATH="$<TARGET_FILE:tangible>")
 add_dependencies(test_cli tangible)
+# the verbs called as functions (run_info, run_render) on a mesh and a tiny sample scene
+target_sources(test_cli PRIVATE cli/test_verb_functions.cpp)
+target_link_libraries(test_cli PRIVATE tangible_cli_verbs)
 
 # scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp)
 
-# servo loop, devices and trace tests
-tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_csv.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_udp.cpp haptics/test_devices.cpp haptics/test_openhaptics_fake.cpp haptics/test_replay.cpp)
-add_library(tangible_fake_hd MODULE haptics/fake_hd.cpp)
+# servo loop, force model, trace and device tests (the devices against stand-in SDK libraries)
+tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_replay.cpp
+                  devices/test_udp.cpp devices/test_devices.cpp devices/test_openhaptics_fake.cpp devices/test_dhd_fake.cpp)
+add_library(tangible_fake_hd MODULE devices/fake_hd.cpp)
 target_link_libraries(tangible_fake_hd PRIVATE Threads::Threads)
-target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+add_library(tangible_fake_dhd MODULE devices/fake_dhd.cpp)
+target_link_libraries(test_haptics PRIVATE nlohmann_json::nlohmann_json tangible_counting_allocator ${CMAKE_DL_LIBS})
 target_compile_definitions(test_haptics PRIVATE TANGIBLE_DEVICE_SIM_PATH="$<TARGET_FILE:tangible-device-sim>"
-                                                TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>")
-add_dependencies(test_haptics tangible-device-sim tangible_fake_hd)
+                                                TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>"
+                                                TANGIBLE_FAKE_DHD_PATH="$<TARGET_FILE:tangible_fake_dhd>")
+add_dependencies(test_haptics tangible-device-sim tangible_fake_hd tangible_fake_dhd)
 
 # sample tests (make-sample: geometry, defects, MVE writer)
 tangible_add_test(test_sample sample/test_sample.cpp)
 
 # fuzz regression tests (inputs the fuzz/ targets found crashing)
 tangible_add_test(test_fuzz_regressions fuzz_regressions/test_fuzz_regressions.cpp)
+
+# install test: `cmake --install` into a fresh prefix, a consumer built with
+# find_package(tangible) against it and run on a mesh (label "slow": once, in Release)
+add_test(NAME InstallConsumer.FindPackage
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -DGENERATOR=${CMAKE_GENERATOR}
+                 -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
+set_tests_properties(InstallConsumer.FindPackage PROPERTIES LABELS "slow" TIMEOUT 600)

@@ -12,7 +12,7 @@ add_library(tangible_render STATIC
   ${CMAKE_CURRENT_LIST_DIR}/mesh_photo.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scene_frame.cpp)
 add_library(tangible::render ALIAS tangible_render)
-target_link_libraries(tangible_render PUBLIC tangible_core PkgConfig::EPOXY PRIVATE tangible_warnings)
+target_link_libraries(tangible_render PUBLIC tangible_core PkgConfig::EPOXY PRIVATE $<BUILD_INTERFACE:tangible_warnings>)
 
 # The viewer: the window (GLFW) and its panel (Dear ImGui, whose Debian library holds the
 # GLFW and OpenGL 3 backends).
