@@ -1,8 +1,8 @@
 // A set of primitives seen during one tracker call, with O(1) insert: the tracker's loops stop
-// when a primitive comes back, and a scan of everything seen so far made a long walk quadratic
-// (a fast slide over 10M faces walks 139 faces a tick; a crawl of Algorithm 1 runs up to its
-// bound of 256). Open addressing over a table sized once; a new generation empties it without
-// touching memory. Allocation-free after construction; not thread-safe.
+// when a primitive comes back, and a scan of everything seen so far would make a long walk (a
+// fast slide, a crawl of Algorithm 1 up to its bound) quadratic. Open addressing over a table
+// sized once; a new generation empties it without touching memory. Allocation-free after
+// construction; not thread-safe.
 #pragma once
 
 #include <bit>

@@ -82,8 +82,9 @@ inline LatencySummary summarize(const LatencyHistogram& h) {
 // cost is guessed from the recent ones, a maximum that decays by an eighth a tick, so one long
 // warm-up holds the next few back. One that still ran past its deadline (it delayed the very
 // tick it was for) holds the next ones back for 1, 2, 4, ... up to 64 ticks, doubling while the
-// warm-ups that run keep overrunning: on a fast slide over a fine mesh a warm-up costs tens of
-// us, and a run of them that each just miss would otherwise overrun every few ticks.
+// warm-ups that run keep overrunning: a warm-up on a fast slide over a fine mesh is long, and a
+// run of them that each just miss would otherwise overrun every few ticks
+// (docs/experiments/2026-12-warm-up-in-the-spin.md).
 class WarmGate {
  public:
   static constexpr std::uint32_t kMaxHold = 64;

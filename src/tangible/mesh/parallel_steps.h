@@ -24,9 +24,8 @@ void parallel_blocks(std::uint32_t n, std::uint32_t grain, Body&& body) {
 
 // Writes one byte in every 4 KiB page of freshly allocated [data, data + bytes), in parallel.
 // The first touch of fresh memory is what costs (the kernel zeroes each page; in a virtual
-// machine the host backs it too: measured 1.7 s per GiB from one thread on the 2-core VM,
-// 0.9 s from two, 0.1 s once faulted in), so it is spread over the threads before the
-// serial zero-fill of std::vector runs on resident pages.
+// machine the host backs it too), so it is spread over the threads before the serial
+// zero-fill of std::vector runs on resident pages (docs/experiments/2026-12-prep-on-two-cores.md).
 inline void prefault_pages(void* data, std::size_t bytes) {
   constexpr std::size_t kPage = 4096;
   auto* p = static_cast<unsigned char*>(data);

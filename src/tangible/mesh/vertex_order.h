@@ -12,8 +12,8 @@ namespace tangible {
 // Renumbers the vertices in the order the faces first use them (faces and their order stay),
 // so the corners of faces that are close in the face list are close in every per-vertex
 // array. Reconstructions and subdivided meshes list faces with good locality but append
-// vertices in other orders: on the 10M-face benchmark mesh only 41% of a face's corner pairs
-// were within 64 ids of each other. Unreferenced vertices go last, in their old order.
+// vertices in other orders (docs/experiments/2026-12-collision-layout.md). Unreferenced
+// vertices go last, in their old order.
 // Returns new id -> old id.
 std::vector<std::uint32_t> order_vertices_by_first_use(TriangleMesh& mesh);
 

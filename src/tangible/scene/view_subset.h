@@ -52,8 +52,8 @@ struct ViewSubsetStats {
 // the frustum, sorted. Each vertex is classified once against the planes (an outcode); a face
 // with a vertex inside is taken, one whose three vertices are outside a common plane is
 // dropped, and only the rest are clipped exactly, so the result equals testing every face with
-// triangle_intersects_frustum. Linear in V + F and parallel: on a 10M-face mesh this beats
-// visiting the uniform grid's cells (its hash table has 67M slots and 68M face entries there).
+// triangle_intersects_frustum. Linear in V + F and parallel: cheaper than visiting the uniform
+// grid's cells, which list most faces more than once and add a hash table of their own.
 std::vector<FaceId> faces_in_frustum(std::span<const float> positions, std::span<const std::uint32_t> faces,
                                      const Frustum& frustum, ViewSubsetStats* stats = nullptr);
 

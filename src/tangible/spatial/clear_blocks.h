@@ -15,8 +15,7 @@ namespace tangible {
 
 // Blocks of B x B x B top cells, one bit each: set when some top cell of the block holds a
 // face. B is the smallest power of two that keeps every axis at or below max_blocks_per_axis
-// (a shift finds a cell's block), so the map is at most max^3 bits (128: 256 KiB; the 20M
-// benchmark mesh needs 13 KiB).
+// (a shift finds a cell's block), so the map is at most max^3 bits (128: 256 KiB).
 class ClearBlocks {
  public:
   ClearBlocks() = default;

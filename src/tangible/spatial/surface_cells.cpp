@@ -128,7 +128,8 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
   // Each run of kChunkFaces faces first keeps its own cubes in a small table that stays in the
   // core's caches (the faces of a run lie close together, so it holds few cubes), in parallel;
   // then the runs' cubes go into the whole table in run order. An insert straight into the whole
-  // table (64 MiB at 10M faces) is a cache miss per face; this way it is one per cube and run.
+  // table (far larger than the caches) is a cache miss per face; this way it is one per cube
+  // and run.
   // The runs are fixed by the face ids, not by the threads, so the table's bytes are the same
   // for any number of threads.
   const std::size_t chunks = (face_count + kChunkFaces - 1) / kChunkFaces;

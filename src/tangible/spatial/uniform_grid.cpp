@@ -24,14 +24,13 @@
 // does not set the cell size of the whole mesh:
 //   1. The top cell size from the typical density: s = sqrt(aim * a), a the median face area
 //      (a cell cut by the surface holds about s^2 / a faces, counting those that straddle its
-//      sides: measured on the 1M-face monstree, 16.8 faces per non-empty cell for aim 16). One counting pass (every
-//      face bumps a concurrent open-addressing counter for each top cell its triangle really
-//      overlaps); while the measured mean per non-empty cell is off the aim by more than 1.4x
-//      the size is rescaled by (aim / mean)^(1/2) (then by the measured exponent) and counted
-//      again, at most 3 times.
-//      The aim, bound / 4 = 16 faces per non-empty top cell, measured on the 10M-face monstree
-//      (docs/benchmarks.md): 2.2 entries per face and 16 B of table per 16 faces, and few
-//      enough cells above the bound that refining them stays a small part of the build.
+//      sides). One counting pass (every face bumps a concurrent open-addressing counter for
+//      each top cell its triangle really overlaps); while the counted mean per non-empty cell
+//      is off the aim by more than 1.4x the size is rescaled by (aim / mean)^(1/2) (then by the
+//      exponent fitted to the last two passes) and counted again, at most 3 times.
+//      The aim, bound / 4 = 16 faces per non-empty top cell, keeps the entries per face and
+//      the table small, with few enough cells above the bound that refining them stays a small
+//      part of the build. Why 16: docs/experiments/2026-12-two-level-grid.md.
 //   2. The top level: counted keys, sorted, go one by one into the GridSlot table (its layout
 //      a function of the key set), a parallel pass writes the face ids, each cell's run sorted.
 //      The fill does not test triangles again: the counting pass leaves each face's cells as a
@@ -906,7 +905,7 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
     const double mean = counts.cells ? static_cast<double>(counts.pairs) / static_cast<double>(counts.cells) : aim;
     if (given || rescales == kMaxRescales || (mean > aim / 1.4 && mean < aim * 1.4)) break;
     // Faces per cell go as cell area on a surface (exponent 2); where large faces span many
-    // cells the mean grows more slowly, so after two passes the exponent is measured.
+    // cells the mean grows more slowly, so after two passes the exponent is fitted to them.
     double exponent = 2.0;
     if (previous_size > 0 && previous_mean > 0 && mean != previous_mean && layout.cell_size != previous_size)
       exponent = std::clamp(std::log(mean / previous_mean) / std::log(layout.cell_size / previous_size), 0.5, 2.0);
