@@ -2,9 +2,9 @@
 
 #include <chrono>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 namespace tangible {
 
@@ -13,7 +13,8 @@ Expected<AssimpReadResult> read_with_assimp(const std::string& path) {
   const auto start = std::chrono::steady_clock::now();
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
   const auto stop = std::chrono::steady_clock::now();
-  if (scene == nullptr) return Error{path, {}, std::string("assimp cannot read the file: ") + importer.GetErrorString()};
+  if (scene == nullptr)
+    return Error{path, {}, std::string("assimp cannot read the file: ") + importer.GetErrorString()};
   if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) return Error{path, {}, "assimp read an incomplete scene"};
   AssimpReadResult result{0, 0, std::chrono::duration<double>(stop - start).count()};
   for (unsigned i = 0; i < scene->mNumMeshes; ++i) {

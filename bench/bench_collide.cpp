@@ -32,13 +32,13 @@ struct RunStats {
   double p50 = 0, p99 = 0, p999 = 0, max = 0;
   std::uint64_t ticks = 0, contact_ticks = 0, pop_throughs = 0;
   // Against the closest face (EmbreeRayCaster::behind_closest_face), judged after the run:
-  std::uint64_t contact_in_front = 0;  // contact while the HIP is in front of its closest face
-  std::uint64_t free_behind = 0;       // no contact while the HIP is behind it
+  std::uint64_t contact_in_front = 0;             // contact while the HIP is in front of its closest face
+  std::uint64_t free_behind = 0;                  // no contact while the HIP is behind it
   std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
-  double warm_p50 = 0, warm_p99 = 0;  // the warm-up's own time (warmed pacing)
-  std::uint64_t woke_late = 0;        // warmed pacing: ticks not warmed, the sleep ended past the deadline
-  std::uint64_t skipped = 0;          // warmed pacing: ticks not warmed, WarmGate said it would not fit
-  std::uint64_t overran = 0;          // warmed pacing: warm-ups that ran past the deadline
+  double warm_p50 = 0, warm_p99 = 0;              // the warm-up's own time (warmed pacing)
+  std::uint64_t woke_late = 0;                    // warmed pacing: ticks not warmed, the sleep ended past the deadline
+  std::uint64_t skipped = 0;                      // warmed pacing: ticks not warmed, WarmGate said it would not fit
+  std::uint64_t overran = 0;                      // warmed pacing: warm-ups that ran past the deadline
 };
 
 enum class Pacing { kBackToBack, kPaced, kPacedWarmed };
@@ -191,7 +191,8 @@ struct GodRow {
 // pop-through.
 std::string god_object_targets(const std::vector<GodRow>& rows) {
   if (rows.empty()) return {};
-  const auto find = [&](const std::string& method, std::uint32_t faces, Pacing pacing, const std::string& t) -> const GodRow* {
+  const auto find = [&](const std::string& method, std::uint32_t faces, Pacing pacing,
+                        const std::string& t) -> const GodRow* {
     for (const GodRow& r : rows)
       if (r.method == method && r.faces == faces && r.pacing == pacing && r.trajectory == t) return &r;
     return nullptr;
@@ -279,8 +280,10 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::ofstream dat(fs::path(options.out_dir) / "collide.dat");
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
-      "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm 1 "
-      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{} ({} cubes a try); models "
+      "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm "
+      "1 "
+      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{} ({} cubes a try); "
+      "models "
       "{}\n\n",
       options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
       options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
@@ -368,8 +371,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     // A loaded cache's arrays lie in one block, from the positions (its first section) to the
     // surface cells (its last).
     const auto* first = reinterpret_cast<const std::byte*>(model->mesh.arrays().positions.data());
-    const auto* last = reinterpret_cast<const std::byte*>(model->surface_cells.arrays().slots.data()) +
-                       model->surface_cells.bytes();
+    const auto* last =
+        reinterpret_cast<const std::byte*>(model->surface_cells.arrays().slots.data()) + model->surface_cells.bytes();
     const bool one_block = first < last && std::uint64_t(last - first) <= 2 * model->report.bytes_total;
     setup.add_row(
         {fmt::format("{}", faces),
@@ -380,7 +383,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)
-      methods.push_back(make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
+      methods.push_back(
+          make_grid_scan_method(*model, static_cast<float>(topt.fast_mm_per_tick / topt.mm_per_world_unit)));
     const double edge_mm = model->mesh.median_edge_length() * topt.mm_per_world_unit;
     // This machine's cold load over as many bytes as the model holds, in the same run: the
     // paced rows below divided by it.

@@ -13,7 +13,7 @@ struct CollideBenchOptions {
   std::string base_mesh;
   std::vector<double> sizes_millions{0.1, 1, 5, 10, 20};
   std::string work_dir = "/tmp/tangible-bench";
-  std::string out_dir = ".";              // collide.dat, collide.png
+  std::string out_dir = ".";               // collide.dat, collide.png
   unsigned ticks_back_to_back = 20000;     // per trajectory
   unsigned ticks_paced = 3000;             // per trajectory (3 s each)
   double brute_force_max_millions = 0.15;  // brute force only on meshes up to this size
@@ -25,7 +25,7 @@ struct CollideBenchOptions {
   bool plot = true;
   std::string plot_script = TANGIBLE_BENCH_COLLIDE_PLOT;  // the gnuplot script (bench/collide_plot.gp)
   bool huge_pages = false;  // the model copied onto huge pages (CacheMemory::kHugePages), not mapped
-  DetectorOptions hybrid;  // the hybrid detector's options (default: the library's)
+  DetectorOptions hybrid;   // the hybrid detector's options (default: the library's)
 };
 
 int run_collide_benchmark(const CollideBenchOptions& options);

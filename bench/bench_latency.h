@@ -12,7 +12,7 @@ namespace tangible::bench {
 
 struct LatencyBenchOptions {
   std::vector<double> sizes_mib{16, 64, 256, 1024, 2048};
-  unsigned paced_chains = 2000;      // one chain per 1 ms tick
+  unsigned paced_chains = 2000;  // one chain per 1 ms tick
   unsigned loads_per_paced_chain = 16;
   unsigned back_to_back_chains = 200;
   unsigned loads_per_back_to_back_chain = 4096;

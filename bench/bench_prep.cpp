@@ -122,7 +122,9 @@ int child_load_one(const std::string& cache) {
     std::cerr << model.error().message() << "\n";
     return 2;
   }
-  std::cout << nlohmann::json{{"load_s", seconds_since(start)}, {"faces", model->mesh.face_count()}, {"peak_rss", peak_rss_bytes()}}
+  std::cout << nlohmann::json{{"load_s", seconds_since(start)},
+                              {"faces", model->mesh.face_count()},
+                              {"peak_rss", peak_rss_bytes()}}
                    .dump()
             << "\n";
   return 0;
@@ -134,8 +136,9 @@ int child_assimp_one(const std::string& input) {
     std::cerr << result.error().message() << "\n";
     return 2;
   }
-  std::cout << nlohmann::json{{"read_s", result->seconds}, {"faces", result->faces}, {"peak_rss", peak_rss_bytes()}}.dump()
-            << "\n";
+  std::cout
+      << nlohmann::json{{"read_s", result->seconds}, {"faces", result->faces}, {"peak_rss", peak_rss_bytes()}}.dump()
+      << "\n";
   return 0;
 }
 
@@ -148,7 +151,8 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
     return 2;
   }
   std::cout << fmt::format("# prep benchmark: base {} ({} faces), {} repetitions, hardware threads {}\n\n",
-                           options.base_mesh, base->face_count(), options.repetitions, std::thread::hardware_concurrency());
+                           options.base_mesh, base->face_count(), options.repetitions,
+                           std::thread::hardware_concurrency());
   const auto right = [](const char* header) { return Column{header, Align::kRight}; };
   // Printed row by row as the sizes are measured.
   const MarkdownTable table({right("faces"), right("read Mtri/s"), right("clean Mtri/s"), right("topology Mtri/s"),
@@ -194,11 +198,14 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
     const double n = double(preps[0]["faces_in"].get<std::uint64_t>());
     const double read_s = med(preps, [](const auto& j) { return j["read_s"].template get<double>(); });
     auto step = [&](const char* name) {
-      return med(preps, [&](const auto& j) { return j["steps"].contains(name) ? j["steps"][name].template get<double>() : 0.0; });
+      return med(preps, [&](const auto& j) {
+        return j["steps"].contains(name) ? j["steps"][name].template get<double>() : 0.0;
+      });
     };
     const double total_s = med(preps, [](const auto& j) { return j["total_s"].template get<double>(); });
     const double load_s = med(loads, [](const auto& j) { return j["load_s"].template get<double>(); });
-    const double assimp_s = options.assimp ? med(assimps, [](const auto& j) { return j["read_s"].template get<double>(); }) : 0;
+    const double assimp_s =
+        options.assimp ? med(assimps, [](const auto& j) { return j["read_s"].template get<double>(); }) : 0;
     const double faces_out = double(preps[0]["faces"].get<std::uint64_t>());
     const auto f1 = [](double v) { return fmt::format("{:.1f}", v); };
     const auto f2 = [](double v) { return fmt::format("{:.2f}", v); };
@@ -217,9 +224,10 @@ int run_prep_benchmark(const PrepBenchOptions& options) {
       fs::remove(cache);
     }
   }
-  std::cout << "\nread, clean, topology, grid: triangles per second of each step; end-to-end: read + all steps;"
-               " load speedup: end-to-end time / cache load time; B/tri: bytes per triangle (model: the arrays;"
-               " peak prep: peak RSS of the preprocessing process; load RSS: peak RSS of a process that loads the cache).\n";
+  std::cout
+      << "\nread, clean, topology, grid: triangles per second of each step; end-to-end: read + all steps;"
+         " load speedup: end-to-end time / cache load time; B/tri: bytes per triangle (model: the arrays;"
+         " peak prep: peak RSS of the preprocessing process; load RSS: peak RSS of a process that loads the cache).\n";
   return 0;
 }
 

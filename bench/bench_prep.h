@@ -7,9 +7,9 @@
 namespace tangible::bench {
 
 struct PrepBenchOptions {
-  std::string base_mesh;                           // the real shared mesh
+  std::string base_mesh;                             // the real shared mesh
   std::vector<double> sizes_millions{1, 5, 10, 20};  // triangles, in millions
-  std::string work_dir = "/tmp/tangible-bench";    // generated inputs (kept for reuse)
+  std::string work_dir = "/tmp/tangible-bench";      // generated inputs (kept for reuse)
   int repetitions = 3;
   bool assimp = true;
   bool keep_files = true;

@@ -13,20 +13,20 @@
 namespace tangible::bench {
 
 struct ServoBenchOptions {
-  std::string model_path;        // mesh or .tgc cache; empty: made from base_mesh (bench_inputs)
-  std::string base_mesh;         // real mesh to subdivide when model_path is empty
-  double millions = 10;          // faces of the model made from base_mesh
+  std::string model_path;                        // mesh or .tgc cache; empty: made from base_mesh (bench_inputs)
+  std::string base_mesh;                         // real mesh to subdivide when model_path is empty
+  double millions = 10;                          // faces of the model made from base_mesh
   std::string work_dir = "/tmp/tangible-bench";  // where made models are cached
-  double seconds = 60;           // per arm, both load conditions together
-  double block_seconds = 3;      // one block: one arm in one load condition (rounded so the arms get `seconds`)
-  int load_threads = -1;         // memory-streaming threads of the render-traffic arm; -1: one per core
-  std::size_t load_mib = 256;    // buffer each memory-streaming thread sweeps, MiB
-  int cpu_load_threads = -1;     // busy arithmetic threads in the CPU-loaded blocks; -1: one per core
-  bool realtime = true;          // ask for SCHED_FIFO for the servo and bare timer threads
-  int cpu = -1;                  // pin the servo and bare timer threads; -1: no pinning
-  std::string trace_path;        // optional TRACE.csv per loop block: the block, arm and load before its extension
-  std::uint64_t seed = 1;        // the strike positions (each block its own)
-  bool warm_detector = true;     // ServoConfig::warm_detector
+  double seconds = 60;                           // per arm, both load conditions together
+  double block_seconds = 3;    // one block: one arm in one load condition (rounded so the arms get `seconds`)
+  int load_threads = -1;       // memory-streaming threads of the render-traffic arm; -1: one per core
+  std::size_t load_mib = 256;  // buffer each memory-streaming thread sweeps, MiB
+  int cpu_load_threads = -1;   // busy arithmetic threads in the CPU-loaded blocks; -1: one per core
+  bool realtime = true;        // ask for SCHED_FIFO for the servo and bare timer threads
+  int cpu = -1;                // pin the servo and bare timer threads; -1: no pinning
+  std::string trace_path;      // optional TRACE.csv per loop block: the block, arm and load before its extension
+  std::uint64_t seed = 1;      // the strike positions (each block its own)
+  bool warm_detector = true;   // ServoConfig::warm_detector
 };
 
 // Prints the setting line, then markdown tables: per arm and load condition (and per arm both

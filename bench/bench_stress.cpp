@@ -70,8 +70,10 @@ std::string edge_classes(const HapticMesh& m, PrimitiveRef p) {
   std::uint8_t flags = 0;
   for (std::uint32_t i = 0; i < 3; ++i) flags |= m.edge_flags(m.face_edge(p.id, i));
   std::string out;
-  const std::pair<std::uint8_t, const char*> names[] = {{kEdgeBoundary, "boundary"}, {kEdgeNonManifold, "non-manifold"},
-                                                        {kEdgeConvex, "convex"},     {kEdgeConcave, "concave"},
+  const std::pair<std::uint8_t, const char*> names[] = {{kEdgeBoundary, "boundary"},
+                                                        {kEdgeNonManifold, "non-manifold"},
+                                                        {kEdgeConvex, "convex"},
+                                                        {kEdgeConcave, "concave"},
                                                         {kEdgeInconsistent, "inconsistent"}};
   for (const auto& [bit, name] : names)
     if (flags & bit) out += (out.empty() ? "" : "+") + std::string(name);
@@ -86,8 +88,8 @@ bool smooth_between(const HapticMesh& m, PrimitiveRef a, PrimitiveRef b) {
 
 // One trajectory through the detector and the force model as ServoWorld uses them (a preset at
 // the device scale, 1 ms ticks), every tick judged by the oracle's path rule.
-KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, const Trajectory& t, const ForceParams& params,
-                  double sliding_mm, SlideStats& slide, std::vector<PopRecord>& pops) {
+KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, const Trajectory& t,
+                  const ForceParams& params, double sliding_mm, SlideStats& slide, std::vector<PopRecord>& pops) {
   KindStats s;
   s.kind = t.name;
   s.ns.reserve(t.hip.size());
@@ -167,8 +169,7 @@ std::optional<double> millions_of(const std::string& which) {
     std::size_t used = 0;
     const double m = std::stod(which.substr(0, which.size() - 1), &used);
     if (used + 1 == which.size() && m > 0 && m <= 100) return m;
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   return std::nullopt;
 }
 
@@ -263,7 +264,9 @@ int run_stress_benchmark(const StressBenchOptions& options) {
     topt.mm_per_world_unit = scale;
     topt.seed = options.seed;
     const PopThroughOracle oracle(mesh);
-    topt.enters_surface = [&](const Vec3f& from, const Vec3f& to) { return oracle.first_front_crossing(from, to) != kInvalidId; };
+    topt.enters_surface = [&](const Vec3f& from, const Vec3f& to) {
+      return oracle.first_front_crossing(from, to) != kInvalidId;
+    };
     std::vector<Trajectory> trajectories;
     {
       // Ticks shared out between the kinds this mesh has (8, or fewer without rims or ridges).
@@ -342,10 +345,11 @@ int run_stress_benchmark(const StressBenchOptions& options) {
             to_string(w.path)));
       if (params.response == CollisionResponse::kGodObject) {
         if (total.pop_throughs > 0 || total.nan_forces > 0) exit_code = 1;
-        targets.push_back(fmt::format("{} {}: {} pop-throughs (target 0: {}); {:.3f} % of the proxy steps within the "
-                                      "bound (target 99.9 %: {})",
-                                      label, preset, total.pop_throughs, total.pop_throughs == 0 ? "met" : "NOT MET",
-                                      within, within >= 99.9 ? "met" : "not met"));
+        targets.push_back(
+            fmt::format("{} {}: {} pop-throughs (target 0: {}); {:.3f} % of the proxy steps within the "
+                        "bound (target 99.9 %: {})",
+                        label, preset, total.pop_throughs, total.pop_throughs == 0 ? "met" : "NOT MET", within,
+                        within >= 99.9 ? "met" : "not met"));
       }
     }
   }

@@ -9,16 +9,16 @@
 namespace tangible::bench {
 
 struct StressBenchOptions {
-  std::uint64_t ticks = 1'000'000;                   // per mesh, shared out between the trajectory kinds
+  std::uint64_t ticks = 1'000'000;  // per mesh, shared out between the trajectory kinds
   std::uint64_t seed = 1;
   // "monstree", "sample", or a size such as "5M": the monstree mesh subdivided to that many
   // million faces (bench_inputs.h, made once in work_dir).
   std::vector<std::string> meshes{"monstree", "sample"};
   std::string work_dir = "/tmp/tangible-bench";
-  std::string monstree_path;                         // the shared MVE mesh (skipped when absent)
-  std::uint64_t sample_triangles = 300'000;          // make_sample_scene's size
-  double device_box_mm = 160;                        // the Touch's box spans the mesh's bounding-box diagonal
-  double sliding_mm_per_tick = 1;                    // the largest spring step is taken below this HIP speed
+  std::string monstree_path;                 // the shared MVE mesh (skipped when absent)
+  std::uint64_t sample_triangles = 300'000;  // make_sample_scene's size
+  double device_box_mm = 160;                // the Touch's box spans the mesh's bounding-box diagonal
+  double sliding_mm_per_tick = 1;            // the largest spring step is taken below this HIP speed
   std::vector<std::string> presets{"god-object", "smooth", "paper"};  // each runs every trajectory
 };
 

@@ -41,8 +41,8 @@ FaceId closest_face_among(const HapticMesh& mesh, const Vec3f& p, Vec3d& point, 
   FaceId best_face = kInvalidId;
   const Vec3d pd = p.cast<double>();
   for_each_face([&](FaceId f) {
-    const TrianglePoint tp = closest_point_on_triangle(pd, corner(mesh, f, 0).cast<double>(),
-                                                       corner(mesh, f, 1).cast<double>(), corner(mesh, f, 2).cast<double>());
+    const TrianglePoint tp = closest_point_on_triangle(
+        pd, corner(mesh, f, 0).cast<double>(), corner(mesh, f, 1).cast<double>(), corner(mesh, f, 2).cast<double>());
     if (tp.distance_squared < best) {
       best = tp.distance_squared;
       best_face = f;
@@ -86,7 +86,10 @@ class HybridMethod final : public CollisionMethod {
   void warm(const Vec3f& predicted_hip) override { detector_.warm(predicted_hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = detector_.detect(hip);
-    return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested, r.seed_face != kInvalidId, r.foot_seeded}};
+    return {r.contact,
+            r.proxy,
+            {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested,
+             r.seed_face != kInvalidId, r.foot_seeded}};
   }
 
  private:
@@ -163,21 +166,26 @@ class GridScanMethod final : public CollisionMethod {
     for (std::int64_t z = a[2]; z <= b[2]; ++z)
       for (std::int64_t y = a[1]; y <= b[1]; ++y)
         for (std::int64_t x = a[0]; x <= b[0]; ++x) {
-          const CellCoord c{static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z)};
+          const CellCoord c{static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
+                            static_cast<std::uint32_t>(z)};
           const std::uint32_t level = grid_.level_of(c);
           const std::int64_t r = std::int64_t{1} << level;
           const std::int64_t cell[3] = {x, y, z};
           std::int64_t sa[3], sb[3];
           for (int i = 0; i < 3; ++i) {
             // Sub-cell range in the cell, from the same box in sub-cell units.
-            sa[i] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(lo[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
-            sb[i] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(hi[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
+            sa[i] = std::clamp<std::int64_t>(
+                static_cast<std::int64_t>(std::floor(lo[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
+            sb[i] = std::clamp<std::int64_t>(
+                static_cast<std::int64_t>(std::floor(hi[i] * static_cast<float>(r))) - cell[i] * r, 0, r - 1);
           }
           for (std::int64_t sz = sa[2]; sz <= sb[2]; ++sz)
             for (std::int64_t sy = sa[1]; sy <= sb[1]; ++sy)
               for (std::int64_t sx = sa[0]; sx <= sb[0]; ++sx) {
-                const GridLeaf leaf{c, level,
-                                    {static_cast<std::uint32_t>(sx), static_cast<std::uint32_t>(sy), static_cast<std::uint32_t>(sz)}};
+                const GridLeaf leaf{
+                    c,
+                    level,
+                    {static_cast<std::uint32_t>(sx), static_cast<std::uint32_t>(sy), static_cast<std::uint32_t>(sz)}};
                 for (FaceId f : grid_.faces_in_leaf(leaf)) visit(f);
               }
         }
@@ -227,8 +235,8 @@ struct EmbreeScene {
     const HapticMesh& m = *result->mesh;
     const FaceId f = args->primID;
     const Vec3d p(args->query->x, args->query->y, args->query->z);
-    const TrianglePoint tp = closest_point_on_triangle(p, corner(m, f, 0).cast<double>(), corner(m, f, 1).cast<double>(),
-                                                       corner(m, f, 2).cast<double>());
+    const TrianglePoint tp = closest_point_on_triangle(p, corner(m, f, 0).cast<double>(),
+                                                       corner(m, f, 1).cast<double>(), corner(m, f, 2).cast<double>());
     const double d = std::sqrt(tp.distance_squared);
     if (d < args->query->radius) {
       args->query->radius = static_cast<float>(d);
@@ -392,7 +400,9 @@ std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, co
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model) {
   return std::make_unique<BruteForceMethod>(model);
 }
-std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model) { return std::make_unique<EmbreeMethod>(model); }
+std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model) {
+  return std::make_unique<EmbreeMethod>(model);
+}
 std::unique_ptr<CollisionMethod> make_god_object_method(const HapticModel& model) {
   return std::make_unique<GodObjectMethod>(model);
 }
@@ -409,7 +419,8 @@ struct EmbreeRayCaster::Impl {
 };
 EmbreeRayCaster::EmbreeRayCaster(const HapticModel& model) : impl_(std::make_unique<Impl>(model)) {}
 EmbreeRayCaster::~EmbreeRayCaster() = default;
-bool EmbreeRayCaster::cast(const Vec3f& origin, const Vec3f& direction, float max_t, float& t_hit, Vec3f& normal) const {
+bool EmbreeRayCaster::cast(const Vec3f& origin, const Vec3f& direction, float max_t, float& t_hit,
+                           Vec3f& normal) const {
   RTCRayHit rh;
   if (!impl_->scene.intersect(origin, direction, 0.0f, max_t, rh)) return false;
   t_hit = rh.ray.tfar;

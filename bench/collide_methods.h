@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "tangible/core/types.h"
 #include "tangible/collision/hybrid_detector.h"
+#include "tangible/core/types.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::bench {

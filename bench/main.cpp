@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
 
   CollideBenchOptions collide;
   collide.base_mesh = prep.base_mesh;
-  CLI::App* collide_cmd = app.add_subcommand("collide", "Per-tick collision cost: hybrid vs brute force, Embree, grid scan");
+  CLI::App* collide_cmd =
+      app.add_subcommand("collide", "Per-tick collision cost: hybrid vs brute force, Embree, grid scan");
   collide_cmd->add_option("--base", collide.base_mesh, "Real mesh to subdivide");
   collide_cmd->add_option("--sizes", collide.sizes_millions, "Triangle counts in millions")->delimiter(',');
   collide_cmd->add_option("--work-dir", collide.work_dir, "Where the generated inputs and caches go");
@@ -45,19 +46,22 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--seed-trigger-edges", collide.hybrid.seed_trigger_edges,
                           "The hybrid detector's grid seed after a move across the surface of more median edges than "
                           "this (0: off)");
-  collide_cmd->add_option("--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
-                          "The hybrid detector's seed from the cube of the HIP's expected foot after a move across "
-                          "the surface of more median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
+  collide_cmd->add_option(
+      "--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
+      "The hybrid detector's seed from the cube of the HIP's expected foot after a move across "
+      "the surface of more median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
   collide_cmd->add_option("--foot-seed-probes", collide.hybrid.foot_seed_probes,
                           "Cubes the foot seed looks up along the side normal: the expected foot's, then after a "
                           "move across of more than 12 median edges the rest together (1 to 9; default 9)");
-  collide_cmd->add_option("--seed-min-normal-dot", collide.hybrid.seed_min_normal_dot,
-                          "The cosine of the most a seed's face may turn from the side the proxy is on (default 0: up to 90 degrees)");
+  collide_cmd->add_option(
+      "--seed-min-normal-dot", collide.hybrid.seed_min_normal_dot,
+      "The cosine of the most a seed's face may turn from the side the proxy is on (default 0: up to 90 degrees)");
   collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
                           "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
-  collide_cmd->add_option("--warm-spin-us", collide.warm_spin_us,
-                          "Warmed rows: spin this long before each deadline and warm the method there (0: no warmed rows)");
+  collide_cmd->add_option(
+      "--warm-spin-us", collide.warm_spin_us,
+      "Warmed rows: spin this long before each deadline and warm the method there (0: no warmed rows)");
   collide_cmd->add_flag("!--no-plot", collide.plot, "Skip the gnuplot PNG");
   collide_cmd->add_option("--plot-script", collide.plot_script, "The gnuplot script that draws collide.png")
       ->capture_default_str();
@@ -66,9 +70,11 @@ int main(int argc, char** argv) {
   collide_cmd->callback([&] { exit_code = run_collide_benchmark(collide); });
 
   LatencyBenchOptions latency;
-  CLI::App* latency_cmd = app.add_subcommand("latency", "This machine's cost of a cold load, by buffer size and page size");
+  CLI::App* latency_cmd =
+      app.add_subcommand("latency", "This machine's cost of a cold load, by buffer size and page size");
   latency_cmd->add_option("--sizes-mib", latency.sizes_mib, "Buffer sizes in MiB")->delimiter(',');
-  latency_cmd->add_option("--paced-chains", latency.paced_chains, "Paced ticks (one chain each)")->check(CLI::Range(1u, 1000000u));
+  latency_cmd->add_option("--paced-chains", latency.paced_chains, "Paced ticks (one chain each)")
+      ->check(CLI::Range(1u, 1000000u));
   latency_cmd->add_option("--loads-per-paced-chain", latency.loads_per_paced_chain, "Dependent loads per paced tick");
   latency_cmd->callback([&] { exit_code = run_latency_benchmark(latency); });
 
@@ -110,10 +116,14 @@ int main(int argc, char** argv) {
 
   StressBenchOptions stress;
   stress.monstree_path = prep.base_mesh;
-  CLI::App* stress_cmd = app.add_subcommand("stress", "Pop-through stress: random trajectories judged by the oracle every tick");
-  stress_cmd->add_option("--ticks", stress.ticks, "Ticks per mesh")->check(CLI::Range(std::uint64_t{100}, std::uint64_t{1'000'000'000}));
+  CLI::App* stress_cmd =
+      app.add_subcommand("stress", "Pop-through stress: random trajectories judged by the oracle every tick");
+  stress_cmd->add_option("--ticks", stress.ticks, "Ticks per mesh")
+      ->check(CLI::Range(std::uint64_t{100}, std::uint64_t{1'000'000'000}));
   stress_cmd->add_option("--seed", stress.seed, "Random seed of the trajectories and the sample");
-  stress_cmd->add_option("--meshes", stress.meshes, "monstree, sample, and sizes such as 1M or 20M (the monstree mesh subdivided)")
+  stress_cmd
+      ->add_option("--meshes", stress.meshes,
+                   "monstree, sample, and sizes such as 1M or 20M (the monstree mesh subdivided)")
       ->delimiter(',');
   stress_cmd->add_option("--work-dir", stress.work_dir, "Where the subdivided meshes and their caches go");
   stress_cmd->add_option("--monstree", stress.monstree_path, "The shared MVE mesh");

@@ -72,16 +72,14 @@ class MillisecondTicks {
     const std::int64_t t0 = now();
     if (!gate_.fits(deadline - t0)) {  // as ServoLoop's warm_detector
       ++(t0 >= deadline ? woke_late_ : skipped_);
-      while (now() < deadline) {
-      }
+      while (now() < deadline) {}
       return -1;
     }
     in_spin();
     const std::int64_t t1 = now();
     gate_.ran(t1 - t0, deadline - t0);
     overran_ += t1 > deadline ? 1 : 0;
-    while (now() < deadline) {
-    }
+    while (now() < deadline) {}
     return t1 - t0;
   }
   // Ticks whose sleep ended past the deadline, warm-ups skipped for want of time, and warm-ups

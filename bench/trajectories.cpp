@@ -14,10 +14,10 @@ namespace tangible::bench {
 namespace {
 
 struct Frame {
-  Vec3f down;       // rays travel along it, into the front of the surface
-  Vec3f u, w;       // the plane the rays start from
+  Vec3f down;  // rays travel along it, into the front of the surface
+  Vec3f u, w;  // the plane the rays start from
   Vec3f center;
-  float reach;      // bounding-box diagonal
+  float reach;  // bounding-box diagonal
 };
 
 Frame frame_of(const HapticMesh& mesh) {
@@ -106,7 +106,8 @@ std::vector<Vec3f> sliding(const HapticModel& model, const EmbreeRayCaster& cast
   return resample(path, static_cast<float>(mm_per_tick) * unit, o.ticks);
 }
 
-std::vector<Vec3f> strikes(const EmbreeRayCaster& caster, const Frame& fr, const TrajectoryOptions& o, std::mt19937_64& rng) {
+std::vector<Vec3f> strikes(const EmbreeRayCaster& caster, const Frame& fr, const TrajectoryOptions& o,
+                           std::mt19937_64& rng) {
   const float unit = static_cast<float>(1.0 / o.mm_per_world_unit);
   const float step = static_cast<float>(o.fast_mm_per_tick) * unit;
   std::uniform_real_distribution<float> offset(-0.3f * fr.reach, 0.3f * fr.reach);
@@ -147,8 +148,10 @@ std::vector<Trajectory> make_trajectories(const HapticModel& model, const Embree
   const Frame fr = frame_of(model.mesh);
   std::mt19937_64 rng(options.seed);
   std::vector<Trajectory> out;
-  out.push_back({"slide-slow", options.slow_mm_per_tick, sliding(model, caster, fr, options, options.slow_mm_per_tick, rng)});
-  out.push_back({"slide-fast", options.fast_mm_per_tick, sliding(model, caster, fr, options, options.fast_mm_per_tick, rng)});
+  out.push_back(
+      {"slide-slow", options.slow_mm_per_tick, sliding(model, caster, fr, options, options.slow_mm_per_tick, rng)});
+  out.push_back(
+      {"slide-fast", options.fast_mm_per_tick, sliding(model, caster, fr, options, options.fast_mm_per_tick, rng)});
   out.push_back({"strikes", options.fast_mm_per_tick, strikes(caster, fr, options, rng)});
   return out;
 }
@@ -166,7 +169,8 @@ float uniform(Rng& rng, double lo, double hi) {
 // Appends HIP points, never stepping more than max_step (world units) between two.
 class PathBuilder {
  public:
-  PathBuilder(std::vector<Vec3f>& out, std::size_t limit, float max_step) : out_(out), limit_(limit), max_step_(max_step) {}
+  PathBuilder(std::vector<Vec3f>& out, std::size_t limit, float max_step)
+      : out_(out), limit_(limit), max_step_(max_step) {}
   bool full() const { return out_.size() >= limit_; }
   Vec3f at() const { return out_.back(); }
   // Straight to `target`, steps of `step` (at most max_step).
@@ -179,7 +183,8 @@ class PathBuilder {
     const float d = (target - from).norm();
     const float s = std::min(step, max_step_);
     const int n = std::max(1, static_cast<int>(std::ceil(d / s)));
-    for (int k = 1; k <= n && !full(); ++k) out_.push_back(from + (target - from) * (static_cast<float>(k) / static_cast<float>(n)));
+    for (int k = 1; k <= n && !full(); ++k)
+      out_.push_back(from + (target - from) * (static_cast<float>(k) / static_cast<float>(n)));
   }
   // The next point of a path whose own steps are short; split where it is not.
   void push(const Vec3f& p) { move_to(p, max_step_); }
@@ -266,7 +271,8 @@ class SurfaceWalker {
       const FaceId g = faces[0] == f_ ? faces[1] : faces[0];
       const std::uint32_t j = local_edge(m_, g, e);
       if (j == 3) return false;
-      const Vec3f a = corner_of(m_, f_, conventions::face_edge_start(exit)), b = corner_of(m_, f_, conventions::face_edge_end(exit));
+      const Vec3f a = corner_of(m_, f_, conventions::face_edge_start(exit)),
+                  b = corner_of(m_, f_, conventions::face_edge_end(exit));
       const Vec3f along = (b - a).normalized();
       const float da = d_.dot(along), db = d_.dot(out);
       f_ = g;
@@ -349,8 +355,10 @@ class StressMaker {
     if (!ridges_.empty()) out.push_back(run("ridges", [&](PathBuilder& b) { ridge(b); }));
     out.push_back(run("dense", [&](PathBuilder& b) {
       const FaceId f = dense_[std::uniform_int_distribution<std::size_t>(0, dense_.size() - 1)(rng_)];
-      if (rng_() % 2) strike(b, f);
-      else slide(b, f, 2, 20);
+      if (rng_() % 2)
+        strike(b, f);
+      else
+        slide(b, f, 2, 20);
     }));
     return out;
   }
@@ -382,7 +390,8 @@ class StressMaker {
   FaceId random_face() {
     const double x = std::uniform_real_distribution<double>(0, cumulative_area_.back())(rng_);
     const auto it = std::upper_bound(cumulative_area_.begin(), cumulative_area_.end(), x);
-    return static_cast<FaceId>(std::min<std::size_t>(static_cast<std::size_t>(it - cumulative_area_.begin()), m_.face_count() - 1));
+    return static_cast<FaceId>(
+        std::min<std::size_t>(static_cast<std::size_t>(it - cumulative_area_.begin()), m_.face_count() - 1));
   }
   Vec3f random_point(FaceId f) {
     const float r1 = std::sqrt(uniform(rng_, 0, 1)), r2 = uniform(rng_, 0, 1);
@@ -529,7 +538,8 @@ class StressMaker {
     const Vec3f n = m_.face_normal(f), in = inward(f, e);
     const Vec3f c = 0.5f * (m_.position(m_.edge_vertex(e, 0)) + m_.position(m_.edge_vertex(e, 1)));
     const float depth = mm(uniform(rng_, 0.2, 3));
-    const Vec3f inside = c + in * mm(uniform(rng_, 1, 8)) - n * depth, outside = c - in * mm(uniform(rng_, 1, 10)) - n * depth;
+    const Vec3f inside = c + in * mm(uniform(rng_, 1, 8)) - n * depth,
+                outside = c - in * mm(uniform(rng_, 1, 10)) - n * depth;
     if (!approach(b, inside + n * depth, n, 5)) return;
     b.move_to(inside, mm(uniform(rng_, 0.2, 2)));
     for (int k = static_cast<int>(uniform(rng_, 2, 5)); k > 0 && !b.full(); --k) {

@@ -21,8 +21,8 @@ struct TrajectoryOptions {
   double mm_per_world_unit = 1;  // device scale
   std::uint32_t ticks = 10000;   // per trajectory
   double slow_mm_per_tick = 0.25;
-  double fast_mm_per_tick = 2.5;   // the Geomagic Touch's maximum
-  double depth_mm = 0.5;           // how far under the surface sliding runs
+  double fast_mm_per_tick = 2.5;  // the Geomagic Touch's maximum
+  double depth_mm = 0.5;          // how far under the surface sliding runs
   std::uint64_t seed = 1;
 };
 
@@ -38,10 +38,10 @@ std::vector<Trajectory> make_trajectories(const HapticModel& model, const Embree
 // The pop-through stress trajectories (issue 8), in world units, continuous (no step longer
 // than max_mm_per_tick at the device), reproducible for a seed.
 struct StressTrajectoryOptions {
-  double mm_per_world_unit = 1;     // device scale
-  std::uint32_t ticks = 100000;     // per kind
-  double max_mm_per_tick = 10;      // fastest HIP step
-  double slow_mm_per_tick = 1;      // slides are drawn mostly below this, the rest up to the maximum
+  double mm_per_world_unit = 1;  // device scale
+  std::uint32_t ticks = 100000;  // per kind
+  double max_mm_per_tick = 10;   // fastest HIP step
+  double slow_mm_per_tick = 1;   // slides are drawn mostly below this, the rest up to the maximum
   std::uint64_t seed = 1;
   // True when the straight move from -> to enters the surface (crosses a front face). Moves
   // between segments go around such crossings (through points outside the mesh), so that a

@@ -9,12 +9,12 @@
 #include <span>
 #include <string_view>
 
-#define TANGIBLE_FUZZ_CHECK(cond)                                                   \
-  do {                                                                              \
-    if (!(cond)) {                                                                  \
+#define TANGIBLE_FUZZ_CHECK(cond)                                                       \
+  do {                                                                                  \
+    if (!(cond)) {                                                                      \
       std::fprintf(stderr, "%s:%d: invariant failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                 \
-    }                                                                               \
+      std::abort();                                                                     \
+    }                                                                                   \
   } while (0)
 
 namespace tangible::fuzz {

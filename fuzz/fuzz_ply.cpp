@@ -8,7 +8,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto mesh = tangible::parse_ply(tangible::fuzz::as_bytes(data, size), "fuzz.ply");
-  if (mesh) tangible::fuzz::check_mesh(*mesh);
-  else TANGIBLE_FUZZ_CHECK(!mesh.error().message().empty());
+  if (mesh)
+    tangible::fuzz::check_mesh(*mesh);
+  else
+    TANGIBLE_FUZZ_CHECK(!mesh.error().message().empty());
   return 0;
 }

@@ -92,14 +92,16 @@ int main(int argc, char** argv) {
 
   // MVE: selector 0 meta.ini, 1 synth_0.out, 2 prebundle.sfm.
   ok &= put(out / "fuzz_mve", "meta.ini",
-            with_selector(0, "# MVE view meta data is stored in INI-file syntax.\n"
-                             "[camera]\nfocal_length = 0.8\npixel_aspect = 1\nprincipal_point = 0.5 0.5\n"
-                             "radial_distortion = 0.01 -0.02\nrotation = 1 0 0 0 1 0 0 0 1\n"
-                             "translation = 0.1 -0.2 3\n\n[view]\nid = 2\nname = IMG_2\n"));
+            with_selector(0,
+                          "# MVE view meta data is stored in INI-file syntax.\n"
+                          "[camera]\nfocal_length = 0.8\npixel_aspect = 1\nprincipal_point = 0.5 0.5\n"
+                          "radial_distortion = 0.01 -0.02\nrotation = 1 0 0 0 1 0 0 0 1\n"
+                          "translation = 0.1 -0.2 3\n\n[view]\nid = 2\nname = IMG_2\n"));
   ok &= put(out / "fuzz_mve", "synth_0.out",
-            with_selector(1, "drews 1.0\n2 2\n0.8 0.01 -0.02\n1 0 0\n0 1 0\n0 0 1\n0 0 2\n"
-                             "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0.5 -0.25 1\n10 20 30\n2 0 4 0 1 0 0\n"
-                             "0 0 1\n255 0 7\n1 0 1 0\n"));
+            with_selector(1,
+                          "drews 1.0\n2 2\n0.8 0.01 -0.02\n1 0 0\n0 1 0\n0 0 1\n0 0 2\n"
+                          "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0.5 -0.25 1\n10 20 30\n2 0 4 0 1 0 0\n"
+                          "0 0 1\n255 0 7\n1 0 1 0\n"));
   {
     std::string s = "MVE_PREBUNDLE\n";
     const auto put32 = [&](std::int32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); };
@@ -117,13 +119,15 @@ int main(int argc, char** argv) {
 
   // COLMAP text: selector 0 cameras.txt, 1 images.txt, 2 points3D.txt.
   ok &= put(out / "fuzz_colmap_text", "cameras.txt",
-            with_selector(0, "# Camera list\n1 SIMPLE_RADIAL 4032 3024 3340.5 2016 1512 0.0069\n"
-                             "2 OPENCV 640 480 500 510 320 240 0.1 -0.05 0.001 -0.002\n"
-                             "3 PINHOLE 640 480 500 510 321 241\n4 SIMPLE_PINHOLE 640 480 500 320 240\n"
-                             "5 RADIAL 640 480 500 320 240 0.1 0.01\n"));
+            with_selector(0,
+                          "# Camera list\n1 SIMPLE_RADIAL 4032 3024 3340.5 2016 1512 0.0069\n"
+                          "2 OPENCV 640 480 500 510 320 240 0.1 -0.05 0.001 -0.002\n"
+                          "3 PINHOLE 640 480 500 510 321 241\n4 SIMPLE_PINHOLE 640 480 500 320 240\n"
+                          "5 RADIAL 640 480 500 320 240 0.1 0.01\n"));
   ok &= put(out / "fuzz_colmap_text", "images.txt",
-            with_selector(1, "# Image list\n7 0.9 0.1 0.2 0.3 0.5 -0.5 4 2 b.jpg\n-1 2.5 2 10 0.5 -1\n"
-                             "3 1 0 0 0 0 0 5 1 a b.jpg\n\n"));
+            with_selector(1,
+                          "# Image list\n7 0.9 0.1 0.2 0.3 0.5 -0.5 4 2 b.jpg\n-1 2.5 2 10 0.5 -1\n"
+                          "3 1 0 0 0 0 0 5 1 a b.jpg\n\n"));
   ok &= put(out / "fuzz_colmap_text", "points3D.txt",
             with_selector(2, "# 3D point list\n1 0.1 0.2 5 255 128 0 0.75 7 0 3 1\n9 -0.1 0.3 6 1 2 3 1.5 7 1\n"));
 
@@ -153,12 +157,14 @@ int main(int argc, char** argv) {
   state.xyz = {1.5f, -2.0f, 30.0f};
   state.extra = 1;
   udp::encode(state, packet);
-  ok &= put(out / "fuzz_udp_packet", "state.bin", std::string(reinterpret_cast<const char*>(packet.data()), packet.size()));
+  ok &= put(out / "fuzz_udp_packet", "state.bin",
+            std::string(reinterpret_cast<const char*>(packet.data()), packet.size()));
   udp::Packet force = state;
   force.type = udp::PacketType::kForce;
   force.extra = 40;
   udp::encode(force, packet);
-  ok &= put(out / "fuzz_udp_packet", "force.bin", std::string(reinterpret_cast<const char*>(packet.data()), packet.size()));
+  ok &= put(out / "fuzz_udp_packet", "force.bin",
+            std::string(reinterpret_cast<const char*>(packet.data()), packet.size()));
 
   // Cache of the preprocessed small sphere (save_cache).
   const fs::path cache_tmp = out / "sphere.tgc.tmp";

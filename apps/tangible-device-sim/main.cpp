@@ -5,8 +5,8 @@
 #include <iostream>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "tangible/devices/sim_device.h"
@@ -36,13 +36,15 @@ int main(int argc, char** argv) {
   app.add_option("--host", host, "Where tangible listens (IPv4)");
   app.add_option("--port", port, "Its port (tangible run --device udp:PORT)")->check(CLI::Range(1, 65535));
   app.add_option("--trajectory", trajectory_path, "Script: CSV t_ms,dx_mm,dy_mm,dz_mm (or t_ms,x,y,z taken as mm)");
-  app.add_option("--pattern", pattern, "Procedural script when no --trajectory: press (down through z = 0 and hold) or circle")
+  app.add_option("--pattern", pattern,
+                 "Procedural script when no --trajectory: press (down through z = 0 and hold) or circle")
       ->check(CLI::IsMember({"press", "circle"}));
   app.add_option("--depth", depth_mm, "How far below z = 0 the script aims, mm");
   app.add_option("--radius", radius_mm, "Circle radius, mm");
   app.add_option("--seconds", seconds, "Run this long (default: the script's length)")->check(CLI::Range(0.0, 1e6));
   app.add_option("--rate", rate_hz, "Packets per second")->check(CLI::Range(1.0, 10000.0));
-  app.add_option("--drop-every", drop_every, "Do not send every Nth state (a lost packet; its sequence number is skipped)");
+  app.add_option("--drop-every", drop_every,
+                 "Do not send every Nth state (a lost packet; its sequence number is skipped)");
   app.add_option("--silent-after-ms", silent_after_ms, "Stop sending after this long (a device gone silent)");
   app.add_flag("--kinematic", kinematic, "The cursor follows the script exactly (forces are only recorded)");
   app.add_flag("--json", json, "Print a summary as one JSON object on stdout");
@@ -131,7 +133,8 @@ int main(int argc, char** argv) {
     std::cerr << fmt::format(
         "tangible-device-sim: {} ticks, {} states sent ({} dropped), {} forces received ({} lost), max force {:.3f} N, "
         "final position ({:.3f}, {:.3f}, {:.3f}) mm\n",
-        ticks, endpoint->sent(), dropped, endpoint->forces_received(), endpoint->forces_lost(), max_force, p.x(), p.y(), p.z());
+        ticks, endpoint->sent(), dropped, endpoint->forces_received(), endpoint->forces_lost(), max_force, p.x(), p.y(),
+        p.z());
   }
   return endpoint->sent() > 0 || silent_after_ms == 0 ? kExitOk : kExitInternal;
 }

@@ -15,8 +15,8 @@ Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::st
   const std::size_t x = text.find('x');
   double w = 0, h = 0;
   if (x == std::string::npos || !io_detail::parse_number(std::string_view(text).substr(0, x), w) ||
-      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < min_side || h < min_side ||
-      w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h)) {
+      !io_detail::parse_number(std::string_view(text).substr(x + 1), h) || w < min_side || h < min_side || w > 16384 ||
+      h > 16384 || w != std::floor(w) || h != std::floor(h)) {
     return make_error("--size " + text + ": expected WxH, whole numbers from " + std::to_string(min_side) +
                       " to 16384");
   }
@@ -36,8 +36,8 @@ Status check_output_path(const std::string& path, const std::string& flag) {
   if (!folder.empty() && !fs::is_directory(folder, ec))
     return Error{path, {}, flag + ": the folder " + folder.string() + " does not exist"};
   if (::access(folder.empty() ? "." : folder.c_str(), W_OK) != 0)
-    return Error{path, {}, flag + ": the folder " + (folder.empty() ? std::string(".") : folder.string()) +
-                               " is not writable"};
+    return Error{
+        path, {}, flag + ": the folder " + (folder.empty() ? std::string(".") : folder.string()) + " is not writable"};
   return {};
 }
 
@@ -126,7 +126,8 @@ void ProgressLine::run() {
     const char* name = name_ptr_.load();
     if (index == 0 || name == nullptr) continue;
     const double elapsed =
-        duration<double>(steady_clock::now().time_since_epoch() - steady_clock::duration(step_start_ns_.load())).count();
+        duration<double>(steady_clock::now().time_since_epoch() - steady_clock::duration(step_start_ns_.load()))
+            .count();
     if (elapsed < 1.0) continue;  // only steps longer than a second
     const int width = 20, filled = width * (index - 1) / std::max(1, total_steps_);
     std::string bar(static_cast<std::size_t>(filled), '#');

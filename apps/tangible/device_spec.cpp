@@ -21,7 +21,8 @@ Expected<std::unique_ptr<Device>> make_device(const std::string& spec, const Dev
     const std::string path = spec.substr(4);
     Expected<Trajectory> t = read_trajectory_csv(path);
     if (!t) return t.error();
-    for (const std::string& w : trajectory_warnings(*t, path, writes_trace)) std::cerr << "tangible: warning: " << w << "\n";
+    for (const std::string& w : trajectory_warnings(*t, path, writes_trace))
+      std::cerr << "tangible: warning: " << w << "\n";
     SimDeviceOptions options;
     options.script = std::move(*t);
     if (options.script.frame == TrajectoryFrame::kWorld) {  // world units: through the view's mapping

@@ -25,7 +25,8 @@ nlohmann::json mesh_json(const std::string& path) {
     return out;
   }
   const auto bytes = file->bytes();
-  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 1 << 16));
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()),
+                              std::min<std::size_t>(bytes.size(), 1 << 16));
   if (text.rfind("ply", 0) == 0) {
     const std::size_t end = text.find("end_header");
     if (end == std::string_view::npos) {
@@ -96,19 +97,22 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
                      rows == 1 ? "" : "s", info["unregistered"].size(), info["points"].get<std::size_t>(),
                      info["observations"].get<std::size_t>());
   for (const auto& v : info["views"]) {
-    out << fmt::format("  view {:>4} {:<16} row {}  {}x{}  f {:.1f} {:.1f} px  pp {:.1f} {:.1f}  {}  centre {:.3f} {:.3f} {:.3f}{}\n",
-                       v["id"].get<std::uint32_t>(), v["name"].get<std::string>(), v["row"].get<std::uint32_t>(),
-                       v["width"].get<std::uint32_t>(), v["height"].get<std::uint32_t>(), v["focal_px"][0].get<double>(),
-                       v["focal_px"][1].get<double>(), v["principal_point"][0].get<double>(),
-                       v["principal_point"][1].get<double>(), v["camera_model"].get<std::string>(),
-                       v["center"][0].get<double>(), v["center"][1].get<double>(), v["center"][2].get<double>(),
-                       v["image"].is_null() ? "  (no photo)" : "");
+    out << fmt::format(
+        "  view {:>4} {:<16} row {}  {}x{}  f {:.1f} {:.1f} px  pp {:.1f} {:.1f}  {}  centre {:.3f} {:.3f} {:.3f}{}\n",
+        v["id"].get<std::uint32_t>(), v["name"].get<std::string>(), v["row"].get<std::uint32_t>(),
+        v["width"].get<std::uint32_t>(), v["height"].get<std::uint32_t>(), v["focal_px"][0].get<double>(),
+        v["focal_px"][1].get<double>(), v["principal_point"][0].get<double>(), v["principal_point"][1].get<double>(),
+        v["camera_model"].get<std::string>(), v["center"][0].get<double>(), v["center"][1].get<double>(),
+        v["center"][2].get<double>(), v["image"].is_null() ? "  (no photo)" : "");
   }
   for (const auto& v : info["unregistered"])
-    out << fmt::format("  view {:>4} {:<16} unregistered (no camera)\n", v["id"].get<std::uint32_t>(), v["name"].get<std::string>());
+    out << fmt::format("  view {:>4} {:<16} unregistered (no camera)\n", v["id"].get<std::uint32_t>(),
+                       v["name"].get<std::string>());
   const auto& mesh = info["mesh"];
-  if (mesh.is_null()) out << "  mesh: none\n";
-  else if (mesh.contains("error")) out << fmt::format("  mesh: {} ({})\n", mesh["path"].get<std::string>(), mesh["error"].get<std::string>());
+  if (mesh.is_null())
+    out << "  mesh: none\n";
+  else if (mesh.contains("error"))
+    out << fmt::format("  mesh: {} ({})\n", mesh["path"].get<std::string>(), mesh["error"].get<std::string>());
   else
     out << fmt::format("  mesh: {} ({} vertices, {} faces)\n", mesh["path"].get<std::string>(),
                        mesh.value("vertices", std::uint64_t{0}), mesh.value("faces", std::uint64_t{0}));

@@ -64,7 +64,8 @@ Expected<CheckAlignmentSummary> run_check_alignment(const CheckAlignmentArgs& ar
   s.report = compute_alignment(*scene);
   const AlignmentReport& r = s.report;
   if (r.observations == 0) {
-    return Error{args.scene, {},
+    return Error{args.scene,
+                 {},
                  "no sparse observations to measure (MVE needs synth_0.out and prebundle.sfm, COLMAP "
                  "points3D and the keypoints in images)"};
   }
@@ -122,9 +123,10 @@ void print_check_alignment(const CheckAlignmentSummary& s, bool json) {
       "{} ({}): {} points, {} observations in {} views\n"
       "  reprojection error: mean {:.3f} px (per point, as COLMAP reports it), median {:.3f} px, p95 {:.3f} px, "
       "max {:.2f} px\n",
-      s.scene, to_string(s.format), r.points, r.observations, r.views.size(), r.mean_px, r.all.median_px,
-      r.all.p95_px, r.all.max_px);
-  if (r.behind_camera > 0) std::cerr << fmt::format("  {} observations lie behind their camera (left out)\n", r.behind_camera);
+      s.scene, to_string(s.format), r.points, r.observations, r.views.size(), r.mean_px, r.all.median_px, r.all.p95_px,
+      r.all.max_px);
+  if (r.behind_camera > 0)
+    std::cerr << fmt::format("  {} observations lie behind their camera (left out)\n", r.behind_camera);
   if (!s.worst.empty()) std::cerr << "  worst views (by median):\n";
   for (std::size_t i : s.worst) {
     const ViewAlignment& v = r.views[i];
@@ -133,9 +135,10 @@ void print_check_alignment(const CheckAlignmentSummary& s, bool json) {
   }
   std::cerr << (s.usable ? fmt::format("  usable: median under {:.2f} px and p95 under {:.2f} px at {} px\n",
                                        s.usable_median, s.usable_p95, s.side)
-                         : fmt::format("  NOT well aligned: median {:.2f} px, p95 {:.2f} px (want under {:.2f} and {:.2f} px "
-                                       "at {} px)\n",
-                                       r.all.median_px, r.all.p95_px, s.usable_median, s.usable_p95, s.side));
+                         : fmt::format(
+                               "  NOT well aligned: median {:.2f} px, p95 {:.2f} px (want under {:.2f} and {:.2f} px "
+                               "at {} px)\n",
+                               r.all.median_px, r.all.p95_px, s.usable_median, s.usable_p95, s.side));
 }
 
 }  // namespace

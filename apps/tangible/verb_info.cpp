@@ -91,10 +91,12 @@ Expected<InfoSummary> run_info(const InfoArgs& args) {
 
 void register_info(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<InfoArgs>();
-  CLI::App* verb = app.add_subcommand("info", "Views of a scene (MVE folder or COLMAP model), or counts and bounding box of a mesh or .tgc cache");
+  CLI::App* verb = app.add_subcommand(
+      "info", "Views of a scene (MVE folder or COLMAP model), or counts and bounding box of a mesh or .tgc cache");
   verb->footer("Example: tangible info sample && tangible info sample/surface-sample.ply --json");
   verb->add_option("FILE", args->input, "Scene folder, mesh or cache")->required();
-  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  verb->add_option("--images", args->images,
+                   "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_info(*args), [&args](const InfoSummary& s) { print_info(s, args->json); });

@@ -40,7 +40,8 @@ Expected<MakeMeshSummary> run_make_mesh(const MakeMeshArgs& args) {
 
 void print_make_mesh(const MakeMeshSummary& s, bool json) {
   if (json) {
-    print_json({{"file", s.file}, {"vertices", s.vertices}, {"faces", s.faces}, {"duplicate_vertices", s.duplicate_vertices}});
+    print_json(
+        {{"file", s.file}, {"vertices", s.vertices}, {"faces", s.faces}, {"duplicate_vertices", s.duplicate_vertices}});
   } else {
     std::cerr << fmt::format("wrote {}: {} vertices ({} exact duplicates), {} faces\n", s.file, s.vertices,
                              s.duplicate_vertices, s.faces);
@@ -51,7 +52,8 @@ void print_make_mesh(const MakeMeshSummary& s, bool json) {
 
 void register_make_mesh(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<MakeMeshArgs>();
-  CLI::App* verb = app.add_subcommand("make-mesh", "Write a noisy subdivided sphere with duplicate-vertex seams (binary PLY)");
+  CLI::App* verb =
+      app.add_subcommand("make-mesh", "Write a noisy subdivided sphere with duplicate-vertex seams (binary PLY)");
   verb->footer("Example: tangible make-mesh sphere.ply --subdivisions 5");
   verb->add_option("OUT", args->output, "Output .ply")->required();
   verb->add_option("--subdivisions", args->subdivisions, "1-to-4 subdivisions of an icosahedron (20 x 4^N faces)")

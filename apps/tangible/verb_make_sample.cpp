@@ -28,7 +28,8 @@ Status check_replaceable(const fs::path& dir) {
   if (!fs::is_directory(dir, ec))
     return Error{dir.string(), {}, "exists and is not a folder; --force replaces only an earlier sample scene"};
   if (fs::is_empty(dir, ec) || fs::exists(dir / kSampleTruthFile, ec)) return {};
-  return Error{dir.string(), {},
+  return Error{dir.string(),
+               {},
                std::string("is not a sample scene (no ") + kSampleTruthFile +
                    "); --force replaces only an earlier sample: choose another folder"};
 }
@@ -169,7 +170,8 @@ void register_make_sample(CLI::App& app, int& exit_code) {
                  "Replace DIR if it holds an earlier sample (removed only once the new one is complete)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
-    exit_code = report(run_make_sample(*args), [&args](const MakeSampleSummary& s) { print_make_sample(s, args->json); });
+    exit_code =
+        report(run_make_sample(*args), [&args](const MakeSampleSummary& s) { print_make_sample(s, args->json); });
   });
 }
 

@@ -46,7 +46,8 @@ Expected<PrepSummary> run_prep(const PrepArgs& args) {
     progress.step("write cache");
     const auto start = std::chrono::steady_clock::now();
     Status saved = save_cache(args.output, *model);
-    model->report.seconds.emplace_back("write", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    model->report.seconds.emplace_back("write",
+                                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     if (!saved) return saved.error();
   }
   return PrepSummary{std::move(*model), args.input, args.output};
@@ -83,11 +84,13 @@ void print_prep(const PrepSummary& summary, bool json) {
 
 void register_prep(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<PrepArgs>();
-  CLI::App* verb = app.add_subcommand("prep", "Preprocess a mesh (weld, clean, connectivity, normals, grid) and cache it");
+  CLI::App* verb =
+      app.add_subcommand("prep", "Preprocess a mesh (weld, clean, connectivity, normals, grid) and cache it");
   verb->footer("Example: tangible prep scene/surface-L3-clean.ply -o scene/surface-L3-clean.tgc");
   verb->add_option("MESH", args->input, "PLY or OBJ mesh")->required();
   verb->add_option("-o,--out", args->output, "Write the preprocessed model to this .tgc cache");
-  verb->add_option("--weld-eps", args->weld_eps, "Weld vertices closer than E x bounding-box diagonal (default 0: exact)")
+  verb->add_option("--weld-eps", args->weld_eps,
+                   "Weld vertices closer than E x bounding-box diagonal (default 0: exact)")
       ->check(CLI::Range(0.0, 0.1));
   verb->add_option("--max-faces-per-cell", args->max_faces_per_cell, "Bound on faces per grid cell")
       ->check(CLI::Range(1u, 1u << 20));

@@ -46,7 +46,8 @@ Expected<std::vector<Vec3d>> read_points_csv(const std::string& path) {
     }
     Vec3d p;
     bool numeric = fields.size() == 3;
-    for (std::size_t i = 0; numeric && i < 3; ++i) numeric = io_detail::parse_number(fields[i], p[static_cast<int>(i)]) && std::isfinite(p[static_cast<int>(i)]);
+    for (std::size_t i = 0; numeric && i < 3; ++i)
+      numeric = io_detail::parse_number(fields[i], p[static_cast<int>(i)]) && std::isfinite(p[static_cast<int>(i)]);
     const bool was_first = first;
     first = false;
     if (!numeric) {
@@ -71,9 +72,9 @@ struct ProjectSummary {
   std::uint32_t width = 0, height = 0;
   bool undistorted = false;  // pixels of the undistorted photo (asked for, or the lens has no distortion)
   std::size_t points = 0, visible = 0;
-  std::string csv;           // u,v,depth,visible
+  std::string csv;  // u,v,depth,visible
   nlohmann::json rows = nlohmann::json::array();
-  std::string out;           // --out, or empty: the CSV goes to stdout
+  std::string out;  // --out, or empty: the CSV goes to stdout
   std::vector<std::string> warnings;
 };
 
@@ -81,7 +82,8 @@ struct ProjectSummary {
 Expected<std::uint32_t> find_registered_view(const Scene& scene, const ProjectArgs& args) {
   const std::uint32_t index = find_view(scene, args.view);
   if (index == kInvalidId || !scene.views[index].registered) {
-    return Error{args.scene, {},
+    return Error{args.scene,
+                 {},
                  "no registered view with id or name " + io_detail::quoted(args.view) + " (tangible info lists them)"};
   }
   return index;
@@ -95,7 +97,8 @@ void project_points(const View& view, const std::vector<Vec3d>& points, const Pr
   for (const Vec3d& p : points) {
     const Vec3d c = camera.camera_from_world(p);
     Eigen::Vector2d px = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
-    if (c.z() != 0) px = args.undistorted || c.z() < 0 ? camera.ideal_pixel_from_camera(c) : camera.pixel_from_camera(c);
+    if (c.z() != 0)
+      px = args.undistorted || c.z() < 0 ? camera.ideal_pixel_from_camera(c) : camera.pixel_from_camera(c);
     const bool visible = c.z() > 0 && camera.in_image(px);
     s.visible += visible ? 1 : 0;
     s.csv += fmt::format("{:.4f},{:.4f},{:.9g},{}\n", px.x(), px.y(), c.z(), visible ? 1 : 0);
@@ -161,16 +164,19 @@ void print_project(const ProjectSummary& s, bool json) {
 
 void register_project(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ProjectArgs>();
-  CLI::App* verb = app.add_subcommand("project", "Project world points (x,y,z CSV) into a view's photo: u,v,depth,visible");
+  CLI::App* verb =
+      app.add_subcommand("project", "Project world points (x,y,z CSV) into a view's photo: u,v,depth,visible");
   verb->footer("Example: tangible project sample --view 0 --points points.csv --out pixels.csv");
   verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
   verb->add_option("--view", args->view, "View id or photo name")->required();
   verb->add_option("--points", args->points, "CSV of world points x,y,z")->required();
   verb->add_option("--out", args->out, "Write u,v,depth,visible here (default: stdout)");
-  verb->add_flag("--undistorted", args->undistorted,
-                 "Pixels of the undistorted photo (as shown) instead of the photo file, for lens models with distortion");
+  verb->add_flag(
+      "--undistorted", args->undistorted,
+      "Pixels of the undistorted photo (as shown) instead of the photo file, for lens models with distortion");
   verb->add_option("--image-size", args->image_size, "WxH to calibrate MVE views whose photo is absent");
-  verb->add_flag("--json", args->json, "Print a summary as one JSON object on stdout (with the rows when there is no --out)");
+  verb->add_flag("--json", args->json,
+                 "Print a summary as one JSON object on stdout (with the rows when there is no --out)");
   verb->callback([args, &exit_code] {
     exit_code = report(run_project(*args), [&args](const ProjectSummary& s) { print_project(s, args->json); });
   });

@@ -14,7 +14,6 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
-#include "verbs.h"
 #include "tangible/io/csv.h"
 #include "tangible/io/image.h"
 #include "tangible/io/text_scan.h"
@@ -23,6 +22,7 @@
 #include "tangible/render/scene_frame.h"
 #include "tangible/scene/scene.h"
 #include "tangible/scene/scene_session.h"
+#include "verbs.h"
 
 namespace tangible::cli {
 namespace {
@@ -57,7 +57,8 @@ Expected<std::vector<std::string>> sequence_paths(const std::string& out, std::u
       paths.push_back((std::filesystem::path(out) / fmt::format("frame-{:0{}d}.png", i, digits)).string());
     return paths;
   }
-  const Error bad = make_error("--out " + out + ": expected a folder, or a pattern with one %d such as frames/f-%04d.png");
+  const Error bad =
+      make_error("--out " + out + ": expected a folder, or a pattern with one %d such as frames/f-%04d.png");
   std::string prefix, suffix;
   bool zero_pad = false, seen = false;
   int width = 0;
@@ -98,8 +99,8 @@ std::vector<std::size_t> sequence_row_counts(std::span<const TraceRow> rows, std
   t_ms.resize(frames);
   for (std::uint32_t k = 0; k < frames; ++k) {
     t_ms[k] = k + 1 == frames ? t1 : t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(frames - 1);
-    const auto end = std::upper_bound(rows.begin(), rows.end(), t_ms[k],
-                                      [](double t, const TraceRow& row) { return t < row.t_ms; });
+    const auto end =
+        std::upper_bound(rows.begin(), rows.end(), t_ms[k], [](double t, const TraceRow& row) { return t < row.t_ms; });
     counts[k] = static_cast<std::size_t>(end - rows.begin());
   }
   return counts;
@@ -245,8 +246,7 @@ struct FramePlan {
 std::string cursor_state(const PhotoView& view, const FramePlan& plan, float radius,
                          const std::optional<Eigen::Vector2d>& pixel) {
   if (!(plan.cursor_depth > 0) || !pixel) return "behind-camera";
-  if (!(pixel->x() >= 0 && pixel->y() >= 0 && pixel->x() < plan.width && pixel->y() < plan.height))
-    return "off-screen";
+  if (!(pixel->x() >= 0 && pixel->y() >= 0 && pixel->x() < plan.width && pixel->y() < plan.height)) return "off-screen";
   const std::optional<double> mesh = view.mesh_depth_at(*pixel);
   return mesh && *mesh < plan.cursor_depth - radius ? "occluded" : "visible";
 }
@@ -274,9 +274,8 @@ Status draw_single_frame(PhotoView& photo_view, const FramePlan& plan, const Ren
 // The folder the frames go in: --out itself, or the pattern's folder (made where missing).
 Status make_sequence_folder(const std::string& out, const std::string& first_file) {
   std::error_code ec;
-  const std::filesystem::path folder = out.find('%') == std::string::npos
-                                           ? std::filesystem::path(out)
-                                           : std::filesystem::path(first_file).parent_path();
+  const std::filesystem::path folder =
+      out.find('%') == std::string::npos ? std::filesystem::path(out) : std::filesystem::path(first_file).parent_path();
   if (!folder.empty()) std::filesystem::create_directories(folder, ec);
   if (ec) return Error{folder.string(), {}, "cannot create the folder: " + ec.message()};
   return {};
@@ -285,8 +284,8 @@ Status make_sequence_folder(const std::string& out, const std::string& first_fil
 // The frames of --sequence, the trace growing over time. The zoom centre stays the whole
 // trace's end, so the depth pass runs once for all frames and the last frame is the plain
 // render of the whole trace.
-Status draw_sequence(PhotoView& photo_view, const FramePlan& plan, const RenderRequest& request,
-                     const std::string& out, RenderSummary& summary) {
+Status draw_sequence(PhotoView& photo_view, const FramePlan& plan, const RenderRequest& request, const std::string& out,
+                     RenderSummary& summary) {
   const std::vector<std::string>& files = request.sequence_files;
   std::vector<double> frame_t_ms;
   const std::vector<std::size_t> counts =
@@ -316,8 +315,8 @@ nlohmann::json view_json(const RenderSummary& s) {
 void print_sequence(const RenderSummary& s, bool json) {
   if (!json) {
     std::cerr << fmt::format("tangible: wrote {} frames {} ... {} ({} x {}, view {} \"{}\", {} faces in view)\n",
-                             s.frames.size(), s.frames.front().file, s.frames.back().file, s.width, s.height,
-                             s.view_id, s.view_name, s.view_faces);
+                             s.frames.size(), s.frames.front().file, s.frames.back().file, s.width, s.height, s.view_id,
+                             s.view_name, s.view_faces);
     return;
   }
   nlohmann::json files = nlohmann::json::array(), frames = nlohmann::json::array();
@@ -357,9 +356,8 @@ void print_single_frame(const RenderSummary& s, bool json) {
                       {"renderer", s.renderer}};
   if (s.cursor) {
     const RenderedCursor& c = *s.cursor;
-    j["cursor"] = {{"world", {c.world.x(), c.world.y(), c.world.z()}},
-                   {"radius_world", c.radius_world},
-                   {"contact", c.contact}};
+    j["cursor"] = {
+        {"world", {c.world.x(), c.world.y(), c.world.z()}}, {"radius_world", c.radius_world}, {"contact", c.contact}};
     if (c.frame_pixel) j["cursor"]["frame_pixel"] = {c.frame_pixel->x(), c.frame_pixel->y()};
     j["cursor"]["state"] = c.state;
   }
@@ -420,18 +418,21 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
 
 void register_render(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* verb = app.add_subcommand("render", "Render a view's frame offscreen (photo, occluded cursor, trace) to PNG");
+  CLI::App* verb =
+      app.add_subcommand("render", "Render a view's frame offscreen (photo, occluded cursor, trace) to PNG");
   verb->footer("Example: tangible render sample --view 0 --trace trace.csv --out frame.png --json");
   verb->add_option("SCENE", args->scene, "MVE scene folder or COLMAP model folder")->required();
   verb->add_option("--view", args->view, "View id or photo name (default: the first of the walkthrough)");
   verb->add_option("--proxy", args->proxy, "The cursor at this world point x,y,z");
-  verb->add_option("--trace", args->trace, "Draw this TRACE.csv: samples at 20 Hz with force lines, the cursor at its end");
+  verb->add_option("--trace", args->trace,
+                   "Draw this TRACE.csv: samples at 20 Hz with force lines, the cursor at its end");
   verb->add_option("--sequence", args->sequence,
                    "Write N frames of the trace growing over time (--out is then a folder, or a pattern with %d)");
   verb->add_option("--zoom", args->zoom, "Zoom about the cursor (or the photo centre)")->check(CLI::Range(1.0, 64.0));
   verb->add_option("--size", args->size, "Frame size WxH (default: the photo's own), the photo letterboxed");
   verb->add_option("--mesh", args->haptics_model, "Mesh or .tgc cache to use instead of the scene's mesh");
-  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  verb->add_option("--images", args->images,
+                   "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_flag("--tint", args->tint, "Tint the tangible region (where the mesh has depth)");
   verb->add_option("--out", args->out, "Write the frame here (PNG); with --sequence a folder or f-%04d.png")
       ->required();

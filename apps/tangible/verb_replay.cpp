@@ -54,7 +54,8 @@ void print_replay(const ReplaySummary& s, const ReplayArgs& args) {
         {"ticks", r.ticks},
         {"contact_ticks", r.contact_ticks},
         {"pop_throughs", r.pop_throughs},
-        {"query_ns", {{"p50", r.query_ns.p50}, {"p99", r.query_ns.p99}, {"p999", r.query_ns.p999}, {"max", r.query_ns.max}}},
+        {"query_ns",
+         {{"p50", r.query_ns.p50}, {"p99", r.query_ns.p99}, {"p999", r.query_ns.p999}, {"max", r.query_ns.max}}},
         {"preset", args.preset},
         {"faces", s.faces},
         {"median_edge_length", edge},
@@ -78,13 +79,13 @@ void print_replay(const ReplaySummary& s, const ReplayArgs& args) {
 
 void register_replay(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ReplayArgs>();
-  CLI::App* verb = app.add_subcommand("replay", "Run collision detection and force over a trajectory, tick by tick (1 kHz simulated)");
+  CLI::App* verb = app.add_subcommand(
+      "replay", "Run collision detection and force over a trajectory, tick by tick (1 kHz simulated)");
   verb->footer("Example: tangible replay sphere.ply --trajectory press.csv --out trace.csv --json");
   verb->add_option("MESH_OR_CACHE", args->input, "PLY/OBJ mesh or .tgc cache")->required();
   verb->add_option("--trajectory", args->trajectory, "CSV with header t_ms,x,y,z (mesh units)")->required();
   verb->add_option("--out", args->out, "Write TRACE.csv here (one row per tick)")->required();
-  verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()
-      ->check(CLI::IsMember(kPresetNames));
+  verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_replay(*args), [&args](const ReplaySummary& s) { print_replay(s, *args); });

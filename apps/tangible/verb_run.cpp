@@ -4,11 +4,11 @@
 
 #include <atomic>
 #include <chrono>
-#include <memory>
-#include <thread>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -54,9 +54,10 @@ Expected<RunTarget> load_scene_target(const std::string& folder, const std::opti
   if (view) {
     index = find_view(*scene, *view);
     if (index == kInvalidId) {
-      return Error{folder, {},
-                   "--view " + *view + ": no view has this id or name (`tangible info " + folder +
-                       "` lists the views)"};
+      return Error{
+          folder,
+          {},
+          "--view " + *view + ": no view has this id or name (`tangible info " + folder + "` lists the views)"};
     }
     if (!scene->views[index].registered) {
       return Error{folder, {}, "--view " + *view + ": this view has no camera (not registered); pick another"};
@@ -85,7 +86,8 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     if (!is_scene_folder(path)) {
-      return Error{path, {},
+      return Error{path,
+                   {},
                    "is a folder but not a scene (no MVE views/ folder, no COLMAP cameras.txt or cameras.bin); "
                    "pass a scene folder, a mesh or a .tgc cache"};
     }
@@ -129,8 +131,8 @@ struct RunSummary {
 };
 
 // The loop's timing, its counts and the trace writer's pop-throughs, once both have stopped.
-RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const Device& device, const RunTarget& target,
-                         double seconds) {
+RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const Device& device,
+                         const RunTarget& target, double seconds) {
   RunSummary s;
   s.device_name = device.name();
   s.network_protocol = device.network_protocol();
@@ -241,8 +243,9 @@ Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const Run
   }
   loop.stop();
   if (Status written = writer.finish(); !written) return written.error();
-  if (device.failed()) return make_error(device.name() + ": the device failed after " + fmt::format("{:.1f}", seconds) +
-                                         " s: " + device.condition());
+  if (device.failed())
+    return make_error(device.name() + ": the device failed after " + fmt::format("{:.1f}", seconds) +
+                      " s: " + device.condition());
   if (!device.network_protocol().empty() && device.stats().readings == 0) {
     return make_error(device.name() + ": no state packet arrived in " + fmt::format("{:.1f}", seconds) +
                       " s: " + device.no_state_hint());
@@ -315,8 +318,8 @@ void print_run(const RunSummary& s, bool json) {
       "{}: {} ticks in {:.2f} s ({:.1f} Hz, {}), {} in contact, {} pop-throughs\n"
       "  tick cost p50 {} ns, p99 {} ns, p99.9 {} ns, max {} ns; late >100 us: {}, >1 ms: {}; lost trace samples {}\n",
       s.device_name, s.ticks, s.seconds, s.rate_hz, s.scheduling.realtime ? "SCHED_FIFO" : "normal scheduling",
-      s.contact_ticks, s.pop_throughs, s.cost.p50, s.cost.p99, s.cost.p999, s.cost.max, s.late_100us,
-      s.late_1ms, s.lost_trace_samples);
+      s.contact_ticks, s.pop_throughs, s.cost.p50, s.cost.p99, s.cost.p999, s.cost.max, s.late_100us, s.late_1ms,
+      s.lost_trace_samples);
   if (!s.network_protocol.empty()) {
     const DeviceStats& ds = s.device;
     std::cerr << fmt::format("  {}: {} states, {} ticks without one, {} lost, {} late, {} silent episodes\n",
@@ -330,15 +333,20 @@ void print_run(const RunSummary& s, bool json) {
 
 void register_run(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* verb = app.add_subcommand("run", "Run the 1 kHz haptic loop headless on a device (sim, udp or openhaptics)");
+  CLI::App* verb =
+      app.add_subcommand("run", "Run the 1 kHz haptic loop headless on a device (sim, udp or openhaptics)");
   verb->footer("Example: tangible run sample --device sim:press.csv --seconds 2 --trace trace.csv");
-  verb->add_option("SCENE_OR_MESH", args->input, "Scene folder (MVE or COLMAP), PLY/OBJ mesh or .tgc cache")->required();
+  verb->add_option("SCENE_OR_MESH", args->input, "Scene folder (MVE or COLMAP), PLY/OBJ mesh or .tgc cache")
+      ->required();
   verb->add_option("--device", args->device, "sim:TRAJECTORY.csv, udp:PORT (loopback), openhaptics or dhd")->required();
   verb->add_option("--view", args->view, "View (id or name) whose workspace the device maps to (default: the first)");
-  verb->add_option("--haptics", args->haptics, "Scene: touch the full mesh or only the view's part of it (default full)")
+  verb->add_option("--haptics", args->haptics,
+                   "Scene: touch the full mesh or only the view's part of it (default full)")
       ->check(CLI::IsMember({"full", "view"}));
-  verb->add_option("--mesh", args->mesh, "Scene: the mesh (or its .tgc cache) to touch instead of the one found in the folder");
-  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  verb->add_option("--mesh", args->mesh,
+                   "Scene: the mesh (or its .tgc cache) to touch instead of the one found in the folder");
+  verb->add_option("--images", args->images,
+                   "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_option("--seconds", args->seconds, "Stop after S seconds (default: the sim script's length; else Ctrl-C)")
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");

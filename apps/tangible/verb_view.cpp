@@ -24,8 +24,8 @@ double percentile(std::vector<double> values, double q) {
 }
 
 struct ViewArgs {
-  std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, images,
-      output_dir = ".", screenshot;
+  std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, images, output_dir = ".",
+                           screenshot;
   std::uint32_t width = 1280, height = 960;
   double seconds = 0, cycle_s = 0;
   bool no_realtime = false, no_vsync = false, json = false;
@@ -127,18 +127,28 @@ void print_view(const ViewSummary& s, bool json) {
   if (!json) return;
   const ViewerStatus& st = s.status;
   print_json({{"frames", st.frames},
-              {"frame_ms", {{"p50", percentile(s.frame_ms, 0.5)}, {"p95", percentile(s.frame_ms, 0.95)}, {"max", percentile(s.frame_ms, 1.0)}}},
+              {"frame_ms",
+               {{"p50", percentile(s.frame_ms, 0.5)},
+                {"p95", percentile(s.frame_ms, 0.95)},
+                {"max", percentile(s.frame_ms, 1.0)}}},
               {"view_switches", s.switch_ms.size()},
               {"view_switch_ms", {{"p50", percentile(s.switch_ms, 0.5)}, {"max", percentile(s.switch_ms, 1.0)}}},
               {"depth_pass_ms", st.depth_pass_ms},
-              {"last_switch_ms", {{"setup", st.setup_ms}, {"decode", st.decode_ms},
-                                  {"upload", st.upload_ms}, {"world", st.world_ms},
-                                  {"depth_pass", st.depth_pass_ms}}},
+              {"last_switch_ms",
+               {{"setup", st.setup_ms},
+                {"decode", st.decode_ms},
+                {"upload", st.upload_ms},
+                {"world", st.world_ms},
+                {"depth_pass", st.depth_pass_ms}}},
               {"view", st.view},
               {"zoom", st.zoom},
               {"mesh_faces", s.mesh_faces},
-              {"servo", {{"ticks", s.servo.tick}, {"rate_hz", s.live.rate_hz}, {"tick_p99_ns", s.live.cost_p99_ns},
-                         {"late_1ms", s.live.late_1ms}, {"contact", s.servo.contact}}},
+              {"servo",
+               {{"ticks", s.servo.tick},
+                {"rate_hz", s.live.rate_hz},
+                {"tick_p99_ns", s.live.cost_p99_ns},
+                {"late_1ms", s.live.late_1ms},
+                {"contact", s.servo.contact}}},
               {"screenshot", s.screenshot}});
 }
 
@@ -155,7 +165,8 @@ void register_view(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"full", "view"}));
   verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
   verb->add_option("--mesh", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
-  verb->add_option("--images", args->images, "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  verb->add_option("--images", args->images,
+                   "COLMAP: the folder of the photos (default: images/ in or above the model)");
   verb->add_option("--width", args->width, "Window width")->check(CLI::Range(64, 16384));
   verb->add_option("--height", args->height, "Window height")->check(CLI::Range(64, 16384));
   verb->add_option("--output-dir", args->output_dir, "Where screenshots (P, F12) and traces (R) go");

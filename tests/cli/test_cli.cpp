@@ -69,10 +69,10 @@ TEST_F(Cli, PrepJsonHasEveryPromisedKey) {
   const RunResult r = run_tangible("prep " + mesh_path_ + " -o " + dir_.file("s.tgc") + " --json --quiet", dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"vertices_in", "faces_in", "duplicate_groups", "duplicate_vertices",
-                          "faces_removed_duplicate_vertices", "faces_removed_zero_area", "faces_removed_duplicate",
-                          "vertices", "faces", "edges", "boundary_edges", "nonmanifold_edges",
-                          "inconsistent_orientation_edges", "grid", "surface_cells", "bytes_total", "seconds"})
+  for (const char* key :
+       {"vertices_in", "faces_in", "duplicate_groups", "duplicate_vertices", "faces_removed_duplicate_vertices",
+        "faces_removed_zero_area", "faces_removed_duplicate", "vertices", "faces", "edges", "boundary_edges",
+        "nonmanifold_edges", "inconsistent_orientation_edges", "grid", "surface_cells", "bytes_total", "seconds"})
     EXPECT_TRUE(j.contains(key)) << key;
   for (const char* key : {"dims", "cell_size", "max_faces_per_cell", "mean_faces_per_nonempty_cell", "bytes"})
     EXPECT_TRUE(j["grid"].contains(key)) << key;
@@ -81,7 +81,8 @@ TEST_F(Cli, PrepJsonHasEveryPromisedKey) {
   EXPECT_EQ(j["boundary_edges"].get<std::uint32_t>(), 0u);
   EXPECT_GT(j["surface_cells"]["cubes"].get<std::uint64_t>(), 0u);
   EXPECT_GT(j["surface_cells"]["bytes"].get<std::uint64_t>(), 0u);
-  for (const char* step : {"read", "clean", "topology", "grid", "surface cells", "write"}) EXPECT_TRUE(j["seconds"].contains(step)) << step;
+  for (const char* step : {"read", "clean", "topology", "grid", "surface cells", "write"})
+    EXPECT_TRUE(j["seconds"].contains(step)) << step;
 }
 
 TEST_F(Cli, InfoReadsTheCacheThatPrepWrote) {
@@ -96,9 +97,10 @@ TEST_F(Cli, InfoReadsTheCacheThatPrepWrote) {
 
 TEST_F(Cli, BadInputExitsTwoWithOneLineNamingTheFile) {
   const std::string bad = dir_.file("broken.ply");
-  test::write_text_file(bad, "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
-                             "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                             "end_header\n");
+  test::write_text_file(bad,
+                        "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+                        "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                        "end_header\n");
   const RunResult r = run_tangible("prep " + bad + " --json", dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty());
@@ -131,7 +133,8 @@ TEST_F(Cli, ReplayWritesTheTraceAndCountsNoPopThrough) {
   // Press down into the sphere's north pole and come back out.
   test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,0.95\n200,0.05,0,0.95\n300,0,0,1.3\n");
   const RunResult r = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("t.csv") + " --out " +
-                                       dir_.file("trace.csv") + " --preset smooth --json", dir_);
+                                       dir_.file("trace.csv") + " --preset smooth --json",
+                                   dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["ticks"].get<int>(), 301);
@@ -139,18 +142,22 @@ TEST_F(Cli, ReplayWritesTheTraceAndCountsNoPopThrough) {
   EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
   for (const char* key : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["query_ns"].contains(key)) << key;
   const std::string trace = test::read_text_file(dir_.file("trace.csv"));
-  EXPECT_EQ(trace.rfind("tick,t_ms,hip_x,hip_y,hip_z,proxy_x,proxy_y,proxy_z,fx,fy,fz,contact,primitive_kind,primitive_id,"
-                        "iterations,query_ns\n", 0), 0u);
+  EXPECT_EQ(
+      trace.rfind("tick,t_ms,hip_x,hip_y,hip_z,proxy_x,proxy_y,proxy_z,fx,fy,fz,contact,primitive_kind,primitive_id,"
+                  "iterations,query_ns\n",
+                  0),
+      0u);
   EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 302);
 }
 
 TEST_F(Cli, RunHoldsTheRealTimeLoopForHalfASecond) {
   test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n200,0,0,0.95\n400,0,0,1.3\n");
-  const RunResult r = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --seconds 0.5 --json", dir_);
+  const RunResult r =
+      run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --seconds 0.5 --json", dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"ticks", "rate_hz", "tick_ns", "late_100us", "late_1ms", "lost_trace_samples", "contact_ticks",
-                          "pop_throughs"})
+  for (const char* key :
+       {"ticks", "rate_hz", "tick_ns", "late_100us", "late_1ms", "lost_trace_samples", "contact_ticks", "pop_throughs"})
     EXPECT_TRUE(j.contains(key)) << key;
   // The deadlines are absolute: the loop holds 1 kHz, and on a loaded machine (a sanitizer
   // build beside a benchmark: 994 Hz) gives up, and counts, the whole periods it overran.
@@ -182,13 +189,15 @@ TEST(CliScene, CheckAlignmentOnTheRealMveSceneIsSubPixel) {
   EXPECT_LT(j["median_px"].get<double>(), 1.0);
   EXPECT_LT(j["p95_px"].get<double>(), 3.0);
   ASSERT_EQ(j["views"].size(), 23u);
-  for (const char* key : {"id", "name", "points", "median_px", "p95_px"}) EXPECT_TRUE(j["views"][0].contains(key)) << key;
+  for (const char* key : {"id", "name", "points", "median_px", "p95_px"})
+    EXPECT_TRUE(j["views"][0].contains(key)) << key;
 }
 
 TEST(CliScene, CheckAlignmentOnTheColmapModelMatchesColmapsOwnError) {
   TANGIBLE_REQUIRE_SHARED("monstree/colmap/images.txt");
   test::TempDir dir;
-  const RunResult r = run_tangible("check-alignment " + (test::shared_data() / "monstree/colmap").string() + " --json", dir);
+  const RunResult r =
+      run_tangible("check-alignment " + (test::shared_data() / "monstree/colmap").string() + " --json", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["mean_px"].get<double>(), 1.26, 0.05 * 1.26);
@@ -209,7 +218,8 @@ TEST(CliScene, ProjectWritesPixelsAndRejectsBadPoints) {
   test::TempDir dir;
   const std::string scene = (test::shared_data() / "monstree").string();
   test::write_text_file(dir.file("p.csv"), "x,y,z\n0.5,-1.0,9.0\n");
-  const RunResult ok = run_tangible("project " + scene + " --view 5 --points " + dir.file("p.csv") + " --out " + dir.file("q.csv"), dir);
+  const RunResult ok =
+      run_tangible("project " + scene + " --view 5 --points " + dir.file("p.csv") + " --out " + dir.file("q.csv"), dir);
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   const std::string q = test::read_text_file(dir.file("q.csv"));
   EXPECT_EQ(q.rfind("u,v,depth,visible", 0), 0u) << q;
@@ -235,8 +245,9 @@ TEST(CliScene, RunOnTheRealSceneHoldsTheCursorOnTheSurface) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
   test::TempDir dir;
   write_scene_press(dir);
-  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
-                                       dir.file("press.csv") + " --view 0 --seconds 1 --json", dir);
+  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() +
+                                       " --device sim:" + dir.file("press.csv") + " --view 0 --seconds 1 --json",
+                                   dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["ticks"].get<int>(), 500);
@@ -253,8 +264,10 @@ TEST(CliScene, RunWithViewHapticsTouchesTheViewByName) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
   test::TempDir dir;
   write_scene_press(dir);
-  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
-                                       dir.file("press.csv") + " --view IMG_1025 --haptics view --seconds 1 --json", dir);
+  const RunResult r =
+      run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" + dir.file("press.csv") +
+                       " --view IMG_1025 --haptics view --seconds 1 --json",
+                   dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["view"]["id"].get<int>(), 0);
@@ -267,8 +280,9 @@ TEST(CliScene, RunWithAnUnknownViewExitsTwoWithOneLine) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
   test::TempDir dir;
   write_scene_press(dir);
-  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() + " --device sim:" +
-                                       dir.file("press.csv") + " --view 99 --seconds 1 --json", dir);
+  const RunResult r = run_tangible("run " + (test::shared_data() / "monstree").string() +
+                                       " --device sim:" + dir.file("press.csv") + " --view 99 --seconds 1 --json",
+                                   dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find("--view 99"), std::string::npos) << r.err;
@@ -279,11 +293,13 @@ TEST(CliScene, RunWithAnUnknownViewExitsTwoWithOneLine) {
 // tell the user to press Ctrl-C.
 TEST_F(Cli, RunOnASimScriptStopsWhenTheScriptEnds) {
   test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n300,0,0,1.3\n");
-  const RunResult r = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime", dir_);
+  const RunResult r =
+      run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime", dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("tangible: running sim\n"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("Ctrl-C"), std::string::npos) << r.err;
-  const RunResult j = run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime --json", dir_);
+  const RunResult j =
+      run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --no-realtime --json", dir_);
   ASSERT_EQ(j.exit_code, 0) << j.err;
   const auto summary = nlohmann::json::parse(j.out);
   EXPECT_GE(summary["ticks"].get<int>(), 300);
@@ -312,12 +328,13 @@ TEST_F(Cli, RunOnUdpWithoutASenderExitsTwoAndNamesTheBridge) {
   const int port = free_udp_port();
   ASSERT_GT(port, 0);
   const std::string p = std::to_string(port);
-  const RunResult r = run_tangible("run " + mesh_path_ + " --device udp:" + p + " --seconds 0.3 --no-realtime --json", dir_);
+  const RunResult r =
+      run_tangible("run " + mesh_path_ + " --device udp:" + p + " --seconds 0.3 --no-realtime --json", dir_);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_EQ(r.err.rfind("tangible: udp:" + p + ": no state packet arrived in ", 0), 0u) << r.err;
-  EXPECT_NE(r.err.find(" s: is the bridge (or tangible-device-sim --port " + p + ") running and sending to 127.0.0.1:" + p +
-                       "?\n"),
+  EXPECT_NE(r.err.find(" s: is the bridge (or tangible-device-sim --port " + p +
+                       ") running and sending to 127.0.0.1:" + p + "?\n"),
             std::string::npos)
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -332,8 +349,8 @@ TEST_F(Cli, InfoPrintsItsResultOnStdout) {
 }
 
 TEST_F(Cli, EveryHelpShowsDefaultsAndAnExample) {
-  for (const char* verb : {"info", "prep", "make-mesh", "project", "check-alignment", "replay", "run", "render",
-                           "view", "make-sample"}) {
+  for (const char* verb :
+       {"info", "prep", "make-mesh", "project", "check-alignment", "replay", "run", "render", "view", "make-sample"}) {
     const RunResult r = run_tangible(std::string(verb) + " --help", dir_);
     ASSERT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Example: tangible " + std::string(verb)), std::string::npos) << verb << ":\n" << r.out;
@@ -346,7 +363,8 @@ TEST_F(Cli, EveryHelpShowsDefaultsAndAnExample) {
 TEST_F(Cli, MakeMeshRefusesToOverwriteWithoutForce) {
   const RunResult r = run_tangible("make-mesh " + mesh_path_ + " --subdivisions 1", dir_);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "tangible: " + mesh_path_ + ": already exists; choose another name or add --force to overwrite it\n");
+  EXPECT_EQ(r.err,
+            "tangible: " + mesh_path_ + ": already exists; choose another name or add --force to overwrite it\n");
   EXPECT_EQ(read_mesh(mesh_path_)->face_count(), faces_);  // untouched
   const RunResult forced = run_tangible("make-mesh " + mesh_path_ + " --subdivisions 1 --force", dir_);
   ASSERT_EQ(forced.exit_code, 0) << forced.err;
@@ -362,12 +380,10 @@ TEST_F(Cli, RunChecksTheTraceFolderBeforeTheSession) {
                                    dir_);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err,
-            "tangible: /nonexistent-folder/t.csv: --trace: the folder /nonexistent-folder does not exist\n");
+  EXPECT_EQ(r.err, "tangible: /nonexistent-folder/t.csv: --trace: the folder /nonexistent-folder does not exist\n");
   EXPECT_LT(seconds, 10.0);  // the 20 s script never ran
-  const RunResult folder = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("long.csv") +
-                                            " --out " + dir_.path().string(),
-                                        dir_);
+  const RunResult folder = run_tangible(
+      "replay " + mesh_path_ + " --trajectory " + dir_.file("long.csv") + " --out " + dir_.path().string(), dir_);
   EXPECT_EQ(folder.exit_code, 2);
   EXPECT_NE(folder.err.find("--out: is a folder; give a file name"), std::string::npos) << folder.err;
 }
@@ -376,9 +392,8 @@ TEST_F(Cli, ATrajectoryInSecondsIsWarned) {
   std::string csv = "t_ms,x,y,z\n";
   for (int i = 0; i <= 500; ++i) csv += std::to_string(i * 0.001) + ",0,0,1.3\n";  // 0.5 s written in seconds
   test::write_text_file(dir_.file("seconds.csv"), csv);
-  const RunResult r = run_tangible("replay " + mesh_path_ + " --trajectory " + dir_.file("seconds.csv") + " --out " +
-                                       dir_.file("trace.csv"),
-                                   dir_);
+  const RunResult r = run_tangible(
+      "replay " + mesh_path_ + " --trajectory " + dir_.file("seconds.csv") + " --out " + dir_.file("trace.csv"), dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("tangible: warning: " + dir_.file("seconds.csv") + ": the times look like seconds: 501 samples"),
             std::string::npos)
@@ -415,7 +430,6 @@ TEST_F(Cli, RunOnAFolderThatIsNoSceneExitsTwo) {
   EXPECT_NE(r.err.find("not a scene"), std::string::npos) << r.err;
 }
 
-
 // A small sample scene (make-sample: 3 rows of 4 photos at 320x240), a trace of the sim device
 // on its first view (a press onto the plinth's top and a slide across it, as scripts/demo does),
 // and that trace rendered as a 6-frame sequence and as one plain frame: made once, shared.
@@ -431,10 +445,12 @@ class CliSample : public ::testing::Test {
     make_ = run_tangible("make-sample " + scene_ + " --triangles 50000 --views-per-row 4 --size 320x240 --json", *dir_);
     if (make_.exit_code != 0) return;
     test::write_text_file(dir_->file("t.csv"), "t_ms,dx_mm,dy_mm,dz_mm\n0,-8,-7,34\n400,-8,-7,10\n1200,8,-7,10\n");
-    run_ = run_tangible("run " + scene_ + " --device sim:" + dir_->file("t.csv") + " --trace " + trace_ + " --json", *dir_);
+    run_ = run_tangible("run " + scene_ + " --device sim:" + dir_->file("t.csv") + " --trace " + trace_ + " --json",
+                        *dir_);
     if (run_.exit_code != 0) return;
     sequence_ = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence " + std::to_string(kFrames) +
-                                 " --out " + dir_->file("frames") + " --json", *dir_);
+                                 " --out " + dir_->file("frames") + " --json",
+                             *dir_);
     plain_ = run_tangible("render " + scene_ + " --trace " + trace_ + " --out " + dir_->file("plain.png"), *dir_);
   }
   static void TearDownTestSuite() { dir_.reset(); }
@@ -479,7 +495,8 @@ TEST_F(CliSample, RenderSequenceFramesCoverTheTraceInEvenSteps) {
   for (int k = 1; k < kFrames; ++k) {
     const auto& f = j["frames"][static_cast<std::size_t>(k)];
     EXPECT_NEAR(f["t_ms"].get<double>(), t0 + (t1 - t0) * k / (kFrames - 1), 1e-6) << k;
-    EXPECT_GT(f["rows"].get<std::size_t>(), j["frames"][static_cast<std::size_t>(k - 1)]["rows"].get<std::size_t>()) << k;
+    EXPECT_GT(f["rows"].get<std::size_t>(), j["frames"][static_cast<std::size_t>(k - 1)]["rows"].get<std::size_t>())
+        << k;
   }
 }
 
@@ -498,16 +515,16 @@ TEST_F(CliSample, RenderSequenceFirstFrameDiffersFromTheLast) {
   ASSERT_TRUE(first.has_value() && last.has_value());
   ASSERT_EQ(first->pixels.size(), last->pixels.size());
   std::size_t differing = 0;
-  for (std::size_t i = 0; i < first->pixels.size(); i += 4) differing += first->pixels[i] != last->pixels[i] ||
-                                                                          first->pixels[i + 1] != last->pixels[i + 1] ||
-                                                                          first->pixels[i + 2] != last->pixels[i + 2];
+  for (std::size_t i = 0; i < first->pixels.size(); i += 4)
+    differing += first->pixels[i] != last->pixels[i] || first->pixels[i + 1] != last->pixels[i + 1] ||
+                 first->pixels[i + 2] != last->pixels[i + 2];
   EXPECT_GT(differing, 20u);  // the cursor moved and the trace markers appeared
 }
 
 TEST_F(CliSample, RenderSequenceNamesFilesByAPrintfPattern) {
   const std::string pattern = dir_->file("named/f-%03d.png");
-  const RunResult r = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence 2 --out " + pattern +
-                                       " --size 64x48 --json", *dir_);
+  const RunResult r = run_tangible(
+      "render " + scene_ + " --trace " + trace_ + " --sequence 2 --out " + pattern + " --size 64x48 --json", *dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["files"].size(), 2u);
@@ -518,8 +535,8 @@ TEST_F(CliSample, RenderSequenceNamesFilesByAPrintfPattern) {
 
 TEST_F(CliSample, RenderSequenceWithABadFrameCountExitsTwoWithOneLine) {
   for (const char* n : {"0", "100001", "-3"}) {
-    const RunResult r = run_tangible("render " + scene_ + " --trace " + trace_ + " --sequence " + n + " --out " +
-                                         dir_->file("bad-frames"), *dir_);
+    const RunResult r = run_tangible(
+        "render " + scene_ + " --trace " + trace_ + " --sequence " + n + " --out " + dir_->file("bad-frames"), *dir_);
     EXPECT_EQ(r.exit_code, 2) << n;
     EXPECT_TRUE(r.out.empty()) << n;
     EXPECT_NE(r.err.find("--sequence"), std::string::npos) << r.err;
@@ -550,8 +567,8 @@ TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {
     EXPECT_GT(truth[key].get<std::uint32_t>(), 0u) << key;  // every defect is there
 
   const std::string mesh_path = scene_ + "/" + truth["mesh"].get<std::string>();
-  const RunResult prep = run_tangible("prep " + mesh_path + " -o " + dir_->file("sample.tgc") +
-                                          " --json --quiet --max-hole-edges 0", *dir_);
+  const RunResult prep = run_tangible(
+      "prep " + mesh_path + " -o " + dir_->file("sample.tgc") + " --json --quiet --max-hole-edges 0", *dir_);
   ASSERT_EQ(prep.exit_code, 0) << prep.err;
   const auto p = nlohmann::json::parse(prep.out);
   EXPECT_EQ(p["duplicate_vertices"], truth["duplicate_vertices"]);

@@ -170,7 +170,9 @@ ReferenceFeature brute_force_closest(const HapticMesh& mesh, const Vec3d& p) {
   ReferenceFeature best;
   best.distance = std::numeric_limits<double>::infinity();
   FaceId best_face = kInvalidId;
-  auto corner = [&](FaceId f, std::uint32_t i) -> Vec3d { return mesh.position(mesh.face_vertex(f, i)).cast<double>(); };
+  auto corner = [&](FaceId f, std::uint32_t i) -> Vec3d {
+    return mesh.position(mesh.face_vertex(f, i)).cast<double>();
+  };
   auto closest_on_face = [&](FaceId f) {
     const Vec3d a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
     // Interior: barycentrics from the Gram system of the two edge vectors.
@@ -253,8 +255,9 @@ RunStats run_and_judge(HybridDetector& detector, const PopThroughOracle& oracle,
       if (s.pop_throughs == 0) {
         std::ostringstream out;
         out << "tick " << i << ": " << to_string(c.verdict) << " face " << c.face << ", path " << to_string(r.path)
-            << ", primitive " << to_string(r.primitive.kind) << " " << r.primitive.id << ", hip (" << hips[i].transpose()
-            << "), proxy (" << r.proxy.transpose() << "), last proxy (" << last_proxy.transpose() << ")";
+            << ", primitive " << to_string(r.primitive.kind) << " " << r.primitive.id << ", hip ("
+            << hips[i].transpose() << "), proxy (" << r.proxy.transpose() << "), last proxy (" << last_proxy.transpose()
+            << ")";
         s.first_failure = out.str();
       }
       ++s.pop_throughs;

@@ -24,9 +24,9 @@ TEST(ClosestPointOnTriangle, ReportsEachRegion) {
       {{-1, -1, 1}, TriangleRegion::kVertex, 0, kA},
       {{3, -1, 0}, TriangleRegion::kVertex, 1, kB},
       {{-1, 3, 0}, TriangleRegion::kVertex, 2, kC},
-      {{1, -1, 0}, TriangleRegion::kEdge, 0, {1, 0, 0}},   // ab
-      {{2, 2, -1}, TriangleRegion::kEdge, 1, {1, 1, 0}},   // bc
-      {{-1, 1, 0}, TriangleRegion::kEdge, 2, {0, 1, 0}},   // ca
+      {{1, -1, 0}, TriangleRegion::kEdge, 0, {1, 0, 0}},  // ab
+      {{2, 2, -1}, TriangleRegion::kEdge, 1, {1, 1, 0}},  // bc
+      {{-1, 1, 0}, TriangleRegion::kEdge, 2, {0, 1, 0}},  // ca
   };
   for (const Case& c : cases) {
     const TrianglePoint r = closest_point_on_triangle(c.p, kA, kB, kC);
@@ -42,7 +42,8 @@ TEST(ClosestPointOnTriangle, MatchesDenseReferenceOnRandomPoints) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-2, 2);
   for (int k = 0; k < 2000; ++k) {
-    const Vec3d a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng)), p(u(rng), u(rng), u(rng));
+    const Vec3d a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng)),
+        p(u(rng), u(rng), u(rng));
     const TrianglePoint r = closest_point_on_triangle(p, a, b, c);
     // Reference: minimum over the plane foot (if inside, by the Gram system) and the edges.
     double ref = std::numeric_limits<double>::infinity();
@@ -95,7 +96,7 @@ TEST(ProjectOntoTrianglePlane, FootBarycentricsAndInsideTest) {
   EXPECT_NEAR(in.barycentric[1], 0.25, 1e-15);
   EXPECT_NEAR(in.barycentric[2], 0.25, 1e-15);
   EXPECT_FALSE(project_onto_triangle_plane(Vec3d(1.5, 1.5, 1), kA, kB, kC).inside);
-  EXPECT_TRUE(project_onto_triangle_plane(Vec3d(1, 1, 1), kA, kB, kC).inside);  // on edge bc
+  EXPECT_TRUE(project_onto_triangle_plane(Vec3d(1, 1, 1), kA, kB, kC).inside);              // on edge bc
   EXPECT_FALSE(project_onto_triangle_plane(Vec3d(1, 1, 1), kA, kB, Vec3d(4, 0, 0)).valid);  // zero area
 }
 

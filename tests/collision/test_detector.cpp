@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "collision_fixtures.h"
 #include "../support/counting_allocator.h"
+#include "collision_fixtures.h"
 #include "tangible/mesh/generate.h"
 
 namespace tangible {
@@ -35,7 +35,8 @@ struct Scene {
 
 std::vector<Vec3f> line(const Vec3f& from, const Vec3f& to, int steps) {
   std::vector<Vec3f> out;
-  for (int i = 0; i <= steps; ++i) out.push_back(from + (to - from) * (static_cast<float>(i) / static_cast<float>(steps)));
+  for (int i = 0; i <= steps; ++i)
+    out.push_back(from + (to - from) * (static_cast<float>(i) / static_cast<float>(steps)));
   return out;
 }
 
@@ -91,7 +92,8 @@ TEST(HybridDetector, LeavingTheSurfaceEndsContact) {
 // Fig. 7: the segment intersects the mesh but neither end is inside.
 TEST(HybridDetector, Fig7CrossingAnOpenSheetFromItsBackIsNoCollision) {
   TriangleMesh two = test::make_sheet(4, 0, 0, 1, 0);
-  const TriangleMesh far = test::make_sheet(1, 3, 0, 1, 1);  // only widens the box, so the paper's HIP-in-box test passes
+  const TriangleMesh far =
+      test::make_sheet(1, 3, 0, 1, 1);  // only widens the box, so the paper's HIP-in-box test passes
   for (const std::uint32_t f : far.faces) two.faces.push_back(f + two.vertex_count());
   two.positions.insert(two.positions.end(), far.positions.begin(), far.positions.end());
   Scene s(two);
@@ -121,7 +123,8 @@ TEST(HybridDetector, StrikeThroughAThinSlabInOneTickKeepsContactOnTheFront) {
 
 TEST(HybridDetector, PressingThroughAThinSlabAndSlidingNeverPopsThrough) {
   Scene s(test::make_slab(8, 1, 0.01f));
-  std::vector<Vec3f> hips = line(Vec3f(0.37f, 0.41f, 0.05f), Vec3f(0.37f, 0.41f, -0.3f), 70);  // 5 mm steps of 10 mm wall
+  std::vector<Vec3f> hips =
+      line(Vec3f(0.37f, 0.41f, 0.05f), Vec3f(0.37f, 0.41f, -0.3f), 70);  // 5 mm steps of 10 mm wall
   append(hips, line(hips.back(), Vec3f(0.83f, 0.77f, -0.05f), 200));
   append(hips, line(hips.back(), Vec3f(0.2f, 0.6f, -0.004f), 200));
   const test::RunStats guarded = s.run(hips);
@@ -143,7 +146,7 @@ TEST(HybridDetector, ThinWallNearAKnifeRimNeverPopsThrough) {
   append(hips, line(hips.back(), Vec3f(-0.02f, 1.05f, 0.6f), 100));  // over the rim, still behind the front
   append(hips, line(hips.back(), Vec3f(-0.02f, 0.9f, 0.3f), 100));   // down the back side, in free space
   append(hips, line(hips.back(), Vec3f(0.08f, 1.1f, 0.3f), 50));
-  append(hips, line(hips.back(), Vec3f(0.01f, 0.95f, 0.2f), 50));    // onto the front again
+  append(hips, line(hips.back(), Vec3f(0.01f, 0.95f, 0.2f), 50));  // onto the front again
   append(hips, line(hips.back(), Vec3f(-0.03f, 0.99f, 0.9f), 100));
   const test::RunStats guarded = s.run(hips);
   EXPECT_EQ(guarded.pop_throughs, 0u) << guarded.first_failure;
@@ -446,9 +449,11 @@ TEST(HybridDetector, FastSlideWalksFirstAndNeedsFarFewerTrackerIterations) {
     return run_slide(s, hips, o);
   };
   const SlideTotals off = run(0), on = run(1.5f);
-  std::printf("[ detector ] fast slide, %.1f median edges/tick: %llu tracker passes without the walk, %llu with "
-              "(%llu face steps)\n", static_cast<double>(6), static_cast<unsigned long long>(off.iterations),
-              static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
+  std::printf(
+      "[ detector ] fast slide, %.1f median edges/tick: %llu tracker passes without the walk, %llu with "
+      "(%llu face steps)\n",
+      static_cast<double>(6), static_cast<unsigned long long>(off.iterations),
+      static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
   EXPECT_EQ(off.walk_steps, 0u);
   EXPECT_GT(on.walk_steps, 5u * 290u);
   EXPECT_EQ(on.pop_throughs, 0u);
@@ -471,9 +476,11 @@ TEST(HybridDetector, ASlowSlideWalksOntoTheNextFaceWithFewerTrackerPasses) {
     return run_slide(s, hips, o);
   };
   const SlideTotals off = run(0), on = run(-1);  // -1: the default trigger
-  std::printf("[ detector ] slow slide, 0.5 median edges/tick: %llu tracker passes without the walk, %llu with "
-              "(%llu face steps)\n", static_cast<unsigned long long>(off.iterations),
-              static_cast<unsigned long long>(on.iterations), static_cast<unsigned long long>(on.walk_steps));
+  std::printf(
+      "[ detector ] slow slide, 0.5 median edges/tick: %llu tracker passes without the walk, %llu with "
+      "(%llu face steps)\n",
+      static_cast<unsigned long long>(off.iterations), static_cast<unsigned long long>(on.iterations),
+      static_cast<unsigned long long>(on.walk_steps));
   EXPECT_EQ(off.walk_steps, 0u);
   EXPECT_GT(on.walk_steps, 100u);
   EXPECT_EQ(on.contact, off.contact);
@@ -495,9 +502,11 @@ TEST(HybridDetector, FasterSlideStartsFromAGridSeedNextToTheHip) {
   walk_only.foot_seed_trigger_edges = 0;
   seed_above.foot_seed_trigger_edges = 0;
   const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, seed_above);
-  std::printf("[ detector ] slide, 20 median edges/tick: %llu face steps with the walk alone, %llu after %u grid "
-              "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
-              static_cast<unsigned long long>(seeded.walk_steps), seeded.seeded);
+  std::printf(
+      "[ detector ] slide, 20 median edges/tick: %llu face steps with the walk alone, %llu after %u grid "
+      "seeds\n",
+      static_cast<unsigned long long>(walked.walk_steps), static_cast<unsigned long long>(seeded.walk_steps),
+      seeded.seeded);
   EXPECT_EQ(walked.seeded, 0u);
   EXPECT_GE(seeded.seeded, 290u);
   expect_seeded_slide_as_good(seeded, walked);
@@ -513,9 +522,11 @@ TEST(HybridDetector, ASlowSlideStartsFromTheCubeOfTheHipsExpectedFoot) {
   DetectorOptions walk_only, foot;  // foot: the defaults (foot seed on, after 4 edges)
   walk_only.foot_seed_trigger_edges = 0;
   const SlideTotals walked = run_slide(s, hips, walk_only), seeded = run_slide(s, hips, foot);
-  std::printf("[ detector ] slide, 6 median edges/tick: %llu face steps with the walk alone, %llu after %u foot "
-              "seeds\n", static_cast<unsigned long long>(walked.walk_steps),
-              static_cast<unsigned long long>(seeded.walk_steps), seeded.foot_seeded);
+  std::printf(
+      "[ detector ] slide, 6 median edges/tick: %llu face steps with the walk alone, %llu after %u foot "
+      "seeds\n",
+      static_cast<unsigned long long>(walked.walk_steps), static_cast<unsigned long long>(seeded.walk_steps),
+      seeded.foot_seeded);
   EXPECT_EQ(walked.seeded, 0u);
   EXPECT_GE(seeded.foot_seeded, 290u);
   EXPECT_EQ(seeded.seeded, seeded.foot_seeded);  // 6 edges: the walk along the normal never starts
@@ -582,7 +593,8 @@ TEST(HybridDetector, APushIntoTheSurfaceSeedsNothingAndASlideAcrossDoes) {
     const Vec3f start(0.013f, 0.021f, 0.5f * edge);
     d.reset(start);
     ASSERT_TRUE(d.detect(Vec3f(start.x(), start.y(), -0.02f * edge)).contact);
-    const Vec3f to = across ? Vec3f(start.x() + 30 * edge, start.y(), -0.02f * edge) : Vec3f(start.x(), start.y(), -4.5f * edge);
+    const Vec3f to =
+        across ? Vec3f(start.x() + 30 * edge, start.y(), -0.02f * edge) : Vec3f(start.x(), start.y(), -4.5f * edge);
     const ContactReport r = d.detect(to);
     ASSERT_TRUE(r.contact) << across;
     EXPECT_EQ(r.seed_face != kInvalidId, across);
@@ -668,7 +680,7 @@ TEST(HybridDetector, ASeedMayLieOnASurfaceThatTurnedUpTo90Degrees) {
   EXPECT_EQ(within_60.seed_face, kInvalidId);
   ASSERT_TRUE(within_90.contact);
   EXPECT_TRUE(within_90.foot_seeded);
-  EXPECT_EQ(within_90.cells_visited, 0u);  // no grid seed either
+  EXPECT_EQ(within_90.cells_visited, 0u);                 // no grid seed either
   EXPECT_LT(within_90.walk_steps, within_60.walk_steps);  // 6 face steps against 64 here
   const test::ReferenceFeature closest = test::brute_force_closest(s.model.mesh, to.cast<double>());
   EXPECT_GT(closest.point.x(), x_bend + edge);  // on the wall
@@ -690,7 +702,8 @@ TEST(HybridDetector, SharesTheModelsSurfaceCellsAndTicksAsWithItsOwn) {
   DetectorOptions coarser, off;
   coarser.foot_cell_edges = 3;
   off.foot_seed_trigger_edges = 0;
-  const HybridDetector other_size(s.model.mesh, s.model.grid, coarser, &cells), unseeded(s.model.mesh, s.model.grid, off, &cells);
+  const HybridDetector other_size(s.model.mesh, s.model.grid, coarser, &cells),
+      unseeded(s.model.mesh, s.model.grid, off, &cells);
   EXPECT_NE(other_size.surface_cells().arrays().slots.data(), cells.arrays().slots.data());
   EXPECT_EQ(other_size.surface_cells().arrays().asked_cell_size, 3 * s.model.mesh.median_edge_length());
   EXPECT_TRUE(unseeded.surface_cells().empty());
@@ -857,7 +870,7 @@ TEST(HybridDetector, WarmingLeavesEveryTickAsItWas) {
 }
 
 TEST(HybridDetector, TickAllocatesNothing) {
-  Scene s(make_noisy_sphere(4, 0.05f, 2));  // fine enough that 20 edges a tick are mostly across the surface
+  Scene s(make_noisy_sphere(4, 0.05f, 2));       // fine enough that 20 edges a tick are mostly across the surface
   HybridDetector d(s.model.mesh, s.model.grid);  // the foot seed on, as by default: its probe runs in the tick
   std::vector<Vec3f> hips;
   for (int k = 0; k < 5000; ++k) {

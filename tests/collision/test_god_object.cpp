@@ -45,7 +45,8 @@ Judged run(const Scene& s, GodObject& g, const std::vector<Vec3f>& hips) {
 
 std::vector<Vec3f> line(const Vec3f& from, const Vec3f& to, int steps) {
   std::vector<Vec3f> out;
-  for (int i = 0; i <= steps; ++i) out.push_back(from + (to - from) * (static_cast<float>(i) / static_cast<float>(steps)));
+  for (int i = 0; i <= steps; ++i)
+    out.push_back(from + (to - from) * (static_cast<float>(i) / static_cast<float>(steps)));
   return out;
 }
 
@@ -141,8 +142,10 @@ TEST(GodObject, RidgesAndCreasesAreCrossedWithoutPassingThrough) {
       // the wall to the HIP's projection onto it.
       const float up = -turn * 3.14159265f / 180.0f;
       const float expected_y = turn > 0 ? 0.3f : (0.4f * std::cos(up) - depth * std::sin(up)) * std::cos(up);
-      if (turn > 0) EXPECT_GT(g.proxy().y(), expected_y) << "turn " << turn << " depth " << depth;
-      else EXPECT_NEAR(g.proxy().y(), expected_y, 0.005f) << "turn " << turn << " depth " << depth;
+      if (turn > 0)
+        EXPECT_GT(g.proxy().y(), expected_y) << "turn " << turn << " depth " << depth;
+      else
+        EXPECT_NEAR(g.proxy().y(), expected_y, 0.005f) << "turn " << turn << " depth " << depth;
     }
   }
 }

@@ -103,7 +103,7 @@ TEST(PopThroughOracle, ExactPredicatesDecidePointsOnATiltedPlane) {
 TEST(PopThroughOracle, ProxyThatJumpedToTheBackOfAThinWallIsFlagged) {
   const PopThroughOracle o = oracle_of(test::make_slab(4, 1, 0.02f));
   const Vec3f last_proxy(0.4f, 0.4f, 0.01f);  // on the top face
-  const Vec3f hip(0.41f, 0.4f, -0.006f);        // inside the slab, nearer the bottom
+  const Vec3f hip(0.41f, 0.4f, -0.006f);      // inside the slab, nearer the bottom
   const PopThroughCheck jump = o.check(last_proxy, hip, true, Vec3f(0.41f, 0.4f, -0.01f));
   EXPECT_EQ(jump.verdict, PopThrough::kProxyOnFarSide);
   EXPECT_EQ(o.check(last_proxy, hip, true, Vec3f(0.41f, 0.4f, 0.01f)).verdict, PopThrough::kNone);

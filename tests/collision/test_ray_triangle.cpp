@@ -35,7 +35,8 @@ TEST(SegmentTriangle, MissesOutsideTheParameterRange) {
   const Vec3f a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   SegmentHit h;
   EXPECT_FALSE(intersect_segment_triangle(make_segment_query(Vec3f(0.2f, 0.2f, 2), Vec3f(0.2f, 0.2f, 1)), a, b, c, h));
-  EXPECT_FALSE(intersect_segment_triangle(make_segment_query(Vec3f(0.2f, 0.2f, -1), Vec3f(0.2f, 0.2f, -2)), a, b, c, h));
+  EXPECT_FALSE(
+      intersect_segment_triangle(make_segment_query(Vec3f(0.2f, 0.2f, -1), Vec3f(0.2f, 0.2f, -2)), a, b, c, h));
   EXPECT_FALSE(intersect_segment_triangle(make_segment_query(Vec3f(0.8f, 0.8f, 1), Vec3f(0.8f, 0.8f, -1)), a, b, c, h));
   // Starting exactly on the plane counts; starting a hair behind it counts only with t_min < 0.
   EXPECT_TRUE(intersect_segment_triangle(make_segment_query(Vec3f(0.2f, 0.2f, 0), Vec3f(0.2f, 0.2f, -1)), a, b, c, h));

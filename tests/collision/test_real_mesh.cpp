@@ -108,7 +108,8 @@ TEST(RealMesh, ShallowPenetrationsMatchBruteForce) {
     if (ref.second_distance < 1.5 * ref.distance) continue;  // another sheet as close: no single answer
     ++compared;
     ASSERT_TRUE(r.contact) << "sample " << k;
-    if (r.primitive == ref.primitive && (r.proxy.cast<double>() - ref.point).norm() < 1e-4 * edge) ++same;
+    if (r.primitive == ref.primitive && (r.proxy.cast<double>() - ref.point).norm() < 1e-4 * edge)
+      ++same;
     else
       ADD_FAILURE() << "sample " << k << ": detector " << to_string(r.primitive.kind) << " " << r.primitive.id
                     << ", brute force " << to_string(ref.primitive.kind) << " " << ref.primitive.id;
@@ -161,17 +162,18 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
     for (int trial = 0; trial < 40; ++trial) {  // a user sliding 80 mm along the surface, pressing 0.5 mm in
       const FaceId f = pick(rng);
       const Vec3f n = m.face_normal(f);
-      const SlideStats r = closed_loop_slide(detector, s.oracle.get(), point_on(m, f, u(rng), u(rng)).cast<float>(),
-                                             n.unitOrthogonal(), n, 0.5f / scale, step,
-                                             static_cast<int>(80.0f / mm_per_tick));
+      const SlideStats r =
+          closed_loop_slide(detector, s.oracle.get(), point_on(m, f, u(rng), u(rng)).cast<float>(), n.unitOrthogonal(),
+                            n, 0.5f / scale, step, static_cast<int>(80.0f / mm_per_tick));
       EXPECT_EQ(r.pop_throughs, 0u) << mm_per_tick << " mm/tick, sliding trial " << trial << ": " << r.first_failure;
       pops += r.pop_throughs;
       loop_ticks += r.ticks;
       loop_contact += r.contact;
     }
-    std::printf("[ real     ] %.1f mm/tick (%.4f units, %.1f median edges): %u ticks, %u in contact, %u guarded, "
-                "%u pop-throughs, max %u iterations, max %u cells; sliding: %u ticks, %u in contact\n",
-                mm_per_tick, step, step / edge, ticks, contact, guarded, pops, max_it, max_cells, loop_ticks, loop_contact);
+    std::printf(
+        "[ real     ] %.1f mm/tick (%.4f units, %.1f median edges): %u ticks, %u in contact, %u guarded, "
+        "%u pop-throughs, max %u iterations, max %u cells; sliding: %u ticks, %u in contact\n",
+        mm_per_tick, step, step / edge, ticks, contact, guarded, pops, max_it, max_cells, loop_ticks, loop_contact);
     EXPECT_GT(contact, ticks / 4);
   }
 }
@@ -191,15 +193,17 @@ TEST(RealMesh, TickCostWhileSliding) {
   for (int trial = 0; trial < 40; ++trial) {
     const FaceId f = pick(rng);
     const Vec3f n = m.face_normal(f);
-    SlideStats r = closed_loop_slide(detector, nullptr, point_on(m, f, 1.0 / 3, 1.0 / 3).cast<float>(), n.unitOrthogonal(),
-                                     n, 0.5f / scale, 0.25f / scale, 250);
+    SlideStats r = closed_loop_slide(detector, nullptr, point_on(m, f, 1.0 / 3, 1.0 / 3).cast<float>(),
+                                     n.unitOrthogonal(), n, 0.5f / scale, 0.25f / scale, 250);
     ns.insert(ns.end(), r.ns.begin() + 10, r.ns.end());  // the first ticks of a trial touch cold memory
     contact += r.contact;
     ticks += r.ticks;
   }
   std::sort(ns.begin(), ns.end());
-  std::printf("[ real     ] detect() sliding: p50 %.0f ns, p90 %.0f ns, p99 %.0f ns, max %.0f ns over %zu ticks (%u of %u in contact)\n",
-              ns[ns.size() / 2], ns[ns.size() * 9 / 10], ns[ns.size() * 99 / 100], ns.back(), ns.size(), contact, ticks);
+  std::printf(
+      "[ real     ] detect() sliding: p50 %.0f ns, p90 %.0f ns, p99 %.0f ns, max %.0f ns over %zu ticks (%u of %u in "
+      "contact)\n",
+      ns[ns.size() / 2], ns[ns.size() * 9 / 10], ns[ns.size() * 99 / 100], ns.back(), ns.size(), contact, ticks);
   EXPECT_GT(contact, ticks / 3);  // some slides run off the open mesh
 }
 

@@ -87,7 +87,8 @@ TEST(ActivePrimitiveTracker, ConcaveCreaseGivesTheCreaseEdge) {
   ActivePrimitiveTracker tracker(m);
   const Vec3f hip(0.4f, 0.02f, -0.05f);  // in the wedge under the crease: no face projection inside
   const TrackResult r = tracker.track(face_under(m, Vec3f(0.4f, -0.1f, 0)), hip);
-  const EdgeId crease = test::edge_between(m, test::vertex_at(m, Vec3f(0.25f, 0, 0)), test::vertex_at(m, Vec3f(0.5f, 0, 0)));
+  const EdgeId crease =
+      test::edge_between(m, test::vertex_at(m, Vec3f(0.25f, 0, 0)), test::vertex_at(m, Vec3f(0.5f, 0, 0)));
   ASSERT_NE(crease, kInvalidId);
   EXPECT_EQ(r.primitive, (PrimitiveRef{PrimitiveKind::kEdge, crease}));
   EXPECT_TRUE(r.collision);
@@ -112,7 +113,8 @@ TEST(ActivePrimitiveTracker, BoundaryEdgeHoldsAnHipBeyondTheRim) {
   const HapticModel model = test::make_model(test::make_sheet(4, 0, 0, 1, 0));
   const HapticMesh& m = model.mesh;
   ActivePrimitiveTracker tracker(m);
-  const EdgeId rim = test::edge_between(m, test::vertex_at(m, Vec3f(1, 0.25f, 0)), test::vertex_at(m, Vec3f(1, 0.5f, 0)));
+  const EdgeId rim =
+      test::edge_between(m, test::vertex_at(m, Vec3f(1, 0.25f, 0)), test::vertex_at(m, Vec3f(1, 0.5f, 0)));
   ASSERT_NE(rim, kInvalidId);
   ASSERT_NE(m.edge_flags(rim) & kEdgeBoundary, 0);
   const PrimitiveRef start = face_under(m, Vec3f(0.8f, 0.4f, 0));
@@ -138,7 +140,8 @@ TEST(ActivePrimitiveTracker, NonManifoldEdgeWithThreeFacesReachesEachPage) {
   std::uniform_real_distribution<double> u(0.1, 0.45);
   std::uniform_real_distribution<double> off(-0.05, 0.05);
   for (FaceId page = 0; page < 3; ++page) {
-    const Vec3d a = m.position(m.face_vertex(page, 0)).cast<double>(), b = m.position(m.face_vertex(page, 1)).cast<double>(),
+    const Vec3d a = m.position(m.face_vertex(page, 0)).cast<double>(),
+                b = m.position(m.face_vertex(page, 1)).cast<double>(),
                 c = m.position(m.face_vertex(page, 2)).cast<double>();
     for (int k = 0; k < 50; ++k) {
       const double wb = u(rng), wc = u(rng);
@@ -167,7 +170,7 @@ TEST(ActivePrimitiveTracker, IterationBoundStopsALongDescentAndKeepsTheBest) {
   EXPECT_FALSE(stopped.converged);
   EXPECT_FALSE(stopped.repeated);
   EXPECT_LT(stopped.distance, (hip.cast<double>() - Vec3d(0.5, 0.3, 0)).norm());  // got closer than the start
-  EXPECT_GT(stopped.distance, 100.0);                                              // but not there
+  EXPECT_GT(stopped.distance, 100.0);                                             // but not there
 
   ActivePrimitiveTracker tracker(m);
   const TrackResult r = tracker.track(start, hip);
@@ -185,14 +188,17 @@ TEST(ActivePrimitiveTracker, TiesGoToTheSmallerFaceId) {
   // Exactly under the diagonal of the first square: both of its triangles project inside.
   const Vec3f hip(0.125f, 0.125f, -0.1f);
   const TrackResult from_edge = tracker.track(
-      {PrimitiveKind::kEdge, test::edge_between(m, test::vertex_at(m, Vec3f(0, 0, 0)), test::vertex_at(m, Vec3f(0.25f, 0.25f, 0)))},
+      {PrimitiveKind::kEdge,
+       test::edge_between(m, test::vertex_at(m, Vec3f(0, 0, 0)), test::vertex_at(m, Vec3f(0.25f, 0.25f, 0)))},
       hip);
   ASSERT_EQ(from_edge.primitive.kind, PrimitiveKind::kFace);
-  const auto faces = m.faces_of_edge(test::edge_between(m, test::vertex_at(m, Vec3f(0, 0, 0)), test::vertex_at(m, Vec3f(0.25f, 0.25f, 0))));
+  const auto faces = m.faces_of_edge(
+      test::edge_between(m, test::vertex_at(m, Vec3f(0, 0, 0)), test::vertex_at(m, Vec3f(0.25f, 0.25f, 0))));
   ASSERT_EQ(faces.size(), 2u);
   EXPECT_EQ(from_edge.primitive.id, std::min(faces[0], faces[1]));
   // Deterministic: the same call gives the same answer.
-  EXPECT_EQ(tracker.track({PrimitiveKind::kVertex, test::vertex_at(m, Vec3f(0, 0, 0))}, hip).primitive, from_edge.primitive);
+  EXPECT_EQ(tracker.track({PrimitiveKind::kVertex, test::vertex_at(m, Vec3f(0, 0, 0))}, hip).primitive,
+            from_edge.primitive);
 }
 
 TEST(ActivePrimitiveTracker, ReferenceNormalKeepsTheWalkOnTheProxySide) {
@@ -243,7 +249,8 @@ TEST(ActivePrimitiveTracker, ShallowPenetrationsMatchBruteForceOnNoisySphere) {
     b0 = 0.15 + 0.55 * b0;  // keep >= 0.15 from every edge
     b1 = 0.15 + 0.55 * b1;
     const double b2 = 1 - b0 - b1;
-    const Vec3d s = b0 * m.position(m.face_vertex(f, 0)).cast<double>() + b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
+    const Vec3d s = b0 * m.position(m.face_vertex(f, 0)).cast<double>() +
+                    b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
                     b2 * m.position(m.face_vertex(f, 2)).cast<double>();
     const Vec3f hip = (s - depth * m.face_normal(f).cast<double>()).cast<float>();
     const Vec3f n = m.face_normal(f);
@@ -283,7 +290,8 @@ TEST(ActivePrimitiveTracker, AnywhereDiffersFromBruteForceOnlyInTheRidgeBand) {
       b1 = b1 < 0.5 ? 0.05 * b1 : b1;
       if (b0 + b1 > 1) b1 = 1 - b0;
     }
-    const Vec3d s = b0 * m.position(m.face_vertex(f, 0)).cast<double>() + b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
+    const Vec3d s = b0 * m.position(m.face_vertex(f, 0)).cast<double>() +
+                    b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
                     (1 - b0 - b1) * m.position(m.face_vertex(f, 2)).cast<double>();
     const Vec3f hip = (s - depth * m.face_normal(f).cast<double>()).cast<float>();
     const Vec3f n = m.face_normal(f);

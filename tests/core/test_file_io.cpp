@@ -24,7 +24,10 @@ TEST(WriteFileAtomic, WritesAndRenames) {
   EXPECT_EQ(test::read_text_file(path), "hello");
   // No temporary left beside it.
   int entries = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) { (void)e; ++entries; }
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    (void)e;
+    ++entries;
+  }
   EXPECT_EQ(entries, 1);
 }
 
@@ -40,7 +43,10 @@ TEST(WriteFileAtomic, FailingProducerLeavesOldFileUntouched) {
   EXPECT_EQ(s.error().reason, "producer gave up");
   EXPECT_EQ(test::read_text_file(path), "old");
   int entries = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) { (void)e; ++entries; }
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    (void)e;
+    ++entries;
+  }
   EXPECT_EQ(entries, 1);
 }
 

@@ -96,7 +96,8 @@ TEST(OpenHapticsDevice, LibraryWithoutTheHdApiIsAClearError) {
   OpenHapticsDevice device(o);
   const Status s = device.open();
   ASSERT_FALSE(s);
-  EXPECT_NE(s.error().message().find("lacks the HD API functions hdInitDevice"), std::string::npos) << s.error().message();
+  EXPECT_NE(s.error().message().find("lacks the HD API functions hdInitDevice"), std::string::npos)
+      << s.error().message();
 }
 
 }  // namespace

@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "../support/counting_allocator.h"
 #include "../haptics/haptics_fixtures.h"
+#include "../support/counting_allocator.h"
 #include "tangible/devices/dhd_device.h"
 #include "tangible/haptics/servo_loop.h"
 

@@ -143,7 +143,7 @@ TEST_F(UdpPath, LostPacketHoldsTheForceOneTickThenFades) {
   peer_->send_state(Vec3f(0, 0, 0), 0);
   wait_for_delivery();
   EXPECT_FLOAT_EQ(tick(Vec3f(0, 0, 2)).z(), 2.0f);
-  peer_->skip_sequence();  // state 2 lost
+  peer_->skip_sequence();                           // state 2 lost
   EXPECT_FLOAT_EQ(tick(Vec3f(0, 0, 3)).z(), 2.0f);  // held: the last force, not the new one
   EXPECT_FLOAT_EQ(tick(Vec3f(0, 0, 3)).z(), 1.5f);  // fading over 4 ticks
   EXPECT_FLOAT_EQ(tick(Vec3f(0, 0, 3)).z(), 1.0f);
@@ -210,7 +210,7 @@ TEST_F(UdpPath, SilentDeviceIsReportedAndComesBack) {
   for (int i = 0; i < 9; ++i) tick(Vec3f(0, 0, 1));
   EXPECT_FALSE(device_->stats().silent);
   EXPECT_FLOAT_EQ(tick(Vec3f(0, 0, 1)).z(), 0.0f);  // long faded
-  EXPECT_TRUE(device_->stats().silent);              // 10 ticks without a packet
+  EXPECT_TRUE(device_->stats().silent);             // 10 ticks without a packet
   EXPECT_EQ(device_->stats().silent_episodes, 1u);
   peer_->send_state(Vec3f(0, 0, 0), 0);
   wait_for_delivery();
@@ -233,7 +233,8 @@ TEST(UdpEndToEnd, DeviceSimIsHeldOnTheSurfaceThroughTheLoop) {
   ServoConfig c;
   c.start_ramp_ms = 20;
   ServoLoop loop(device, c);
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   ASSERT_TRUE(loop.start());
   const std::string command = std::string(TANGIBLE_DEVICE_SIM_PATH) + " --port " + std::to_string(device.port()) +
                               " --pattern press --depth 5 --seconds 1.2 --json";
@@ -270,7 +271,8 @@ TEST(UdpEndToEnd, DroppedStatesAreCountedAsLost) {
   o.port = 0;
   UdpDevice device(o);
   ServoLoop loop(device);
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   ASSERT_TRUE(loop.start());
   const std::string command = std::string(TANGIBLE_DEVICE_SIM_PATH) + " --port " + std::to_string(device.port()) +
                               " --seconds 0.3 --drop-every 10 --json > /dev/null";

@@ -28,15 +28,15 @@ class RecordingDevice final : public Device {
   void write(const DeviceCommand& command) noexcept override;
 
   DeviceLimits limits_;
-  DeviceState next;                 // what read() returns when `script` is empty
-  std::vector<Vec3f> script;        // else: position of read k (the last one repeats); set before start
+  DeviceState next;           // what read() returns when `script` is empty
+  std::vector<Vec3f> script;  // else: position of read k (the last one repeats); set before start
   std::size_t reads = 0;
   // "open", "close", and "write force" / "write zero" when the force turns on or off: only at
   // transitions, so the servo thread rarely touches it (joins order it with the test thread).
   std::vector<std::string> events;
   Vec3f last_force = Vec3f::Zero();
   std::uint64_t writes = 0;
-  bool record_writes = true;        // false while a thread runs (events is not thread-safe)
+  bool record_writes = true;  // false while a thread runs (events is not thread-safe)
 
  private:
   bool last_was_zero_ = true;

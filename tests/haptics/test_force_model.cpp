@@ -141,7 +141,8 @@ TEST(ForceModel, FrictionSticksInsideTheConeAndSlidesOutsideIt) {
   const float depth = 0.01f;  // 1 mm: normal force 0.5 N
   model.compute(face_contact(Vec3f(0.3f, 0.3f, -depth), depth), 0.001f);
   for (int k = 1; k <= 3; ++k) {  // 0.1 mm steps, 0.3 mm < 0.4 mm
-    const ForceSample f = model.compute(face_contact(Vec3f(0.3f + 0.001f * static_cast<float>(k), 0.3f, -depth), depth), 0.001f);
+    const ForceSample f =
+        model.compute(face_contact(Vec3f(0.3f + 0.001f * static_cast<float>(k), 0.3f, -depth), depth), 0.001f);
     EXPECT_TRUE(f.sticking) << k;
     EXPECT_NEAR(f.proxy.x(), 0.3f, 1e-6f);
     EXPECT_NEAR(f.force_N.x(), -0.05f * static_cast<float>(k), 1e-4f);
@@ -204,7 +205,8 @@ TEST(ForceModel, ShadingIsNotUsedOnABoundaryEdge) {
   const HapticMesh& m = holed.mesh;
   ContactReport c;
   c.contact = true;
-  const EdgeId rim = test::edge_between(m, test::vertex_at(m, Vec3f(0.375f, 0.375f, 0)), test::vertex_at(m, Vec3f(0.375f, 0.5f, 0)));
+  const EdgeId rim =
+      test::edge_between(m, test::vertex_at(m, Vec3f(0.375f, 0.375f, 0)), test::vertex_at(m, Vec3f(0.375f, 0.5f, 0)));
   ASSERT_NE(rim, kInvalidId);
   c.primitive = {PrimitiveKind::kEdge, rim};
   c.hip = Vec3f(0.4f, 0.45f, -0.01f);

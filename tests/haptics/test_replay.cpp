@@ -105,7 +105,8 @@ TEST(Replay, RealMeshStrikesDoNotPopThrough) {
     }
     Expected<ReplayResult> r = replay_trajectory(*model, t, ReplayOptions{});
     ASSERT_TRUE(r);
-    EXPECT_EQ(r->pop_throughs, 0u) << "speed " << speed_edges << " edges/tick, first at tick " << r->first_pop_through_tick;
+    EXPECT_EQ(r->pop_throughs, 0u) << "speed " << speed_edges << " edges/tick, first at tick "
+                                   << r->first_pop_through_tick;
     EXPECT_GT(r->contact_ticks, 20u * 5u) << speed_edges;
   }
 }

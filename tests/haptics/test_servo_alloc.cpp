@@ -29,7 +29,8 @@ Trajectory sphere_script() {
     const float lift = (i / 1500) % 2 == 0 ? 0.0f : 0.6f;  // off the surface every other 1.5 s
     const float z = std::sqrt(1.0f - r * r) - 0.2f + lift;
     t.t_ms.push_back(ms);
-    t.points.emplace_back(r * std::cos(a), r * std::sin(a), i < 100 ? 1.5f - (1.5f - z) * static_cast<float>(i) / 100.0f : z);
+    t.points.emplace_back(r * std::cos(a), r * std::sin(a),
+                          i < 100 ? 1.5f - (1.5f - z) * static_cast<float>(i) / 100.0f : z);
   }
   return t;
 }
@@ -44,7 +45,8 @@ TEST(ServoAllocation, SteadyStateTickAllocatesNothing) {
   c.trace_capacity = 1024;  // overflows: the lost-sample path is exercised too
   ServoLoop loop(device, c);
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sphere_model(4), DeviceMapping::identity(), ForceParams::smooth()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sphere_model(4), DeviceMapping::identity(), ForceParams::smooth()));
   DeviceState in;
   DeviceCommand out;
   for (int i = 0; i < 50; ++i) {  // warm-up: the world is adopted on the first tick
@@ -74,7 +76,8 @@ TEST(ServoAllocation, UdpTickAllocatesNothing) {
   ASSERT_TRUE(peer);
   ServoLoop loop(device);
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceState in;
   DeviceCommand out;
   std::uint64_t forces = 0;
@@ -101,7 +104,8 @@ TEST(ServoAllocation, ServoThreadAllocatesNothing) {
   o.script = sphere_script();
   SimDevice device(o);
   ServoLoop loop(device);
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sphere_model(4), DeviceMapping::identity(), ForceParams::smooth()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sphere_model(4), DeviceMapping::identity(), ForceParams::smooth()));
   ASSERT_TRUE(loop.start());
   ASSERT_TRUE(loop.wait_acknowledged(1, std::chrono::milliseconds(500)));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));

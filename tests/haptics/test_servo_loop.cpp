@@ -47,7 +47,8 @@ TEST(ServoLoop, PressingIntoASheetGivesTheSpringForce) {
   RecordingDevice device;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   const Vec3f f = tick_to(loop, Vec3f(1.0f, 2.0f, -1.5f));
   // 0.5 N/mm x 1.5 mm along +z (the face normal), 1 mm per world unit.
   EXPECT_NEAR(f.z(), 0.75f, 1e-4f);
@@ -86,7 +87,8 @@ TEST(ServoLoop, ForceIsClampedToTheDeviceMaximum) {
   device.limits_.max_force_N = 0.5f;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   const Vec3f f = tick_to(loop, Vec3f(0, 0, -3.0f));  // 1.5 N asked
   EXPECT_NEAR(f.norm(), 0.5f, 1e-5f);
   EXPECT_EQ(loop.safety().clamped_forces, 1u);
@@ -97,7 +99,8 @@ TEST(ServoLoop, StiffnessIsScaledToTheDeviceMaximum) {
   device.limits_.max_stiffness_N_per_mm = 0.25f;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   EXPECT_NEAR(tick_to(loop, Vec3f(0, 0, -2.0f)).z(), 0.5f, 1e-4f);  // 0.25 N/mm, not 0.5
 }
 
@@ -105,7 +108,8 @@ TEST(ServoLoop, NonFinitePositionGivesZeroForceAndIsCounted) {
   RecordingDevice device;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   ASSERT_GT(tick_to(loop, Vec3f(0, 0, -1.0f)).norm(), 0.1f);
   DeviceCommand out;
   out.force_N = Vec3f::Ones();
@@ -118,7 +122,8 @@ TEST(ServoLoop, NoPositionYetGivesZeroForce) {
   RecordingDevice device;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceState never;  // valid = false: the device has not reported yet (a position of 0 means nothing)
   never.position_mm = Vec3f(0, 0, -1.0f);
   DeviceCommand out;
@@ -133,7 +138,8 @@ TEST(ServoLoop, StartRampRisesLinearly) {
   c.start_ramp_ms = 10;
   ServoLoop loop(device, c);
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceCommand out;
   loop.tick(at(Vec3f(0, 0, 5)), out);
   std::vector<float> f;
@@ -142,7 +148,8 @@ TEST(ServoLoop, StartRampRisesLinearly) {
     f.push_back(out.force_N.z());
   }
   // Tick k (from 1) of the loop: factor min(1, k / 10); the press starts at tick 2.
-  for (int i = 0; i < 12; ++i) EXPECT_NEAR(f[static_cast<std::size_t>(i)], 0.5f * std::min(1.0f, static_cast<float>(i + 2) / 10.0f), 1e-5f) << i;
+  for (int i = 0; i < 12; ++i)
+    EXPECT_NEAR(f[static_cast<std::size_t>(i)], 0.5f * std::min(1.0f, static_cast<float>(i + 2) / 10.0f), 1e-5f) << i;
 }
 
 TEST(ServoLoop, ContactRampRestartsAtEachContact) {
@@ -151,7 +158,8 @@ TEST(ServoLoop, ContactRampRestartsAtEachContact) {
   c.contact_ramp_ms = 4;
   ServoLoop loop(device, c);
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceCommand out;
   for (int round = 0; round < 2; ++round) {
     loop.tick(at(Vec3f(0, 0, 5)), out);
@@ -172,7 +180,8 @@ TEST(ServoLoop, SimulatedHandIsHeldOnTheSurface) {
   ASSERT_TRUE(device.open());
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceState in;
   DeviceCommand out;
   while (!device.finished()) {
@@ -203,11 +212,15 @@ TEST(ServoLoop, NewWorldIsTakenAndTheOldOneFreedOnlyAfterAcknowledgement) {
   auto first_model = test::shared_sheet_model(4, 50.0f, 0.0f);
   auto second_model = test::shared_sheet_model(4, 50.0f, -1.0f);
   std::weak_ptr<const HapticModel> first_alive = first_model;
-  EXPECT_EQ(loop.publish(std::make_unique<ServoWorld>(std::move(first_model), DeviceMapping::identity(), ForceParams::paper())), 1u);
+  EXPECT_EQ(loop.publish(
+                std::make_unique<ServoWorld>(std::move(first_model), DeviceMapping::identity(), ForceParams::paper())),
+            1u);
   DeviceCommand out;
   loop.tick(at(Vec3f(0, 0, 5)), out);
   EXPECT_EQ(loop.acknowledged_generation(), 1u);
-  EXPECT_EQ(loop.publish(std::make_unique<ServoWorld>(std::move(second_model), DeviceMapping::identity(), ForceParams::paper())), 2u);
+  EXPECT_EQ(loop.publish(
+                std::make_unique<ServoWorld>(std::move(second_model), DeviceMapping::identity(), ForceParams::paper())),
+            2u);
   EXPECT_FALSE(first_alive.expired());  // not yet taken: the loop still reads the first
   loop.tick(at(Vec3f(0, 0, -0.5f)), out);
   EXPECT_EQ(loop.acknowledged_generation(), 2u);
@@ -224,7 +237,8 @@ TEST(ServoLoop, WorldPublishedTwiceBeforeATickDropsTheUntakenOne) {
   auto a = test::shared_sheet_model(2, 10.0f, 0.0f);
   std::weak_ptr<const HapticModel> a_alive = a;
   loop.publish(std::make_unique<ServoWorld>(std::move(a), DeviceMapping::identity(), ForceParams::paper()));
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(2, 10.0f, 1.0f), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(2, 10.0f, 1.0f), DeviceMapping::identity(),
+                                            ForceParams::paper()));
   EXPECT_TRUE(a_alive.expired());
   DeviceCommand out;
   loop.tick(at(Vec3f(0, 0, 5)), out);
@@ -237,7 +251,8 @@ TEST(ServoLoop, TraceSamplesMatchTheTicks) {
   c.trace_capacity = 64;
   ServoLoop loop(device, c);
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   DeviceCommand out;
   for (int i = 0; i < 100; ++i) loop.tick(at(Vec3f(0, 0, i % 2 == 0 ? 1.0f : -1.0f)), out);
   EXPECT_EQ(loop.lost_trace_samples(), 100u - 64u);
@@ -296,7 +311,8 @@ TEST(ServoLoop, TheRealThreadWarmsTheDetectorInItsSpin) {
     ServoConfig c = quiet_config();
     c.warm_detector = warm;
     ServoLoop loop(device, c);
-    loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+    loop.publish(
+        std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
     ASSERT_TRUE(loop.start());
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     loop.stop();
@@ -345,7 +361,8 @@ TEST(TraceWriter, WritesTheTraceFileAtomically) {
   RecordingDevice device;
   ServoLoop loop(device, quiet_config());
   loop.prepare(device.limits());
-  loop.publish(std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  loop.publish(
+      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
   TraceWriterOptions to;
   to.path = dir.file("TRACE.csv");
   TraceWriter writer(*loop.trace(), to);

@@ -36,8 +36,7 @@ bool consistent(const Stamp& s) {
 
 void spin_for(std::chrono::nanoseconds d) {
   const auto until = std::chrono::steady_clock::now() + d;
-  while (std::chrono::steady_clock::now() < until) {
-  }
+  while (std::chrono::steady_clock::now() < until) {}
 }
 
 TEST(StateChannel, ReadsWhatWasPublished) {

@@ -49,7 +49,7 @@ TEST(LatencyHistogram, BucketsCoverEveryValueOnce) {
 TEST(TickTiming, CountsLateTicksAtBothThresholds) {
   TickTiming t;
   t.record(1000, 50'000);
-  t.record(1000, 100'000);    // exactly 100 us: not more than
+  t.record(1000, 100'000);  // exactly 100 us: not more than
   t.record(1000, 100'001);
   t.record(1000, 2'000'000);
   EXPECT_EQ(t.late_100us, 2u);
@@ -96,7 +96,7 @@ TEST(WarmGate, HoldsAWarmUpBackWhereRecentOnesWouldOverrun) {
   gate.ran(80'000, 100'000);
   int held = 0;
   while (!gate.fits(50'000) && held < 100) ++held;
-  EXPECT_EQ(held, 4);  // 70 -> 61.25 -> 53.6 -> 46.9 us
+  EXPECT_EQ(held, 4);        // 70 -> 61.25 -> 53.6 -> 46.9 us
   gate.ran(10'000, 50'000);  // the guess is the larger of the decayed one and this
   EXPECT_FALSE(gate.fits(40'000));
   EXPECT_TRUE(gate.fits(45'000));

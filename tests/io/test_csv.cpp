@@ -54,9 +54,7 @@ TEST(TrajectoryCsv, TimeGoingBackwardsIsAnError) {
             "T.csv: line 4: time goes backwards: t_ms 4.5 after 5");
 }
 
-TEST(TrajectoryCsv, EqualTimesAreAllowed) {
-  EXPECT_EQ(error_of("t_ms,x,y,z\n0,0,0,0\n0,1,0,0\n"), "no error");
-}
+TEST(TrajectoryCsv, EqualTimesAreAllowed) { EXPECT_EQ(error_of("t_ms,x,y,z\n0,0,0,0\n0,1,0,0\n"), "no error"); }
 
 TEST(TrajectoryCsv, EmptyFileAndHeaderOnlyAreErrors) {
   EXPECT_NE(error_of("").find("T.csv: line 1: empty file"), std::string::npos);
@@ -73,8 +71,9 @@ TEST(TrajectoryWarnings, TimesThatLookLikeSecondsAreNamed) {
   }
   const std::vector<std::string> said = trajectory_warnings(seconds, "press.csv", false);
   ASSERT_EQ(said.size(), 1u);
-  EXPECT_EQ(said[0], "press.csv: the times look like seconds: 2001 samples over 2 ms, one every 0.001 ms; "
-                     "t_ms is in milliseconds");
+  EXPECT_EQ(said[0],
+            "press.csv: the times look like seconds: 2001 samples over 2 ms, one every 0.001 ms; "
+            "t_ms is in milliseconds");
   EXPECT_TRUE(trajectory_warnings(millis, "press.csv", true).empty());
 }
 
@@ -113,7 +112,8 @@ TEST(TrajectoryCsv, FormatRoundTripsExactly) {
   t.frame = TrajectoryFrame::kDevice;
   for (int i = 0; i < 50; ++i) {
     t.t_ms.push_back(0.37 * i);
-    t.points.emplace_back(0.1f * static_cast<float>(i), -1.0f / static_cast<float>(i + 3), 1e-7f * static_cast<float>(i));
+    t.points.emplace_back(0.1f * static_cast<float>(i), -1.0f / static_cast<float>(i + 3),
+                          1e-7f * static_cast<float>(i));
   }
   Expected<Trajectory> back = parse_trajectory_csv(format_trajectory_csv(t));
   ASSERT_TRUE(back);

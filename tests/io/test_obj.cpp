@@ -10,7 +10,9 @@
 namespace tangible {
 namespace {
 
-std::span<const std::byte> as_bytes(const std::string& s) { return {reinterpret_cast<const std::byte*>(s.data()), s.size()}; }
+std::span<const std::byte> as_bytes(const std::string& s) {
+  return {reinterpret_cast<const std::byte*>(s.data()), s.size()};
+}
 
 Expected<TriangleMesh> parse(const std::string& s) { return parse_obj(as_bytes(s), "m.obj"); }
 
@@ -31,8 +33,8 @@ TEST(ParseObj, ReadsVerticesAndTriangles) {
 }
 
 TEST(ParseObj, AcceptsEveryCornerForm) {
-  const char* faces[] = {"f 1 2 3\nf 1 3 4\n", "f 1/1 2/2 3/3\nf 1/4 3/5 4/6\n", "f 1/1/1 2/2/2 3/3/3\nf 1/1/1 3/3/3 4/4/4\n",
-                         "f 1//1 2//2 3//3\nf 1//1 3//3 4//4\n"};
+  const char* faces[] = {"f 1 2 3\nf 1 3 4\n", "f 1/1 2/2 3/3\nf 1/4 3/5 4/6\n",
+                         "f 1/1/1 2/2/2 3/3/3\nf 1/1/1 3/3/3 4/4/4\n", "f 1//1 2//2 3//3\nf 1//1 3//3 4//4\n"};
   for (const char* f : faces) {
     SCOPED_TRACE(f);
     auto mesh = parse(kSquareVertices + "vt 0 0\nvn 0 0 1\n" + f);
@@ -73,18 +75,23 @@ TEST(ParseObj, AcceptsCrlfAndNoFinalLineEnd) {
 }
 
 TEST(ParseObjErrors, IndexOutOfRangeNamesTheLine) {
-  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 3\nf 1 3 5\n"), "m.obj: line 6: face 1 references vertex 5 but only 4 vertices are defined above it");
-  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 -5\n"), "m.obj: line 5: face 0 references vertex -5 but only 4 vertices are defined above it");
+  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 3\nf 1 3 5\n"),
+            "m.obj: line 6: face 1 references vertex 5 but only 4 vertices are defined above it");
+  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 -5\n"),
+            "m.obj: line 5: face 0 references vertex -5 but only 4 vertices are defined above it");
   // A vertex defined below the face does not count.
-  EXPECT_EQ(error_of("v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n"), "m.obj: line 3: face 0 references vertex 3 but only 2 vertices are defined above it");
+  EXPECT_EQ(error_of("v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n"),
+            "m.obj: line 3: face 0 references vertex 3 but only 2 vertices are defined above it");
 }
 
 TEST(ParseObjErrors, IndexZero) {
-  EXPECT_EQ(error_of(kSquareVertices + "f 0 1 2\n"), "m.obj: line 5: face 0 references vertex 0; OBJ indices start at 1");
+  EXPECT_EQ(error_of(kSquareVertices + "f 0 1 2\n"),
+            "m.obj: line 5: face 0 references vertex 0; OBJ indices start at 1");
 }
 
 TEST(ParseObjErrors, FaceWithFewerThanThreeVertices) {
-  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 3\nf 1 2\n"), "m.obj: line 6: face 1 has 2 vertices; a face needs at least 3");
+  EXPECT_EQ(error_of(kSquareVertices + "f 1 2 3\nf 1 2\n"),
+            "m.obj: line 6: face 1 has 2 vertices; a face needs at least 3");
 }
 
 TEST(ParseObjErrors, BadNumbers) {
@@ -101,7 +108,8 @@ TEST(ParseObjErrors, NonFiniteCoordinate) {
 
 TEST(ParseObjErrors, EmptyMesh) {
   EXPECT_EQ(error_of(""), "m.obj: line 1: empty mesh: the file has no 'v' lines");
-  EXPECT_EQ(error_of(kSquareVertices), "m.obj: line 4: empty mesh: the file has no 'f' lines (a point cloud, not a surface)");
+  EXPECT_EQ(error_of(kSquareVertices),
+            "m.obj: line 4: empty mesh: the file has no 'f' lines (a point cloud, not a surface)");
 }
 
 // ---- files and format detection ----
@@ -130,7 +138,8 @@ TEST(ReadMesh, UnknownFormatNamesTheFile) {
   auto r = read_mesh(dir.file("mesh.stl"));
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message(),
-            dir.file("mesh.stl") + ": unknown mesh format: the file does not begin with \"ply\" and its name does not end in .obj");
+            dir.file("mesh.stl") +
+                ": unknown mesh format: the file does not begin with \"ply\" and its name does not end in .obj");
   auto missing = read_mesh(dir.file("none.ply"));
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().message().rfind(dir.file("none.ply") + ": cannot open", 0), 0u);
@@ -141,7 +150,8 @@ TEST(ReadMesh, ObjErrorsCarryThePath) {
   test::write_text_file(dir.file("bad.obj"), "v 0 0 0\nf 1 2 3\n");
   auto r = read_obj(dir.file("bad.obj"));
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().message(), dir.file("bad.obj") + ": line 2: face 0 references vertex 2 but only 1 vertices are defined above it");
+  EXPECT_EQ(r.error().message(),
+            dir.file("bad.obj") + ": line 2: face 0 references vertex 2 but only 1 vertices are defined above it");
 }
 
 }  // namespace

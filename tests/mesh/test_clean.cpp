@@ -32,9 +32,9 @@ TEST(CleanMesh, WeldsDuplicatedCubeCorners) {
   EXPECT_EQ(r.report.duplicate_vertices, 16u);
   EXPECT_EQ(r.report.vertices, 8u);
   EXPECT_EQ(r.report.faces, 12u);
-  EXPECT_EQ(r.report.faces_removed_duplicate_vertices + r.report.faces_removed_zero_area +
-                r.report.faces_removed_duplicate,
-            0u);
+  EXPECT_EQ(
+      r.report.faces_removed_duplicate_vertices + r.report.faces_removed_zero_area + r.report.faces_removed_duplicate,
+      0u);
 }
 
 TEST(CleanMesh, SmallestIndexIsEffectiveAndRemapsGoBothWays) {

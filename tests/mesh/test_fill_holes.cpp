@@ -18,7 +18,8 @@ TriangleMesh grid_sheet(std::uint32_t n, Skip&& skip) {
   for (std::uint32_t j = 0; j < n; ++j)
     for (std::uint32_t i = 0; i < n; ++i) {
       if (skip(i, j)) continue;
-      m.faces.insert(m.faces.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      m.faces.insert(m.faces.end(),
+                     {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
   // Drop vertices no face uses (the inside of a hole), so the mesh is clean.
   std::vector<std::uint32_t> remap(m.vertex_count(), kInvalidId);

@@ -56,7 +56,8 @@ void expect_repeats_match_map(const std::vector<std::uint32_t>& keys, auto&& has
 TEST(ForEachRepeat, FindsTheSmallestEqualItemLikeAMap) {
   std::mt19937 rng(11);
   std::vector<std::uint32_t> keys(400000);
-  for (auto& k : keys) k = static_cast<std::uint32_t>(rng() % 150000);  // many repeats, spread over many partitions and chunks
+  for (auto& k : keys)
+    k = static_cast<std::uint32_t>(rng() % 150000);  // many repeats, spread over many partitions and chunks
   expect_repeats_match_map(keys, [](std::uint32_t k) { return spread(k); });
 }
 
@@ -94,8 +95,10 @@ TriangleMesh large_defective_mesh() {
     if (rng() % 500 == 0) {
       const std::uint32_t g = static_cast<std::uint32_t>(rng() % m.face_count());
       const std::uint32_t* t = &m.faces[3 * g];
-      if (rng() % 2) faces.insert(faces.end(), {t[1], t[2], t[0]});
-      else faces.insert(faces.end(), {t[0], t[2], t[1]});
+      if (rng() % 2)
+        faces.insert(faces.end(), {t[1], t[2], t[0]});
+      else
+        faces.insert(faces.end(), {t[0], t[2], t[1]});
     }
   }
   m.faces = faces;
@@ -131,8 +134,10 @@ TEST(CleanMesh, KeepsTheFirstOfDuplicateFacesLikeASetOnALargeMesh) {
     const Vec3d a = m.position(t[0]).cast<double>(), b = m.position(t[1]).cast<double>(),
                 c = m.position(t[2]).cast<double>();
     if ((b - a).cross(c - a).squaredNorm() == 0) continue;  // none expected on this mesh
-    if (seen.insert(t).second) kept.push_back(f);
-    else ++duplicates;
+    if (seen.insert(t).second)
+      kept.push_back(f);
+    else
+      ++duplicates;
   }
   EXPECT_GT(duplicates, 100u);
   EXPECT_EQ(r.report.faces_removed_zero_area, 0u);

@@ -137,8 +137,10 @@ TEST(HapticMeshNormals, NormalOfAPrimitiveIsItsStoredNormal) {
 TEST(BuildHapticMesh, ClassifiesCubeEdgesAsConvexAndDiagonalsAsFlat) {
   // Closed cube from the cleaning fixture's layout, built directly on 8 corners.
   TriangleMesh m;
-  for (int i = 0; i < 8; ++i) m.positions.insert(m.positions.end(), {float(i & 1), float((i >> 1) & 1), float((i >> 2) & 1)});
-  m.faces = {0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5};
+  for (int i = 0; i < 8; ++i)
+    m.positions.insert(m.positions.end(), {float(i & 1), float((i >> 1) & 1), float((i >> 2) & 1)});
+  m.faces = {0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4,
+             2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5};
   TopologyReport report;
   const HapticMesh mesh = build_haptic_mesh(m, &report);
   int convex = 0, concave = 0, flat = 0;

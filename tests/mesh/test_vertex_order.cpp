@@ -20,8 +20,7 @@ TriangleMesh shuffled_sphere(std::uint32_t& unreferenced) {
   std::iota(perm.begin(), perm.end(), 0u);
   std::shuffle(perm.begin(), perm.end(), std::mt19937(3));
   std::vector<float> positions(m.positions.size());
-  for (std::uint32_t v = 0; v < n; ++v)
-    std::copy_n(&m.positions[3 * v], 3, &positions[3 * std::size_t{perm[v]}]);
+  for (std::uint32_t v = 0; v < n; ++v) std::copy_n(&m.positions[3 * v], 3, &positions[3 * std::size_t{perm[v]}]);
   for (auto& c : m.faces) c = perm[c];
   m.positions = std::move(positions);
   unreferenced = n / 2;  // put a loose vertex in the middle of the id range

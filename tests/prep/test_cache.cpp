@@ -1,8 +1,8 @@
 #include "tangible/prep/cache.h"
 
-#include <cstring>
 #include <algorithm>
 #include <cstddef>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -192,7 +192,8 @@ TEST(Cache, RefusesAGridFrameThatIsNotFinite) {
     ASSERT_TRUE(save_cache(dir.file("m.tgc"), m).ok());
     Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
     ASSERT_FALSE(loaded.has_value()) << field;
-    EXPECT_NE(loaded.error().message().find("grid parameters out of range"), std::string::npos) << loaded.error().message();
+    EXPECT_NE(loaded.error().message().find("grid parameters out of range"), std::string::npos)
+        << loaded.error().message();
   }
 }
 
@@ -261,7 +262,8 @@ TEST(Cache, RefusesSurfaceCellsThatAreOutOfRange) {
     if (what == "dims") bad.dims[1] = 0;
     if (what == "top bit") (*slots)[used_at].key |= std::uint64_t{1} << 63;
     if (what == "z")  // iz one past the last cube
-      (*slots)[used_at].key = ((*slots)[used_at].key & ((std::uint64_t{1} << 42) - 1)) | (std::uint64_t{good.dims[2]} << 42);
+      (*slots)[used_at].key =
+          ((*slots)[used_at].key & ((std::uint64_t{1} << 42) - 1)) | (std::uint64_t{good.dims[2]} << 42);
     bad.slots = *slots;
     HapticModel m = small_model();
     m.surface_cells = SurfaceCells(bad, slots);

@@ -24,9 +24,11 @@ ReferenceCounts reference_counts(const TriangleMesh& m) {
   std::vector<std::uint32_t> order(m.vertex_count());
   for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
   auto key = [&](std::uint32_t v) {
-    return std::array<float, 3>{m.positions[3 * v] + 0.0f, m.positions[3 * v + 1] + 0.0f, m.positions[3 * v + 2] + 0.0f};
+    return std::array<float, 3>{m.positions[3 * v] + 0.0f, m.positions[3 * v + 1] + 0.0f,
+                                m.positions[3 * v + 2] + 0.0f};
   };
-  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return std::make_pair(key(a), a) < std::make_pair(key(b), b); });
+  std::sort(order.begin(), order.end(),
+            [&](auto a, auto b) { return std::make_pair(key(a), a) < std::make_pair(key(b), b); });
   std::vector<std::uint32_t> effective(m.vertex_count());
   for (std::size_t i = 0; i < order.size(); ++i) {
     if (i > 0 && key(order[i]) == key(order[i - 1])) {
@@ -41,9 +43,11 @@ ReferenceCounts reference_counts(const TriangleMesh& m) {
   std::vector<std::array<std::uint32_t, 3>> kept;
   std::map<std::array<std::uint32_t, 3>, int> seen;
   for (std::uint32_t f = 0; f < m.face_count(); ++f) {
-    std::array<std::uint32_t, 3> t{effective[m.faces[3 * f]], effective[m.faces[3 * f + 1]], effective[m.faces[3 * f + 2]]};
+    std::array<std::uint32_t, 3> t{effective[m.faces[3 * f]], effective[m.faces[3 * f + 1]],
+                                   effective[m.faces[3 * f + 2]]};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-    const Vec3d a = m.position(t[0]).cast<double>(), b = m.position(t[1]).cast<double>(), c = m.position(t[2]).cast<double>();
+    const Vec3d a = m.position(t[0]).cast<double>(), b = m.position(t[1]).cast<double>(),
+                c = m.position(t[2]).cast<double>();
     if ((b - a).cross(c - a).norm() == 0.0) {
       ++r.zero_area;
       continue;
@@ -90,10 +94,11 @@ PrepReport expect_counts_match(const std::string& relative) {
   EXPECT_EQ(r.topology.edges, ref.edges);
   EXPECT_EQ(r.topology.boundary_edges, ref.boundary);
   EXPECT_EQ(r.topology.nonmanifold_edges, ref.nonmanifold);
-  std::cout << relative << ": " << r.clean.duplicate_vertices << " duplicate vertices, " << r.clean.faces_removed_zero_area
-            << " zero-area, " << r.clean.faces_removed_duplicate << " duplicate faces, " << r.topology.edges << " edges, "
-            << r.topology.boundary_edges << " boundary, " << r.topology.nonmanifold_edges << " non-manifold, "
-            << r.topology.inconsistent_orientation_edges << " inconsistent\n";
+  std::cout << relative << ": " << r.clean.duplicate_vertices << " duplicate vertices, "
+            << r.clean.faces_removed_zero_area << " zero-area, " << r.clean.faces_removed_duplicate
+            << " duplicate faces, " << r.topology.edges << " edges, " << r.topology.boundary_edges << " boundary, "
+            << r.topology.nonmanifold_edges << " non-manifold, " << r.topology.inconsistent_orientation_edges
+            << " inconsistent\n";
   return r;
 }
 

@@ -1,5 +1,6 @@
 // A scene made in code for the rendering tests: a camera at the origin looking down +z, a
-// 4 x 2.5 plane at z = 5 in front of it (pixels u 40..280, v 30..180: not symmetric, so a flip shows), and a photo with no red in it.
+// 4 x 2.5 plane at z = 5 in front of it (pixels u 40..280, v 30..180: not symmetric, so a flip shows), and a photo with
+// no red in it.
 #pragma once
 
 #include <vector>

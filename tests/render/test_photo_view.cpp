@@ -181,7 +181,7 @@ TEST_F(PhotoViewTest, MeshDepthAtAPixelIsTheSurfaceDepth) {
   ASSERT_TRUE(z);
   EXPECT_NEAR(*z, 5.0, 1e-3);
   EXPECT_FALSE(view_->mesh_depth_at({10, 10}));
-  EXPECT_TRUE(view_->mesh_depth_at({160, 40}));   // near the plane's top edge (v = 30)
+  EXPECT_TRUE(view_->mesh_depth_at({160, 40}));    // near the plane's top edge (v = 30)
   EXPECT_FALSE(view_->mesh_depth_at({160, 200}));  // below its bottom edge (v = 180)
 }
 
@@ -191,7 +191,7 @@ TEST_F(PhotoViewTest, OnlyTheViewsFacesHideTheCursor) {
   s.view_faces = {0};
   load(std::move(s));
   draw(hidden());
-  EXPECT_TRUE(view_->mesh_depth_at({250, 60}));    // inside face 0
+  EXPECT_TRUE(view_->mesh_depth_at({250, 60}));   // inside face 0
   EXPECT_FALSE(view_->mesh_depth_at({70, 160}));  // inside face 1, which this view leaves out
 }
 
@@ -204,7 +204,8 @@ TEST_F(PhotoViewTest, DistortedPhotoIsShownUndistorted) {
   const Eigen::Vector2d file_px = s.camera.pixel_from_camera(ray);
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) {
-      std::uint8_t* p = s.photo.at(static_cast<std::uint32_t>(file_px.x() + dx), static_cast<std::uint32_t>(file_px.y() + dy));
+      std::uint8_t* p =
+          s.photo.at(static_cast<std::uint32_t>(file_px.x() + dx), static_cast<std::uint32_t>(file_px.y() + dy));
       p[0] = p[1] = p[2] = 255;
     }
   load(std::move(s));

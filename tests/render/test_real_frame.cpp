@@ -2,8 +2,8 @@
 // hidden, one just in front of it shows where view 0's projection puts it.
 #include <gtest/gtest.h>
 
-#include "render_fixtures.h"
 #include "../support/test_support.h"
+#include "render_fixtures.h"
 #include "tangible/io/image.h"
 #include "tangible/scene/scene_session.h"
 
@@ -36,8 +36,8 @@ TEST(RealFrame, CursorBehindTheTrunkIsHiddenAndInFrontShows) {
   const Eigen::Vector2d frame_px(260.5, 250.5);
   const std::optional<double> z = pv->mesh_depth_at(frame_px);
   ASSERT_TRUE(z);
-  const Eigen::Vector2d photo_px = pv->layout().photo_from_frame(frame_px, setup.camera.intrinsics().width,
-                                                                 setup.camera.intrinsics().height);
+  const Eigen::Vector2d photo_px =
+      pv->layout().photo_from_frame(frame_px, setup.camera.intrinsics().width, setup.camera.intrinsics().height);
   auto cursor_at_depth = [&](double depth) {
     CursorDraw c;
     c.proxy_world = setup.camera.world_from_camera(setup.camera.camera_from_ideal_pixel(photo_px, depth)).cast<float>();

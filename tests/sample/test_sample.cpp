@@ -248,9 +248,7 @@ TEST(SampleScene, WalkthroughFindsThreeRowsOfTwelveHighestFirst) {
   EXPECT_GT(walk.up().z(), 0.99);
 }
 
-Expected<Image> grey_photo(const View& view) {
-  return Image::filled(view.camera.width, view.camera.height, 3, 128);
-}
+Expected<Image> grey_photo(const View& view) { return Image::filled(view.camera.width, view.camera.height, 3, 128); }
 
 SampleOptions writer_options() {
   SampleOptions o;
@@ -306,8 +304,7 @@ TEST(MveWriter, MeshIsBinaryLittleEndianWithColours) {
   const std::size_t body = text.size() - end - 11;
   EXPECT_EQ(body, 15 * std::size_t{s.mesh.vertex_count()} + 13 * std::size_t{s.mesh.face_count()});
   // The first vertex's colour, after its 12 bytes of position.
-  for (std::size_t k = 0; k < 3; ++k)
-    EXPECT_EQ(static_cast<std::uint8_t>(text[end + 11 + 12 + k]), s.vertex_rgb[k]);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(static_cast<std::uint8_t>(text[end + 11 + 12 + k]), s.vertex_rgb[k]);
 }
 
 TEST(MveWriter, MetaIniIsMvesFormatAndParsesBack) {
@@ -333,7 +330,8 @@ TEST(MveWriter, GroundTruthJsonHasTheCounts) {
   ASSERT_TRUE(write_mve_scene(dir.path().string(), s, grey_photo));
   const std::string json = test::read_text_file(dir.file(kSampleTruthFile));
   EXPECT_NE(json.find("\"seed\": 3,"), std::string::npos);
-  EXPECT_NE(json.find("\"duplicate_vertices\": " + std::to_string(s.truth.duplicate_vertices) + ","), std::string::npos);
+  EXPECT_NE(json.find("\"duplicate_vertices\": " + std::to_string(s.truth.duplicate_vertices) + ","),
+            std::string::npos);
   EXPECT_NE(json.find("\"flipped_faces\": 20,"), std::string::npos);
   EXPECT_NE(json.find("\"views\": 36,"), std::string::npos);
 }
@@ -341,9 +339,8 @@ TEST(MveWriter, GroundTruthJsonHasTheCounts) {
 TEST(MveWriter, RenderErrorStopsTheWrite) {
   const SampleScene s = make_sample_scene(writer_options());
   test::TempDir dir;
-  const Status status = write_mve_scene(dir.path().string(), s, [](const View&) -> Expected<Image> {
-    return make_error("no OpenGL context");
-  });
+  const Status status = write_mve_scene(dir.path().string(), s,
+                                        [](const View&) -> Expected<Image> { return make_error("no OpenGL context"); });
   ASSERT_FALSE(status);
   EXPECT_EQ(status.error().reason, "no OpenGL context");
   EXPECT_FALSE(std::filesystem::exists(dir.file(kSampleMeshFile)));
@@ -352,9 +349,8 @@ TEST(MveWriter, RenderErrorStopsTheWrite) {
 TEST(MveWriter, PhotoOfTheWrongSizeIsAnError) {
   const SampleScene s = make_sample_scene(writer_options());
   test::TempDir dir;
-  const Status status = write_mve_scene(dir.path().string(), s, [](const View&) -> Expected<Image> {
-    return Image::filled(64, 48, 3, 0);
-  });
+  const Status status = write_mve_scene(dir.path().string(), s,
+                                        [](const View&) -> Expected<Image> { return Image::filled(64, 48, 3, 0); });
   ASSERT_FALSE(status);
   EXPECT_NE(status.error().reason.find("calibrated for 160x120"), std::string::npos) << status.error().message();
 }

@@ -67,7 +67,8 @@ TEST(CameraModel, MveRadialIsBundlerOnIdealCoordinates) {
 }
 
 TEST(CameraModel, UndistortInvertsDistort) {
-  Intrinsics k = colmap_intrinsics(CameraModel::kOpenCv, 640, 480, std::vector<double>{500, 510, 320, 240, 0.1, -0.05, 0.001, -0.002});
+  Intrinsics k = colmap_intrinsics(CameraModel::kOpenCv, 640, 480,
+                                   std::vector<double>{500, 510, 320, 240, 0.1, -0.05, 0.001, -0.002});
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.6, 0.6);
   for (int i = 0; i < 1000; ++i) {

@@ -16,7 +16,9 @@ namespace fs = std::filesystem;
 std::span<const std::byte> as_bytes(const std::string& s) {
   return {reinterpret_cast<const std::byte*>(s.data()), s.size()};
 }
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
 
 const char kCameras[] =
     "# Camera list with one line of data per camera:\n"
@@ -53,7 +55,8 @@ TEST(ColmapText, ReadsCamerasOfEveryModel) {
   EXPECT_EQ(m.cameras[2].model, CameraModel::kPinhole);
   EXPECT_EQ(m.cameras[3].model, CameraModel::kSimplePinhole);
   EXPECT_EQ(m.cameras[4].model, CameraModel::kRadial);
-  const Intrinsics opencv = colmap_intrinsics(m.cameras[1].model, m.cameras[1].width, m.cameras[1].height, m.cameras[1].params);
+  const Intrinsics opencv =
+      colmap_intrinsics(m.cameras[1].model, m.cameras[1].width, m.cameras[1].height, m.cameras[1].params);
   EXPECT_EQ(opencv.fx, 500);
   EXPECT_EQ(opencv.fy, 510);
   EXPECT_EQ(opencv.distortion, (std::array<double, 4>{0.1, -0.05, 0.001, -0.002}));
@@ -101,7 +104,8 @@ TEST(ColmapText, ReportsTooFewFieldsWithFileAndLine) {
   EXPECT_TRUE(contains(s.error().message(), "camera model 'FISHEYE' is not one tangible reads")) << s.error().message();
   s = parse_colmap_points_text("1 0.1 0.2 5 255 128 0 0.75 7\n", "points3D.txt", m);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.error().message(), "points3D.txt: line 1: TRACK[] must be pairs IMAGE_ID POINT2D_IDX, found an odd number of fields");
+  EXPECT_EQ(s.error().message(),
+            "points3D.txt: line 1: TRACK[] must be pairs IMAGE_ID POINT2D_IDX, found an odd number of fields");
   s = parse_colmap_points_text("1 0.1 0.2 zz 255 128 0 0.75\n", "points3D.txt", m);
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().message(), "points3D.txt: line 1: XYZ: 'zz' is not a valid number");
@@ -137,8 +141,9 @@ TEST(ColmapBinary, RejectsHostileCountsWithoutAllocating) {
   ColmapModel m;
   Status s = parse_colmap_points_binary(as_bytes(bytes), "points3D.bin", m);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.error().message(),
-            "points3D.bin: byte 0: the file declares 4611686018427387904 points, more than its 0 remaining bytes can hold");
+  EXPECT_EQ(
+      s.error().message(),
+      "points3D.bin: byte 0: the file declares 4611686018427387904 points, more than its 0 remaining bytes can hold");
   // One image whose keypoint count is hostile.
   ColmapModel one;
   ASSERT_TRUE(parse_colmap_images_text("1 1 0 0 0 0 0 0 1 a.jpg\n1 2 -1\n", "images.txt", one));
@@ -160,8 +165,9 @@ TEST(ColmapBinary, EveryTruncatedPrefixIsAnError) {
       ColmapModel out;
       const std::string prefix = files[f].substr(0, n);
       const auto bytes = as_bytes(prefix);
-      const Status s = f == 0 ? parse_colmap_cameras_binary(bytes, "x", out)
-                              : f == 1 ? parse_colmap_images_binary(bytes, "x", out) : parse_colmap_points_binary(bytes, "x", out);
+      const Status s = f == 0   ? parse_colmap_cameras_binary(bytes, "x", out)
+                       : f == 1 ? parse_colmap_images_binary(bytes, "x", out)
+                                : parse_colmap_points_binary(bytes, "x", out);
       EXPECT_FALSE(s) << "file " << f << " prefix " << n;
     }
   }
@@ -245,9 +251,10 @@ TEST(ColmapScene, SaysWhereItLookedForPhotosAndTheMesh) {
   s = load_scene(model.string());
   ASSERT_TRUE(s) << s.error().message();
   EXPECT_EQ(s->mesh_path, "");
-  const std::string no_mesh = model.string() + ": no mesh: looked in " + model.string() + ", " + root.string() +
-                              " and " + (root / "dense" / "0").string() +
-                              " for a *-clean.ply, a surface-*.ply, a meshed-*.ply or a lone *.ply; give one with --mesh";
+  const std::string no_mesh =
+      model.string() + ": no mesh: looked in " + model.string() + ", " + root.string() + " and " +
+      (root / "dense" / "0").string() +
+      " for a *-clean.ply, a surface-*.ply, a meshed-*.ply or a lone *.ply; give one with --mesh";
   bool said = false;
   for (const std::string& w : s->warnings) said |= w == no_mesh;
   EXPECT_TRUE(said) << (s->warnings.empty() ? "no warning" : s->warnings.back());

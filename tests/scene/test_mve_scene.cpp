@@ -24,7 +24,9 @@ std::span<const std::byte> as_bytes(const std::string& s) {
 const Eigen::Matrix3d kR = test::rotation_about({0.2, 1, 0.1}, 0.3);
 const Eigen::Vector3d kT(0.1, -0.2, 3.0);
 
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
 
 TEST(IniFile, ReadsSectionsKeysAndLines) {
   Expected<IniFile> ini = IniFile::parse("# c\n[camera]\n  focal_length = 0.8 \n; x\n[view]\nname = IMG 1\n", "m.ini");
@@ -74,7 +76,8 @@ TEST(MveMeta, RejectsARotationThatIsNotOne) {
   Eigen::Matrix3d scaled = 1.1 * kR;
   Expected<MveViewMeta> m = parse_mve_meta(mve_meta(0, "a", 0.8, scaled, kT), "meta.ini");
   ASSERT_FALSE(m);
-  EXPECT_TRUE(contains(m.error().message(), "meta.ini: line 8: [camera] rotation is not a rotation")) << m.error().message();
+  EXPECT_TRUE(contains(m.error().message(), "meta.ini: line 8: [camera] rotation is not a rotation"))
+      << m.error().message();
   Eigen::Matrix3d mirrored = kR;
   mirrored.row(2) *= -1;  // orthonormal but det = -1
   m = parse_mve_meta(mve_meta(0, "a", 0.8, mirrored, kT), "meta.ini");
@@ -195,7 +198,8 @@ TEST(MvePrebundle, RejectsHostileCountsAndTruncation) {
   std::memcpy(hostile.data() + 18, &huge, 4);  // the first view's feature count
   Expected<MvePrebundle> p = parse_mve_prebundle(as_bytes(hostile), "prebundle.sfm");
   ASSERT_FALSE(p);
-  EXPECT_EQ(p.error().message(), "prebundle.sfm: byte 18: view 0 declares 2147483647 features, more than the file holds");
+  EXPECT_EQ(p.error().message(),
+            "prebundle.sfm: byte 18: view 0 declares 2147483647 features, more than the file holds");
   for (std::size_t n = 0; n + 4 < bytes.size(); ++n)  // the trailing match count is not read
     EXPECT_FALSE(parse_mve_prebundle(as_bytes(bytes.substr(0, n)), "prebundle.sfm")) << "prefix " << n;
 }
@@ -240,7 +244,8 @@ TEST(MveScene, LoadsGoodViewsAndWarnsAboutTheBadOne) {
   EXPECT_TRUE(contains(v.image_path, "undistorted.png"));
   bool warned = false;
   for (const std::string& w : s->warnings)
-    warned |= contains(w, "view_0003.mve/meta.ini: line 9: [camera] translation: 'x' is not a finite number (view skipped)");
+    warned |=
+        contains(w, "view_0003.mve/meta.ini: line 9: [camera] translation: 'x' is not a finite number (view skipped)");
   EXPECT_TRUE(warned) << (s->warnings.empty() ? "" : s->warnings[0]);
 }
 

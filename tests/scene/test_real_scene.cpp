@@ -115,7 +115,8 @@ TEST(SharedColmapModel, BinaryCopyGivesTheSameAlignment) {
 
 // A z-buffer of the mesh at 1/8 of the photo's size: camera depth per pixel, +inf where empty.
 std::vector<double> depth_raster(const ViewCamera& cam, const TriangleMesh& mesh, int w, int h, double scale) {
-  std::vector<double> depth(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), std::numeric_limits<double>::infinity());
+  std::vector<double> depth(static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
+                            std::numeric_limits<double>::infinity());
   for (std::uint32_t f = 0; f < mesh.face_count(); ++f) {
     Eigen::Vector2d p[3];
     double inv_z[3];

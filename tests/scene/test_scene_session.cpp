@@ -4,9 +4,9 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
-#include <stdexcept>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -60,8 +60,8 @@ TEST(DeviceMappingOf, MatchesTheWorkspaceMapOnRandomPoints) {
 TEST(DeviceMappingOf, DeviceAxesFollowTheImage) {
   // Camera = world: device x is image right (+x), y is image up (-y), z toward the viewer (-z).
   const Intrinsics k = colmap_intrinsics(CameraModel::kPinhole, 640, 480, std::vector<double>{500, 500, 320, 240});
-  const WorkspaceMap map = WorkspaceMap::fit(ViewCamera(k, Eigen::Matrix3d::Identity(), Vec3d::Zero()),
-                                             Vec3d(-1, -1, 9), Vec3d(1, 1, 11));
+  const WorkspaceMap map =
+      WorkspaceMap::fit(ViewCamera(k, Eigen::Matrix3d::Identity(), Vec3d::Zero()), Vec3d(-1, -1, 9), Vec3d(1, 1, 11));
   const DeviceMapping m = device_mapping_of(map);
   EXPECT_LT((m.world_R_device.col(0) - Vec3f(1, 0, 0)).norm(), 1e-6f);
   EXPECT_LT((m.world_R_device.col(1) - Vec3f(0, -1, 0)).norm(), 1e-6f);
@@ -70,7 +70,8 @@ TEST(DeviceMappingOf, DeviceAxesFollowTheImage) {
 }
 
 TEST(HapticsExtent, NamesRoundTrip) {
-  for (const HapticsExtent e : {HapticsExtent::kFull, HapticsExtent::kView}) EXPECT_EQ(parse_haptics_extent(to_string(e)), e);
+  for (const HapticsExtent e : {HapticsExtent::kFull, HapticsExtent::kView})
+    EXPECT_EQ(parse_haptics_extent(to_string(e)), e);
   EXPECT_FALSE(parse_haptics_extent("frustum").has_value());
 }
 
@@ -90,7 +91,8 @@ TEST(SubmodelOfFaces, HoldsExactlyTheGivenFacesAndTheVerticesTheyUse) {
   EXPECT_EQ(sub.mesh.vertex_count(), used.size());
   for (FaceId f = 0; f < sub.mesh.face_count(); ++f) {
     for (std::uint32_t c = 0; c < 3; ++c) {
-      ASSERT_EQ(sub.mesh.position(sub.mesh.face_vertex(f, c)), full.mesh.position(full.mesh.face_vertex(full_face_of[f], c)))
+      ASSERT_EQ(sub.mesh.position(sub.mesh.face_vertex(f, c)),
+                full.mesh.position(full.mesh.face_vertex(full_face_of[f], c)))
           << "face " << f << " corner " << c;
     }
   }
@@ -138,10 +140,13 @@ TEST(SceneSession, TakesTheCacheBesideTheMeshUnlessItIsOlder) {
   // The stale cache is not taken silently: the session says why it preprocessed, and how long.
   ASSERT_EQ(stale->warnings().size(), 1u);
   const std::string& said = stale->warnings()[0];
-  EXPECT_NE(said.find("the cache " + cache.string() + " is older than the mesh: preprocessed " + mesh.string() + " in "),
-            std::string::npos) << said;
+  EXPECT_NE(
+      said.find("the cache " + cache.string() + " is older than the mesh: preprocessed " + mesh.string() + " in "),
+      std::string::npos)
+      << said;
   EXPECT_NE(said.find(" s (`tangible prep " + mesh.string() + " -o " + cache.string() + "` writes the cache)"),
-            std::string::npos) << said;
+            std::string::npos)
+      << said;
 }
 
 TEST(SceneSession, SaysWhenNoCacheIsBesideTheMesh) {
@@ -160,8 +165,8 @@ TEST(SceneSession, BrokenCacheBesideTheMeshIsSkippedWithAWarning) {
   const std::filesystem::path cache = dir.path() / "surface-clean.tgc";
   ASSERT_TRUE(save_cache(cache.string(), preprocess(make_noisy_sphere(3, 0.0f, 1), PrepOptions{})).ok());
   std::filesystem::resize_file(cache, std::filesystem::file_size(cache) / 2);  // truncated: magic intact
-  std::filesystem::last_write_time(cache, std::filesystem::last_write_time(dir.path() / "surface-clean.ply") +
-                                              std::chrono::seconds(1));
+  std::filesystem::last_write_time(
+      cache, std::filesystem::last_write_time(dir.path() / "surface-clean.ply") + std::chrono::seconds(1));
   Expected<SceneSession> s = SceneSession::open(dir.path().string());
   ASSERT_TRUE(s.has_value()) << s.error().message();
   EXPECT_EQ(s->model_path(), (dir.path() / "surface-clean.ply").string());
@@ -202,7 +207,7 @@ TEST(SharedSceneSession, OpensTheMeshAndTheWalkthrough) {
   const CleanReport& clean = s.model()->report.clean;
   EXPECT_EQ(clean.faces_in, 412332u);
   EXPECT_EQ(clean.faces_removed_duplicate, 9u);  // same three vertices as an earlier face
-  EXPECT_GT(clean.holes_filled, 0u);  // the small holes of the reconstruction, closed
+  EXPECT_GT(clean.holes_filled, 0u);             // the small holes of the reconstruction, closed
   EXPECT_EQ(s.model()->mesh.face_count(), 412332u - 9u + clean.faces_added_filling_holes);
   ASSERT_EQ(s.walkthrough().order().size(), 23u);
   EXPECT_EQ(s.first_view(), s.walkthrough().order().front());
@@ -281,8 +286,8 @@ TEST(SharedSceneSession, PressAlongDeviceZAtTheBoxCentreMeetsTheSurface) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
   SceneSession& s = monstree_session();
   const ViewState v = select(s, 0, HapticsExtent::kFull);
-  const SegmentQuery q = make_segment_query(v.mapping.world_from_device(Vec3f(0, 0, 35)),
-                                            v.mapping.world_from_device(Vec3f(0, 0, -35)));
+  const SegmentQuery q =
+      make_segment_query(v.mapping.world_from_device(Vec3f(0, 0, 35)), v.mapping.world_from_device(Vec3f(0, 0, -35)));
   const HapticMesh& mesh = v.model->mesh;
   double first = 2;
   for (FaceId f = 0; f < mesh.face_count(); ++f) {

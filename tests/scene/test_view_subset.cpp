@@ -12,7 +12,8 @@ namespace tangible {
 namespace {
 
 // A seeded soup of small triangles in [-1, 1]^3 plus a few long ones crossing everything.
-void random_soup(std::uint32_t seed, std::uint32_t count, std::vector<float>& positions, std::vector<std::uint32_t>& faces) {
+void random_soup(std::uint32_t seed, std::uint32_t count, std::vector<float>& positions,
+                 std::vector<std::uint32_t>& faces) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1, 1), small(-0.08f, 0.08f);
   for (std::uint32_t f = 0; f < count; ++f) {
@@ -27,7 +28,8 @@ void random_soup(std::uint32_t seed, std::uint32_t count, std::vector<float>& po
   }
 }
 
-std::vector<FaceId> brute_force(const Frustum& frustum, const std::vector<float>& p, const std::vector<std::uint32_t>& f) {
+std::vector<FaceId> brute_force(const Frustum& frustum, const std::vector<float>& p,
+                                const std::vector<std::uint32_t>& f) {
   std::vector<FaceId> out;
   const auto v = [&](std::uint32_t i) { return Vec3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]); };
   for (std::uint32_t t = 0; t < f.size() / 3; ++t)
@@ -83,7 +85,8 @@ TEST(FacesInFrustum, EqualsBruteForceOnRandomSoups) {
     GridBuildOptions options;
     options.max_faces_per_cell = 16;
     const UniformGrid grid = build_uniform_grid(positions, faces, options);
-    for (const auto& [angle, distance, z_far] : {std::tuple{0.0, 1.2, std::numeric_limits<double>::infinity()}, {0.8, 0.3, 1.5}, {2.5, 2.5, 3.0}}) {
+    for (const auto& [angle, distance, z_far] :
+         {std::tuple{0.0, 1.2, std::numeric_limits<double>::infinity()}, {0.8, 0.3, 1.5}, {2.5, 2.5, 3.0}}) {
       const ViewCamera cam = camera_looking_at_origin(angle, distance);
       const Frustum fr = view_frustum(cam, 0.05, z_far);
       ViewSubsetStats stats;

@@ -102,7 +102,7 @@ TEST(Walkthrough, MovesWithinARowWrapOrStop) {
 
 TEST(Walkthrough, RowAboveAndBelowPickTheNearestCamera) {
   const Walkthrough w = Walkthrough::build(three_row_scene(0.5));
-  EXPECT_EQ(w.row_above(7), 2u);   // middle row, third on the arc -> top row, third
+  EXPECT_EQ(w.row_above(7), 2u);  // middle row, third on the arc -> top row, third
   EXPECT_EQ(w.row_below(7), 12u);
   EXPECT_EQ(w.row_above(1), 11u);  // wraps from the top to the bottom row
 }

@@ -39,7 +39,7 @@ TEST(Workspace, BoxCoversTheVisibleBoxWithOneScale) {
   EXPECT_NEAR(m.mm_per_world_unit(), 40.0, 1e-12);
   const Vec3d half = m.box_half_extent_camera();
   EXPECT_NEAR(half.x(), 2, 1e-12);
-  EXPECT_NEAR(half.y(), 1.5, 1e-12);   // 120 mm: more than the 2 needed
+  EXPECT_NEAR(half.y(), 1.5, 1e-12);    // 120 mm: more than the 2 needed
   EXPECT_NEAR(half.z(), 0.875, 1e-12);  // 70 mm
   EXPECT_LT((m.box_center_camera() - Vec3d(0, 0, 10)).norm(), 1e-12);
   // Equal lengths along device axes give equal lengths in the world: no distortion.

@@ -2,14 +2,14 @@
 // and the brute-force references the grid is checked against.
 #pragma once
 
-#include <cmath>
-#include <cstdint>
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <map>
+#include <random>
 #include <span>
 #include <tuple>
-#include <random>
 #include <vector>
 
 #include "tangible/mesh/triangle_mesh.h"
@@ -57,11 +57,11 @@ inline TriangleMesh random_soup(std::uint32_t seed, int count, float extent) {
 // 1 + noise * u, u uniform in [-1, 1]. Vertices are shared between faces.
 inline TriangleMesh noisy_sphere(int levels, float noise, std::uint32_t seed) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  std::vector<Vec3f> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::uint32_t> f = {0, 11, 5, 0, 5, 1,  0, 1, 7,   0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4,
-                                  11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2,  3, 2, 6, 3, 6, 8,
-                                  3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  std::vector<Vec3f> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::uint32_t> f = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                                  4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                                  6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
   for (Vec3f& p : v) p.normalize();
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoints;
@@ -95,7 +95,8 @@ inline void add_patch(TriangleMesh& mesh, float x0, float y0, float size, int n,
   const std::uint32_t base = mesh.vertex_count();
   const float step = size / static_cast<float>(n);
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) add_vertex(mesh, {x0 + step * static_cast<float>(i), y0 + step * static_cast<float>(j), z});
+    for (int i = 0; i <= n; ++i)
+      add_vertex(mesh, {x0 + step * static_cast<float>(i), y0 + step * static_cast<float>(j), z});
   const auto id = [&](int i, int j) { return base + static_cast<std::uint32_t>(j * (n + 1) + i); };
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -111,7 +112,9 @@ inline UniformGrid build_grid(const TriangleMesh& mesh, const GridBuildOptions& 
 
 using LeafKey = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t,
                            std::uint32_t>;  // cell x y z, level, sub x y z
-inline LeafKey leaf_key(const GridLeaf& l) { return {l.cell.x, l.cell.y, l.cell.z, l.level, l.sub.x, l.sub.y, l.sub.z}; }
+inline LeafKey leaf_key(const GridLeaf& l) {
+  return {l.cell.x, l.cell.y, l.cell.z, l.level, l.sub.x, l.sub.y, l.sub.z};
+}
 
 // Every leaf of the grid's top cells [lo, hi] (all of them by default): each top cell, or
 // each sub-cell of a refined one.
@@ -142,7 +145,8 @@ inline std::map<LeafKey, std::vector<std::uint32_t>> grid_membership(const Unifo
   return out;
 }
 
-inline bool face_overlaps_leaf(const UniformGrid& grid, const GridLeaf& leaf, const TriangleMesh& mesh, std::uint32_t f) {
+inline bool face_overlaps_leaf(const UniformGrid& grid, const GridLeaf& leaf, const TriangleMesh& mesh,
+                               std::uint32_t f) {
   Vec3d lo, hi;
   grid.leaf_bounds(leaf, lo, hi);
   return triangle_overlaps_box(lo, hi, mesh.position(mesh.faces[3 * f]), mesh.position(mesh.faces[3 * f + 1]),
@@ -156,7 +160,8 @@ inline std::map<LeafKey, std::vector<std::uint32_t>> brute_force_membership(cons
   std::map<LeafKey, std::vector<std::uint32_t>> out;
   std::vector<Vec3d> lo(mesh.face_count()), hi(mesh.face_count());
   for (std::uint32_t f = 0; f < mesh.face_count(); ++f) {
-    const Vec3d a = mesh.position(mesh.faces[3 * f]).cast<double>(), b = mesh.position(mesh.faces[3 * f + 1]).cast<double>(),
+    const Vec3d a = mesh.position(mesh.faces[3 * f]).cast<double>(),
+                b = mesh.position(mesh.faces[3 * f + 1]).cast<double>(),
                 c = mesh.position(mesh.faces[3 * f + 2]).cast<double>();
     lo[f] = a.cwiseMin(b).cwiseMin(c);
     hi[f] = a.cwiseMax(b).cwiseMax(c);

@@ -60,7 +60,7 @@ TEST(ClearBlocks, OutsideTheGridIsClearAndALongOrNonFiniteSegmentIsLeftToTheWalk
   const ClearBlocks clear(grid, 16);
   EXPECT_TRUE(clear.segment_is_clear(Vec3f(5, 5, 5), Vec3f(6, 5, 5)));
   EXPECT_TRUE(clear.segment_is_clear(Vec3f(-3, 0, 0), Vec3f(-3, 0.5f, 0)));
-  EXPECT_FALSE(clear.segment_is_clear(Vec3f(-3, 0, 0), Vec3f(3, 0, 0)));  // through the sphere
+  EXPECT_FALSE(clear.segment_is_clear(Vec3f(-3, 0, 0), Vec3f(3, 0, 0)));         // through the sphere
   EXPECT_FALSE(clear.segment_is_clear(Vec3f(0.99f, 0, 0), Vec3f(1.01f, 0, 0)));  // across the surface
   const float nan = std::numeric_limits<float>::quiet_NaN();
   EXPECT_FALSE(clear.segment_is_clear(Vec3f(nan, 0, 0), Vec3f(0, 0, 0)));
@@ -89,65 +89,71 @@ TEST(ClearBlocks, TheWalkSkipsOnlyEmptyLeavesOfClearBlocks) {
   fine.cell_size = 0.1f;
   // The default grid (6 cells per axis, refined cells) and one of 0.1-unit cells.
   for (const UniformGrid& grid : {test::build_grid(m), test::build_grid(m, fine)})
-  for (const std::uint32_t most : {4u, 8u, 1000u}) {
-    const ClearBlocks clear(grid, most);
-    const auto dims = grid.dims();
-    ASSERT_LE(std::max({clear.dims()[0], clear.dims()[1], clear.dims()[2]}), most);
-    std::size_t clear_cells = 0;
-    for (std::uint32_t z = 0; z < dims[2]; ++z)
-      for (std::uint32_t y = 0; y < dims[1]; ++y)
-        for (std::uint32_t x = 0; x < dims[0]; ++x) {
-          const int shift = clear.clear_block_shift({x, y, z});
-          if (shift < 0) continue;
-          ASSERT_EQ(1u << shift, clear.cells_per_block());
-          ++clear_cells;
-          ASSERT_EQ(grid.find_slot({x, y, z}), nullptr) << x << " " << y << " " << z;
-        }
-    EXPECT_GT(clear_cells, 0u) << most << ": the map clears nothing";
-
-    struct Visit {
-      GridLeaf leaf;
-      const FaceId* faces;
-      std::size_t count;
-      float t0, t1;
-    };
-    std::mt19937 rng(8);
-    std::uniform_real_distribution<float> coord(-1.5f, 1.5f);
-    std::size_t skipped = 0;
-    for (int i = 0; i < 400; ++i) {
-      Vec3f p(coord(rng), coord(rng), coord(rng)), q(coord(rng), coord(rng), coord(rng));
-      if (i % 4 == 1) q = Vec3f(p.x(), p.y(), q.z());  // along an axis, and on cell planes
-      if (i % 4 == 2) p = Vec3f(0, 0, 0), q = Vec3f(1.25f, 1.25f, 1.25f * (i % 8 == 2 ? 1 : -1));
-      std::vector<Visit> plain, walked;
-      const bool plain_end = grid.walk_segment(p, q, [&](const GridLeaf& l, std::span<const FaceId> f, float a, float b) {
-        plain.push_back({l, f.data(), f.size(), a, b});
-      });
-      const bool walked_end = grid.walk_segment(
-          p, q, [&](const GridLeaf& l, std::span<const FaceId> f, float a, float b) { walked.push_back({l, f.data(), f.size(), a, b}); },
-          [&](const CellCoord& c) { return clear.clear_block_shift(c); });
-      EXPECT_EQ(walked_end, plain_end);
-      std::size_t k = 0;
-      for (const Visit& v : plain) {
-        if (k < walked.size() && walked[k].leaf == v.leaf) {
-          ASSERT_EQ(walked[k].count, v.count) << "segment " << i;
-          if (v.count > 0) {
-            ASSERT_EQ(walked[k].faces, v.faces);
+    for (const std::uint32_t most : {4u, 8u, 1000u}) {
+      const ClearBlocks clear(grid, most);
+      const auto dims = grid.dims();
+      ASSERT_LE(std::max({clear.dims()[0], clear.dims()[1], clear.dims()[2]}), most);
+      std::size_t clear_cells = 0;
+      for (std::uint32_t z = 0; z < dims[2]; ++z)
+        for (std::uint32_t y = 0; y < dims[1]; ++y)
+          for (std::uint32_t x = 0; x < dims[0]; ++x) {
+            const int shift = clear.clear_block_shift({x, y, z});
+            if (shift < 0) continue;
+            ASSERT_EQ(1u << shift, clear.cells_per_block());
+            ++clear_cells;
+            ASSERT_EQ(grid.find_slot({x, y, z}), nullptr) << x << " " << y << " " << z;
           }
-          ASSERT_EQ(walked[k].t0, v.t0) << "segment " << i;
-          ASSERT_EQ(walked[k].t1, v.t1) << "segment " << i;
-          ++k;
-          continue;
+      EXPECT_GT(clear_cells, 0u) << most << ": the map clears nothing";
+
+      struct Visit {
+        GridLeaf leaf;
+        const FaceId* faces;
+        std::size_t count;
+        float t0, t1;
+      };
+      std::mt19937 rng(8);
+      std::uniform_real_distribution<float> coord(-1.5f, 1.5f);
+      std::size_t skipped = 0;
+      for (int i = 0; i < 400; ++i) {
+        Vec3f p(coord(rng), coord(rng), coord(rng)), q(coord(rng), coord(rng), coord(rng));
+        if (i % 4 == 1) q = Vec3f(p.x(), p.y(), q.z());  // along an axis, and on cell planes
+        if (i % 4 == 2) p = Vec3f(0, 0, 0), q = Vec3f(1.25f, 1.25f, 1.25f * (i % 8 == 2 ? 1 : -1));
+        std::vector<Visit> plain, walked;
+        const bool plain_end =
+            grid.walk_segment(p, q, [&](const GridLeaf& l, std::span<const FaceId> f, float a, float b) {
+              plain.push_back({l, f.data(), f.size(), a, b});
+            });
+        const bool walked_end = grid.walk_segment(
+            p, q,
+            [&](const GridLeaf& l, std::span<const FaceId> f, float a, float b) {
+              walked.push_back({l, f.data(), f.size(), a, b});
+            },
+            [&](const CellCoord& c) { return clear.clear_block_shift(c); });
+        EXPECT_EQ(walked_end, plain_end);
+        std::size_t k = 0;
+        for (const Visit& v : plain) {
+          if (k < walked.size() && walked[k].leaf == v.leaf) {
+            ASSERT_EQ(walked[k].count, v.count) << "segment " << i;
+            if (v.count > 0) {
+              ASSERT_EQ(walked[k].faces, v.faces);
+            }
+            ASSERT_EQ(walked[k].t0, v.t0) << "segment " << i;
+            ASSERT_EQ(walked[k].t1, v.t1) << "segment " << i;
+            ++k;
+            continue;
+          }
+          ASSERT_EQ(v.count, 0u) << "segment " << i << ": a leaf with faces was skipped";
+          ASSERT_GE(clear.clear_block_shift(v.leaf.cell), 0)
+              << "segment " << i << ": a leaf outside the clear blocks was skipped";
+          ++skipped;
         }
-        ASSERT_EQ(v.count, 0u) << "segment " << i << ": a leaf with faces was skipped";
-        ASSERT_GE(clear.clear_block_shift(v.leaf.cell), 0) << "segment " << i << ": a leaf outside the clear blocks was skipped";
-        ++skipped;
+        ASSERT_EQ(k, walked.size()) << "segment " << i
+                                    << ": the walk visited a leaf the plain walk did not, or out of order";
       }
-      ASSERT_EQ(k, walked.size()) << "segment " << i << ": the walk visited a leaf the plain walk did not, or out of order";
+      if (most < 1000) {
+        EXPECT_GT(skipped, 50u) << most;
+      }
     }
-    if (most < 1000) {
-      EXPECT_GT(skipped, 50u) << most;
-    }
-  }
   EXPECT_EQ(ClearBlocks().clear_block_shift({0, 0, 0}), -1);
 }
 

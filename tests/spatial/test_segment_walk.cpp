@@ -7,8 +7,8 @@
 #include <random>
 #include <set>
 #include <span>
-#include <utility>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -70,7 +70,6 @@ std::vector<Visit> walk(const UniformGrid& grid, const Vec3f& p0, const Vec3f& p
   return visits;
 }
 
-
 std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>
 as_tuple(const GridLeaf& l) {
   return {l.cell.x, l.cell.y, l.cell.z, l.level, l.sub.x, l.sub.y, l.sub.z};
@@ -111,7 +110,8 @@ void check_walk(const UniformGrid& grid, const Vec3f& p0, const Vec3f& p1, doubl
   ASSERT_FALSE(visits.empty());
   EXPECT_NEAR(visits.front().t_enter, t0, 1e-6);
   EXPECT_NEAR(visits.back().t_exit, t1, 1e-6);
-  std::set<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>>
+  std::set<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t,
+                      std::uint32_t>>
       visited;
   for (std::size_t k = 0; k < visits.size(); ++k) {
     const Visit& v = visits[k];
@@ -156,8 +156,17 @@ UniformGrid exact_grid() { return make_grid({-1.0f, 0.5f, 2.0f}, 0.25f, {12, 8, 
 // the row y = 2, z = 2 and around the corner (0, 1, 2.5), on the diagonals used below.
 UniformGrid refined_grid() {
   return make_grid({-1.0f, 0.5f, 2.0f}, 0.25f, {12, 8, 6},
-                   {{{3, 2, 2}, 1}, {{4, 2, 2}, 2}, {{6, 2, 2}, 3}, {{7, 2, 2}, 1}, {{3, 1, 1}, 2}, {{4, 3, 3}, 1},
-                    {{5, 3, 3}, 2}, {{5, 4, 4}, 3}, {{6, 4, 4}, 1}, {{2, 4, 3}, 2}, {{8, 5, 2}, 3}});
+                   {{{3, 2, 2}, 1},
+                    {{4, 2, 2}, 2},
+                    {{6, 2, 2}, 3},
+                    {{7, 2, 2}, 1},
+                    {{3, 1, 1}, 2},
+                    {{4, 3, 3}, 1},
+                    {{5, 3, 3}, 2},
+                    {{5, 4, 4}, 3},
+                    {{6, 4, 4}, 1},
+                    {{2, 4, 3}, 2},
+                    {{8, 5, 2}, 3}});
 }
 
 TEST(UniformGridWalk, RandomSegmentsVisitExactlyTheLeavesTheyPass) {
@@ -167,8 +176,10 @@ TEST(UniformGridWalk, RandomSegmentsVisitExactlyTheLeavesTheyPass) {
   std::mt19937 rng(3);
   for (const UniformGrid& grid : grids) {
     const Vec3f lo = grid.origin() - Vec3f::Constant(0.5f);
-    const Vec3f span = Vec3f(static_cast<float>(grid.dims()[0]), static_cast<float>(grid.dims()[1]), static_cast<float>(grid.dims()[2])) *
-                           grid.cell_size() + Vec3f::Constant(1.0f);
+    const Vec3f span = Vec3f(static_cast<float>(grid.dims()[0]), static_cast<float>(grid.dims()[1]),
+                             static_cast<float>(grid.dims()[2])) *
+                           grid.cell_size() +
+                       Vec3f::Constant(1.0f);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     for (int i = 0; i < 300; ++i) {
       const Vec3f p0 = lo + span.cwiseProduct(Vec3f(unit(rng), unit(rng), unit(rng)));
@@ -256,7 +267,7 @@ TEST(UniformGridWalk, ZeroLengthSegmentVisitsTheCellItIsIn) {
   EXPECT_EQ(visits[0].t_enter, 0.0f);
   EXPECT_EQ(visits[0].t_exit, 1.0f);
   EXPECT_TRUE(walk(grid, Vec3f(5, 1, 3), Vec3f(5, 1, 3)).empty());
-  EXPECT_EQ(walk(grid, Vec3f(0, 1, 3), Vec3f(0, 1, 3)).size(), 1u);  // on a cell corner
+  EXPECT_EQ(walk(grid, Vec3f(0, 1, 3), Vec3f(0, 1, 3)).size(), 1u);              // on a cell corner
   EXPECT_EQ(walk(grid, Vec3f(2, 2.5f, 3.5f), Vec3f(2, 2.5f, 3.5f)).size(), 1u);  // the box's far corner
 }
 

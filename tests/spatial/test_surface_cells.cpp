@@ -34,7 +34,9 @@ struct Frame {
             static_cast<std::int64_t>(std::floor(u.z()))};
   }
   Vec3f centre(const Cube& c) const {
-    return (origin + size * Vec3d(static_cast<double>(c.x) + 0.5, static_cast<double>(c.y) + 0.5, static_cast<double>(c.z) + 0.5)).cast<float>();
+    return (origin + size * Vec3d(static_cast<double>(c.x) + 0.5, static_cast<double>(c.y) + 0.5,
+                                  static_cast<double>(c.z) + 0.5))
+        .cast<float>();
   }
 };
 Frame frame_of(const TriangleMesh& m, float size) {
@@ -107,8 +109,8 @@ TEST(SurfaceCells, FacesNearAnswersAsFaceNearForEachPoint) {
   const TriangleMesh m = make_noisy_sphere(4, 0.02f, 3);
   const SurfaceCells cells(m.positions, m.faces, 0.08f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<Vec3f> points = {centroid(m, 0), Vec3f::Zero(), centroid(m, 100), Vec3f(5, 0, 0), Vec3f(nan, 0, 0),
-                               centroid(m, 2000), centroid(m, 7), centroid(m, 3000)};
+  std::vector<Vec3f> points = {centroid(m, 0),   Vec3f::Zero(),     centroid(m, 100), Vec3f(5, 0, 0),
+                               Vec3f(nan, 0, 0), centroid(m, 2000), centroid(m, 7),   centroid(m, 3000)};
   ASSERT_EQ(points.size(), SurfaceCells::kMaxBatch);
   std::vector<FaceId> faces(points.size() + 2, 12345);
   cells.faces_near(points, faces);

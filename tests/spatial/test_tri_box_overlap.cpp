@@ -117,9 +117,9 @@ TEST(TriBoxOverlap, NearMissOnEdgeCrossAxisIsSeparated) {
 }
 
 TEST(TriBoxOverlap, TouchingCountsAsOverlap) {
-  EXPECT_TRUE(overlaps({1, 1, 1}, {2, 1, 1}, {2, 2, 3}));            // a vertex on the corner
-  EXPECT_TRUE(overlaps({-1, 1, 1}, {2, 1, 1}, {0.5, 2, 3}));         // an edge along the box edge
-  EXPECT_TRUE(overlaps({-1, -1, 1}, {3, -1, 1}, {0.5, 3, 1}));       // coplanar with the face z = 1
+  EXPECT_TRUE(overlaps({1, 1, 1}, {2, 1, 1}, {2, 2, 3}));                // a vertex on the corner
+  EXPECT_TRUE(overlaps({-1, 1, 1}, {2, 1, 1}, {0.5, 2, 3}));             // an edge along the box edge
+  EXPECT_TRUE(overlaps({-1, -1, 1}, {3, -1, 1}, {0.5, 3, 1}));           // coplanar with the face z = 1
   EXPECT_TRUE(overlaps({0.5, 0.5, 0}, {0.7, 0.5, -2}, {0.5, 0.8, -2}));  // a vertex on a face
   EXPECT_FALSE(overlaps({-1, -1, 1.0000001}, {3, -1, 1.0000001}, {0.5, 3, 1.0000001}));
 }
@@ -128,7 +128,7 @@ TEST(TriBoxOverlap, DegenerateTrianglesActAsSegmentsAndPoints) {
   EXPECT_TRUE(overlaps({-1, 0.5, 0.5}, {2, 0.5, 0.5}, {0.5, 0.5, 0.5}));  // collinear, crossing
   // Collinear along x + y = 2.5 (misses the corner region x + y <= 2).
   EXPECT_FALSE(overlaps({2.5, 0, 0.5}, {0, 2.5, 0.5}, {1.25, 1.25, 0.5}));
-  EXPECT_TRUE(overlaps({0.3, 0.3, 0.3}, {0.3, 0.3, 0.3}, {0.3, 0.3, 0.3}));  // a point inside
+  EXPECT_TRUE(overlaps({0.3, 0.3, 0.3}, {0.3, 0.3, 0.3}, {0.3, 0.3, 0.3}));   // a point inside
   EXPECT_FALSE(overlaps({1.5, 0.3, 0.3}, {1.5, 0.3, 0.3}, {1.5, 0.3, 0.3}));  // a point outside
 }
 
@@ -142,8 +142,10 @@ TEST(TriBoxOverlap, AgreesWithPolygonClippingOnRandomTriangles) {
     const double size = 3 * unit(rng) * unit(rng);
     Vec3d v[3];
     for (Vec3d& p : v) p = centre + size * Vec3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
-    const bool surely_in = clipped_polygon_nonempty(v[0], v[1], v[2], kLo + Vec3d::Constant(eps), kHi - Vec3d::Constant(eps));
-    const bool maybe_in = clipped_polygon_nonempty(v[0], v[1], v[2], kLo - Vec3d::Constant(eps), kHi + Vec3d::Constant(eps));
+    const bool surely_in =
+        clipped_polygon_nonempty(v[0], v[1], v[2], kLo + Vec3d::Constant(eps), kHi - Vec3d::Constant(eps));
+    const bool maybe_in =
+        clipped_polygon_nonempty(v[0], v[1], v[2], kLo - Vec3d::Constant(eps), kHi + Vec3d::Constant(eps));
     if (surely_in != maybe_in) continue;  // within eps of touching: the reference cannot say
     EXPECT_EQ(overlaps(v[0], v[1], v[2]), surely_in) << "case " << i;
     (surely_in ? hits : misses)++;
@@ -165,13 +167,13 @@ TEST(Aabb, ExtendsContainsAndClipsSegments) {
   box.extend(Vec3f(0, 0, 0));
   box.extend(Vec3f(1, 2, 3));
   EXPECT_FALSE(box.empty());
-  EXPECT_TRUE(box.contains(Vec3f(1, 2, 3)));    // closed
+  EXPECT_TRUE(box.contains(Vec3f(1, 2, 3)));  // closed
   EXPECT_FALSE(box.contains(Vec3f(1, 2, 3.0001f)));
   float t0 = -1, t1 = -1;
   ASSERT_TRUE(box.clip_segment(Vec3f(-1, 1, 1), Vec3f(3, 1, 1), t0, t1));
   EXPECT_FLOAT_EQ(t0, 0.25f);
   EXPECT_FLOAT_EQ(t1, 0.5f);
-  EXPECT_FALSE(box.clip_segment(Vec3f(-1, 3, 1), Vec3f(3, 3, 1), t0, t1));  // parallel, outside the y slab
+  EXPECT_FALSE(box.clip_segment(Vec3f(-1, 3, 1), Vec3f(3, 3, 1), t0, t1));      // parallel, outside the y slab
   ASSERT_TRUE(box.clip_segment(Vec3f(0.5f, 1, 1), Vec3f(0.5f, 1, 1), t0, t1));  // a point inside
   EXPECT_EQ(t0, 0.0f);
   EXPECT_EQ(t1, 1.0f);

@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
-#include "spatial_test_meshes.h"
 #include "../support/test_support.h"
+#include "spatial_test_meshes.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/spatial/aabb.h"
 
@@ -308,7 +308,8 @@ TEST(UniformGridBuild, SlotsFormAValidHashTable) {
     next = begin + count;
   }
   EXPECT_EQ(next, a.cell_faces.size());
-  EXPECT_EQ(grid.bytes(), capacity * sizeof(GridSlot) + (a.cell_faces.size() + a.sub_offsets.size()) * sizeof(std::uint32_t));
+  EXPECT_EQ(grid.bytes(),
+            capacity * sizeof(GridSlot) + (a.cell_faces.size() + a.sub_offsets.size()) * sizeof(std::uint32_t));
 }
 
 TEST(UniformGridBuild, FacesInEmptyOrOutOfRangeCellsAreEmpty) {
@@ -564,8 +565,8 @@ TEST(UniformGridRealData, MonstreeSurfaceHasEveryFaceInSortedCells) {
             << report.mean_faces_per_nonempty_cell << ", non-empty top cells " << a.nonempty_cells << ", refined "
             << a.refined_cells << ", leaves " << a.leaf_cells << ", finest " << grid.finest_cell_size() << ", bytes "
             << grid.bytes() << " (" << static_cast<double>(grid.bytes()) / mesh.face_count() << " per face), "
-            << report.iterations << " sizes tried, bound reached " << report.bound_reached << ", build " << ms
-            << " ms" << std::endl;
+            << report.iterations << " sizes tried, bound reached " << report.bound_reached << ", build " << ms << " ms"
+            << std::endl;
 }
 
 }  // namespace

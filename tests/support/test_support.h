@@ -14,11 +14,11 @@ namespace tangible::test {
 std::filesystem::path shared_data();
 
 // Skips the current test with a visible message when ../shared/data/PATH is absent.
-#define TANGIBLE_REQUIRE_SHARED(relative_path)                                                   \
-  do {                                                                                            \
-    if (!std::filesystem::exists(::tangible::test::shared_data() / (relative_path)))              \
+#define TANGIBLE_REQUIRE_SHARED(relative_path)                                                      \
+  do {                                                                                              \
+    if (!std::filesystem::exists(::tangible::test::shared_data() / (relative_path)))                \
       GTEST_SKIP() << "shared data absent: " << (::tangible::test::shared_data() / (relative_path)) \
-                   << " (tests on the real reconstruction need ../shared beside the checkout)";   \
+                   << " (tests on the real reconstruction need ../shared beside the checkout)";     \
   } while (0)
 
 // A fresh empty folder under the system temp dir, removed when the object dies.

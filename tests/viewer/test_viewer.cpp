@@ -22,11 +22,11 @@ namespace {
 
 constexpr std::uint32_t kWidth = 1008, kHeight = 756;  // half the monstree photos: no letterbox
 
-#define TANGIBLE_REQUIRE_DISPLAY()                                                                  \
-  do {                                                                                              \
-    if (std::getenv("DISPLAY") == nullptr)                                                          \
+#define TANGIBLE_REQUIRE_DISPLAY()                                                                    \
+  do {                                                                                                \
+    if (std::getenv("DISPLAY") == nullptr)                                                            \
       GTEST_SKIP() << "no display: the viewer tests run under xvfb-run (ctest does it when xvfb-run " \
-                      "is installed)";                                                              \
+                      "is installed)";                                                                \
   } while (0)
 
 class ViewerTest : public ::testing::Test {
@@ -138,8 +138,8 @@ TEST_F(ViewerTest, CursorInFrontOfTheSurfaceIsDrawnWhereTheProjectionPutsIt) {
   const Changed c = compare(shown, hidden);
   ASSERT_GT(c.count, 50u);
   EXPECT_GT(c.red, c.count / 3) << "the free cursor is red";
-  EXPECT_LT((c.centroid - *expected).norm(), 1.5) << "drawn at " << c.centroid.transpose() << ", projected at "
-                                                    << expected->transpose();
+  EXPECT_LT((c.centroid - *expected).norm(), 1.5)
+      << "drawn at " << c.centroid.transpose() << ", projected at " << expected->transpose();
 }
 
 TEST_F(ViewerTest, CursorBehindTheSurfaceLeavesThePhotoUnchanged) {
@@ -176,7 +176,8 @@ TEST_F(ViewerTest, ScreenshotIsThePhotoWhereNoCursorIs) {
     for (std::uint32_t x = 0; x < kWidth; ++x) {
       for (int k = 0; k < 3; ++k) {
         const int mean = (photo->at(2 * x, 2 * y)[k] + photo->at(2 * x + 1, 2 * y)[k] + photo->at(2 * x, 2 * y + 1)[k] +
-                          photo->at(2 * x + 1, 2 * y + 1)[k] + 2) / 4;
+                          photo->at(2 * x + 1, 2 * y + 1)[k] + 2) /
+                         4;
         const int d = std::abs(frame.at(x, y)[k] - mean);
         total += d;
         worst = std::max(worst, d);

@@ -208,7 +208,8 @@ TEST_F(SampleViewerTest, ScreenshotIsThePhotoWhereNoCursorIs) {
     for (std::uint32_t x = 0; x < kWidth; ++x)
       for (int k = 0; k < 3; ++k) {
         const int mean = (photo->at(2 * x, 2 * y)[k] + photo->at(2 * x + 1, 2 * y)[k] + photo->at(2 * x, 2 * y + 1)[k] +
-                          photo->at(2 * x + 1, 2 * y + 1)[k] + 2) / 4;
+                          photo->at(2 * x + 1, 2 * y + 1)[k] + 2) /
+                         4;
         const int d = std::abs(frame.at(x, y)[k] - mean);
         total += d;
         worst = std::max(worst, d);

@@ -27,7 +27,8 @@ bool inside_projection(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec
   const Vec3d n = (b - a).cross(c - a);
   const double n2 = n.squaredNorm();
   if (!(n2 > 0) || !std::isfinite(n2)) return false;
-  if ((c - b).cross(p - b).dot(n) < 0 || (a - c).cross(p - c).dot(n) < 0 || (b - a).cross(p - a).dot(n) < 0) return false;
+  if ((c - b).cross(p - b).dot(n) < 0 || (a - c).cross(p - c).dot(n) < 0 || (b - a).cross(p - a).dot(n) < 0)
+    return false;
   const double s = (p - a).dot(n);
   d2 = s * s / n2;
   return true;
@@ -36,7 +37,8 @@ bool inside_projection(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec
 }  // namespace
 
 ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const TrackerOptions& options)
-    : mesh_(&mesh), options_(options),
+    : mesh_(&mesh),
+      options_(options),
       seen_(std::max<std::size_t>(options.max_iterations, options.max_walk_steps) + 1) {
   if (options_.max_iterations == 0) options_.max_iterations = 1;
 }
@@ -69,7 +71,8 @@ double ActivePrimitiveTracker::distance_to(PrimitiveRef p, const Vec3d& hip) con
                                        pos(m, m.face_vertex(p.id, 2)))
           .distance_squared;
     case PrimitiveKind::kEdge:
-      return closest_point_on_segment(hip, pos(m, m.edge_vertex(p.id, 0)), pos(m, m.edge_vertex(p.id, 1))).distance_squared;
+      return closest_point_on_segment(hip, pos(m, m.edge_vertex(p.id, 0)), pos(m, m.edge_vertex(p.id, 1)))
+          .distance_squared;
     case PrimitiveKind::kVertex: return (hip - pos(m, p.id)).squaredNorm();
     case PrimitiveKind::kNone: break;
   }
@@ -87,7 +90,8 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
   auto consider_face = [&](FaceId f) {
     const PrimitiveRef p{PrimitiveKind::kFace, f};
     double d = 0;
-    if (!inside_projection(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)), d))
+    if (!inside_projection(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)),
+                           d))
       return;
     if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
   };

@@ -5,8 +5,8 @@
 #include <array>
 #include <cstdint>
 
-#include "tangible/core/types.h"
 #include "tangible/collision/visited_set.h"
+#include "tangible/core/types.h"
 #include "tangible/mesh/haptic_mesh.h"
 
 namespace tangible {
@@ -24,14 +24,14 @@ struct TrackerOptions {
 };
 
 struct TrackResult {
-  PrimitiveRef primitive;          // kNone when the start primitive or the HIP was invalid
-  bool collision = false;          // HIP criterion: (projection - HIP) . normal >= 0
-  bool converged = false;          // the choice stopped changing (the paper's exit)
-  bool repeated = false;           // stopped because a primitive came back (imperfect meshes)
-  std::uint32_t iterations = 0;    // passes of the repeat-until loop, <= max_iterations
+  PrimitiveRef primitive;            // kNone when the start primitive or the HIP was invalid
+  bool collision = false;            // HIP criterion: (projection - HIP) . normal >= 0
+  bool converged = false;            // the choice stopped changing (the paper's exit)
+  bool repeated = false;             // stopped because a primitive came back (imperfect meshes)
+  std::uint32_t iterations = 0;      // passes of the repeat-until loop, <= max_iterations
   Vec3d projection = Vec3d::Zero();  // of the HIP onto the primitive
-  double distance = 0;             // |HIP - projection| (the paper's distmin)
-  Vec3d normal = Vec3d::Zero();    // the primitive's normal from the HapticMesh (unit)
+  double distance = 0;               // |HIP - projection| (the paper's distmin)
+  Vec3d normal = Vec3d::Zero();      // the primitive's normal from the HapticMesh (unit)
   // The projection as a combination of mesh vertices: a face's 3 corners, an edge's 2 ends
   // (third id kInvalidId) or the vertex itself. For force shading.
   std::array<VertexId, 3> support_vertices{kInvalidId, kInvalidId, kInvalidId};

@@ -6,8 +6,8 @@
 namespace tangible {
 namespace {
 
-TrianglePoint make_point(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, double wa,
-                         double wb, double wc, TriangleRegion region, std::uint8_t index) {
+TrianglePoint make_point(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, double wa, double wb,
+                         double wc, TriangleRegion region, std::uint8_t index) {
   TrianglePoint r;
   r.barycentric = {wa, wb, wc};
   r.point = wa * a + wb * b + wc * c;
@@ -21,8 +21,7 @@ TrianglePoint make_point(const Vec3d& p, const Vec3d& a, const Vec3d& b, const V
 
 // Ericson, Real-Time Collision Detection (2005), Sec. 5.1.5: test the vertex regions, then
 // the edge regions, with the barycentric form of the distance function.
-TrianglePoint closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b,
-                                        const Vec3d& c) noexcept {
+TrianglePoint closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept {
   const Vec3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return make_point(p, a, b, c, 1, 0, 0, TriangleRegion::kVertex, 0);
@@ -87,8 +86,7 @@ double signed_distance_to_plane(const Vec3d& p, const Vec3d& on_plane, const Vec
   return (p - on_plane).dot(unit_normal);
 }
 
-PlaneProjection project_onto_triangle_plane(const Vec3d& p, const Vec3d& a, const Vec3d& b,
-                                            const Vec3d& c) noexcept {
+PlaneProjection project_onto_triangle_plane(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept {
   PlaneProjection r;
   const Vec3d n = (b - a).cross(c - a);
   const double n2 = n.squaredNorm();

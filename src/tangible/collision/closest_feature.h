@@ -17,14 +17,13 @@ struct TrianglePoint {
   Vec3d point = Vec3d::Zero();
   std::array<double, 3> barycentric{};  // of corners a, b, c; they sum to 1
   TriangleRegion region = TriangleRegion::kInterior;
-  std::uint8_t index = 0;               // edge or vertex index for kEdge / kVertex
+  std::uint8_t index = 0;  // edge or vertex index for kEdge / kVertex
   double distance_squared = 0;
 };
 
 // Closest point of triangle (a, b, c) to p (Voronoi regions, Ericson, Real-Time Collision
 // Detection, Sec. 5.1.5). A degenerate triangle gives its closest edge or vertex.
-TrianglePoint closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b,
-                                        const Vec3d& c) noexcept;
+TrianglePoint closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept;
 
 struct SegmentPoint {
   Vec3d point = Vec3d::Zero();  // clamped to the segment
@@ -52,7 +51,6 @@ struct PlaneProjection {
 // The projection criterion of Algorithm 1 for a polygon: p projected onto the plane of
 // (a, b, c), with the barycentrics of the projected point. Barycentrics are computed from p
 // directly (the component along the normal drops out), so they carry no projection error.
-PlaneProjection project_onto_triangle_plane(const Vec3d& p, const Vec3d& a, const Vec3d& b,
-                                            const Vec3d& c) noexcept;
+PlaneProjection project_onto_triangle_plane(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept;
 
 }  // namespace tangible

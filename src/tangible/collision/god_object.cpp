@@ -96,17 +96,20 @@ bool GodObject::first_front_hit(const Vec3d& p, const Vec3d& q, Hit& hit, Contac
   Hit best;
   best.t = std::numeric_limits<double>::infinity();
   std::uint32_t cells = 0, tests = 0;
-  grid_->walk_segment(pf, qf, [&](const GridLeaf&, std::span<const FaceId> faces, float, float t_exit) {
-    ++cells;
-    for (const FaceId f : faces) {
-      ++tests;
-      Hit h;
-      if (test_face(f, p, q, h) && (h.t < best.t || (h.t == best.t && f < best.face))) best = h;
-    }
-    if (best.face == kInvalidId) return true;
-    const double exit_from_p = static_cast<double>(t_exit) * walked_length - pad;
-    return !(best.t * length + pad <= exit_from_p);
-  }, [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
+  grid_->walk_segment(
+      pf, qf,
+      [&](const GridLeaf&, std::span<const FaceId> faces, float, float t_exit) {
+        ++cells;
+        for (const FaceId f : faces) {
+          ++tests;
+          Hit h;
+          if (test_face(f, p, q, h) && (h.t < best.t || (h.t == best.t && f < best.face))) best = h;
+        }
+        if (best.face == kInvalidId) return true;
+        const double exit_from_p = static_cast<double>(t_exit) * walked_length - pad;
+        return !(best.t * length + pad <= exit_from_p);
+      },
+      [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
   report.cells_visited += cells;
   report.faces_tested += tests;
   if (best.face == kInvalidId) return false;

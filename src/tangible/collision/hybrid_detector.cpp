@@ -83,22 +83,25 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
   Entry best;
   best.t = std::numeric_limits<double>::infinity();
   std::uint32_t cells = 0, tests = 0;
-  grid_->walk_segment(p0, p1, [&](const GridLeaf&, std::span<const FaceId> faces, float t_enter, float t_exit) {
-    ++cells;
-    const double lo = std::max(t_min, static_cast<double>(t_enter) - tol);
-    const double hi = static_cast<double>(t_exit) + tol;
-    for (const FaceId f : faces) {
-      ++tests;
-      SegmentHit hit;
-      if (!intersect_segment_triangle(q, m.position(m.face_vertex(f, 0)), m.position(m.face_vertex(f, 1)),
-                                      m.position(m.face_vertex(f, 2)), hit, t_min, t_max))
-        continue;
-      if ((side == Side::kFront && !hit.front) || (side == Side::kBack && hit.front)) continue;
-      if (hit.t < lo || hit.t > hi) continue;
-      if (hit.t < best.t || (hit.t == best.t && f < best.face)) best = {f, hit.t};
-    }
-    return best.face == kInvalidId;  // keep walking until a leaf yields a hit
-  }, [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
+  grid_->walk_segment(
+      p0, p1,
+      [&](const GridLeaf&, std::span<const FaceId> faces, float t_enter, float t_exit) {
+        ++cells;
+        const double lo = std::max(t_min, static_cast<double>(t_enter) - tol);
+        const double hi = static_cast<double>(t_exit) + tol;
+        for (const FaceId f : faces) {
+          ++tests;
+          SegmentHit hit;
+          if (!intersect_segment_triangle(q, m.position(m.face_vertex(f, 0)), m.position(m.face_vertex(f, 1)),
+                                          m.position(m.face_vertex(f, 2)), hit, t_min, t_max))
+            continue;
+          if ((side == Side::kFront && !hit.front) || (side == Side::kBack && hit.front)) continue;
+          if (hit.t < lo || hit.t > hi) continue;
+          if (hit.t < best.t || (hit.t == best.t && f < best.face)) best = {f, hit.t};
+        }
+        return best.face == kInvalidId;  // keep walking until a leaf yields a hit
+      },
+      [this](const CellCoord& c) { return clear_.clear_block_shift(c); });
   report.cells_visited += cells;
   report.faces_tested += tests;
   if (best.face == kInvalidId) return false;
@@ -106,12 +109,13 @@ bool HybridDetector::walk(const Vec3f& p0, const Vec3f& p1, Side side, double t_
   return true;
 }
 
-bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference,
-                                ContactReport& report, std::uint32_t max_iterations) noexcept {
+bool HybridDetector::track_into(PrimitiveRef start, const Vec3f& hip, const Vec3f* reference, ContactReport& report,
+                                std::uint32_t max_iterations) noexcept {
   std::uint32_t bound = tracker_.options().max_iterations;
   if (max_iterations > 0) bound = std::min(bound, max_iterations);
   if (options_.tick_iterations > 0) {
-    const std::uint32_t left = options_.tick_iterations > iterations_used_ ? options_.tick_iterations - iterations_used_ : 0;
+    const std::uint32_t left =
+        options_.tick_iterations > iterations_used_ ? options_.tick_iterations - iterations_used_ : 0;
     bound = std::min(bound, std::max(left, std::max(options_.constrained_iterations, 1u)));
   }
   const TrackResult r = tracker_.track(start, hip, reference, bound);
@@ -238,16 +242,18 @@ bool HybridDetector::track_contact(const Vec3f& hip, ContactReport& report, std:
 bool HybridDetector::behind_face(FaceId f, const Vec3f& p) const noexcept {
   const HapticMesh& m = *mesh_;
   const Vec3d a = m.position(m.face_vertex(f, 0)).cast<double>();
-  const Vec3d n = (m.position(m.face_vertex(f, 1)).cast<double>() - a).cross(m.position(m.face_vertex(f, 2)).cast<double>() - a);
+  const Vec3d n =
+      (m.position(m.face_vertex(f, 1)).cast<double>() - a).cross(m.position(m.face_vertex(f, 2)).cast<double>() - a);
   return (p.cast<double>() - a).dot(n) <= 0;
 }
 
-void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport& report, const Vec3f* at) const noexcept {
+void HybridDetector::constrain_to_face(FaceId f, const Vec3f& hip, ContactReport& report,
+                                       const Vec3f* at) const noexcept {
   const HapticMesh& m = *mesh_;
   const Vec3d h = hip.cast<double>();
-  const TrianglePoint tp = closest_point_on_triangle(at != nullptr ? at->cast<double>() : h, m.position(m.face_vertex(f, 0)).cast<double>(),
-                                                     m.position(m.face_vertex(f, 1)).cast<double>(),
-                                                     m.position(m.face_vertex(f, 2)).cast<double>());
+  const TrianglePoint tp = closest_point_on_triangle(
+      at != nullptr ? at->cast<double>() : h, m.position(m.face_vertex(f, 0)).cast<double>(),
+      m.position(m.face_vertex(f, 1)).cast<double>(), m.position(m.face_vertex(f, 2)).cast<double>());
   report.contact = true;
   switch (tp.region) {
     case TriangleRegion::kInterior: report.primitive = {PrimitiveKind::kFace, f}; break;
@@ -293,7 +299,8 @@ bool HybridDetector::enter(const Vec3f& p0, const Vec3f& hip, ContactReport& rep
   if (!walk(p0, hip, Side::kFront, -options_.start_t_tolerance, 1 + options_.start_t_tolerance, e, report))
     return false;
   const Vec3f face_normal = unit_or(mesh_->face_normal(e.face), Vec3f::UnitZ());
-  if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report) && !path_blocked(p0, report.proxy, report)) {
+  if (track_into({PrimitiveKind::kFace, e.face}, hip, &face_normal, report) &&
+      !path_blocked(p0, report.proxy, report)) {
     if (in_contact_ && hold_on_old_side(hip, report)) return true;
     report.path = in_contact_ ? DetectPath::kKept : DetectPath::kEntered;
     side_normal_ = unit_or(report.primitive_normal, face_normal);

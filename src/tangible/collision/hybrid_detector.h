@@ -17,26 +17,26 @@ namespace tangible {
 
 // How a tick's result came about.
 enum class DetectPath : std::uint8_t {
-  kFree = 0,         // no contact before, none now
-  kEntered = 1,      // no contact before; the walk found a front face and tracking confirmed it
-  kTracked = 2,      // contact before; tracking from the previous active primitive kept it
-  kKept = 3,         // guard: tracking would have let go, but the motion crossed a front face
-  kConstrained = 4,  // guard: the proxy held on one face: the crossed one (tracking found no
-                     // collision, or one behind a surface), or the one it was on (step 6)
-  kReleased = 5,     // contact before, none now
-  kInvalidInput = 6, // the HIP was NaN or Inf: no contact reported, state left as it was
+  kFree = 0,          // no contact before, none now
+  kEntered = 1,       // no contact before; the walk found a front face and tracking confirmed it
+  kTracked = 2,       // contact before; tracking from the previous active primitive kept it
+  kKept = 3,          // guard: tracking would have let go, but the motion crossed a front face
+  kConstrained = 4,   // guard: the proxy held on one face: the crossed one (tracking found no
+                      // collision, or one behind a surface), or the one it was on (step 6)
+  kReleased = 5,      // contact before, none now
+  kInvalidInput = 6,  // the HIP was NaN or Inf: no contact reported, state left as it was
 };
 const char* to_string(DetectPath path);
 
 struct ContactReport {
   bool contact = false;
-  PrimitiveRef primitive;            // the active primitive (kNone in free space)
+  PrimitiveRef primitive;  // the active primitive (kNone in free space)
   Vec3f hip = Vec3f::Zero();
-  Vec3f proxy = Vec3f::Zero();       // on the active primitive in contact; the HIP in free space
-  float depth = 0;                   // penetration, world units, >= 0: plane distance on a face,
-                                     // |proxy - HIP| on an edge or vertex
-  Vec3f normal = Vec3f::Zero();      // unit direction the spring pushes: the face normal on a
-                                     // face, (proxy - HIP) / depth on an edge or a vertex
+  Vec3f proxy = Vec3f::Zero();             // on the active primitive in contact; the HIP in free space
+  float depth = 0;                         // penetration, world units, >= 0: plane distance on a face,
+                                           // |proxy - HIP| on an edge or vertex
+  Vec3f normal = Vec3f::Zero();            // unit direction the spring pushes: the face normal on a
+                                           // face, (proxy - HIP) / depth on an edge or a vertex
   Vec3f primitive_normal = Vec3f::Zero();  // the HapticMesh normal of the primitive
   // The proxy as a combination of mesh vertices (force shading): face corners with their
   // barycentrics, an edge's two ends, or the vertex; unused ids are kInvalidId.
@@ -268,8 +268,9 @@ class HybridDetector {
             ContactReport& report) const noexcept;
   FaceId grid_seed(const Vec3f& hip, ContactReport& report) const noexcept;
   FaceId foot_seed(const Vec3f& hip, bool far) const noexcept;  // far: more cubes (foot_probe_trigger_edges)
-  bool faces_the_side(FaceId f) const noexcept;  // a seed's normal test (seed_min_normal_dot)
-  bool track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
+  bool faces_the_side(FaceId f) const noexcept;                 // a seed's normal test (seed_min_normal_dot)
+  bool track_from_seed(FaceId seed, bool at_foot, const Vec3f& hip, ContactReport& report,
+                       std::uint32_t max_iterations) noexcept;
   bool path_blocked(const Vec3f& from, const Vec3f& to, ContactReport& report) const noexcept;
   void reseat_from_rim(const Vec3f& hip, ContactReport& report) noexcept;
   // Algorithm 1 from `start` within the tick's budget (and `max_iterations` when > 0).
@@ -278,7 +279,8 @@ class HybridDetector {
   bool track_contact(const Vec3f& hip, ContactReport& report, std::uint32_t max_iterations) noexcept;
   bool behind_face(FaceId f, const Vec3f& p) const noexcept;
   // The proxy on `face` closest to the HIP, or to `at` (a point on the face) when given.
-  void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report, const Vec3f* at = nullptr) const noexcept;
+  void constrain_to_face(FaceId face, const Vec3f& hip, ContactReport& report,
+                         const Vec3f* at = nullptr) const noexcept;
   bool enter(const Vec3f& p0, const Vec3f& hip, ContactReport& report) noexcept;
   bool hold_on_old_side(const Vec3f& hip, ContactReport& report) noexcept;
   ContactReport finish(ContactReport report) noexcept;
@@ -287,7 +289,7 @@ class HybridDetector {
   const UniformGrid* grid_;
   DetectorOptions options_;
   ActivePrimitiveTracker tracker_;
-  ClearBlocks clear_;  // built at construction from the grid
+  ClearBlocks clear_;           // built at construction from the grid
   SurfaceCells surface_cells_;  // when foot_seed_trigger_edges > 0: shared with the model, or built
   bool started_ = false;
   bool in_contact_ = false;

@@ -115,9 +115,12 @@ Crossing classify(const Vec3f& p, const Vec3f& q, const Vec3f& a, const Vec3f& b
   const int sp = orient(a, b, c, p, &vp);
   const int sq = orient(a, b, c, q, &vq);
   Crossing kind;
-  if (sp >= 0 && sq <= 0 && (sp != 0 || sq != 0)) kind = Crossing::kFront;
-  else if (sp <= 0 && sq >= 0 && (sp != 0 || sq != 0)) kind = Crossing::kBack;
-  else return Crossing::kNone;
+  if (sp >= 0 && sq <= 0 && (sp != 0 || sq != 0))
+    kind = Crossing::kFront;
+  else if (sp <= 0 && sq >= 0 && (sp != 0 || sq != 0))
+    kind = Crossing::kBack;
+  else
+    return Crossing::kNone;
   const int g0 = orient(p, q, a, b), g1 = orient(p, q, b, c), g2 = orient(p, q, c, a);
   const bool pierces = (g0 >= 0 && g1 >= 0 && g2 >= 0) || (g0 <= 0 && g1 <= 0 && g2 <= 0);
   if (!pierces) return Crossing::kNone;
@@ -202,7 +205,8 @@ void PopThroughOracle::build() {
     for (int i = 0; i < 3; ++i) {
       boxes[f][static_cast<std::size_t>(i)] = std::min({a[i], b[i], c[i]});
       boxes[f][static_cast<std::size_t>(i) + 3] = std::max({a[i], b[i], c[i]});
-      centers[f][static_cast<std::size_t>(i)] = 0.5f * (boxes[f][static_cast<std::size_t>(i)] + boxes[f][static_cast<std::size_t>(i) + 3]);
+      centers[f][static_cast<std::size_t>(i)] =
+          0.5f * (boxes[f][static_cast<std::size_t>(i)] + boxes[f][static_cast<std::size_t>(i) + 3]);
       lo_all[i] = std::min(lo_all[i], static_cast<double>(boxes[f][static_cast<std::size_t>(i)]));
       hi_all[i] = std::max(hi_all[i], static_cast<double>(boxes[f][static_cast<std::size_t>(i) + 3]));
     }
@@ -250,7 +254,8 @@ void PopThroughOracle::build() {
     const std::uint32_t mid = task.begin + count / 2;
     std::nth_element(order_.begin() + task.begin, order_.begin() + mid, order_.begin() + task.end,
                      [&](std::uint32_t x, std::uint32_t y) {
-                       const float cx = centers[x][static_cast<std::size_t>(axis)], cy = centers[y][static_cast<std::size_t>(axis)];
+                       const float cx = centers[x][static_cast<std::size_t>(axis)],
+                                   cy = centers[y][static_cast<std::size_t>(axis)];
                        return cx != cy ? cx < cy : x < y;
                      });
     node.first = static_cast<std::uint32_t>(nodes_.size());
@@ -300,15 +305,15 @@ FaceId PopThroughOracle::first_crossing(const Vec3f& p, const Vec3f& q, Accept&&
 }
 
 FaceId PopThroughOracle::first_front_crossing(const Vec3f& p, const Vec3f& q, double* t_out) const {
-  return first_crossing(p, q, [](std::uint32_t) { return true; }, t_out);
+  return first_crossing(
+      p, q, [](std::uint32_t) { return true; }, t_out);
 }
 
 FaceId PopThroughOracle::path_crossing(const Vec3f& p, const Vec3f& q) const {
   const Vec3d qd = q.cast<double>();
   const double behind = path_tolerance();
-  return first_crossing(p, q, [&](std::uint32_t f) {
-    return (qd - corner(f, 0).cast<double>()).dot(unit_normal(f)) < -behind;
-  });
+  return first_crossing(
+      p, q, [&](std::uint32_t f) { return (qd - corner(f, 0).cast<double>()).dot(unit_normal(f)) < -behind; });
 }
 
 PopThroughCheck PopThroughOracle::check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported,

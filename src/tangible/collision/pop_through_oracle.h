@@ -59,7 +59,8 @@ class PopThroughOracle {
   // proxy, and in a free tick last proxy -> HIP too, enters no face from its front side
   // (exact, as above) with its end more than path_tolerance() (1e-5 of the bounding-box
   // diagonal) behind that face's plane.
-  PopThroughCheck check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported, const Vec3f& proxy) const;
+  PopThroughCheck check_path(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported,
+                             const Vec3f& proxy) const;
   bool passes_through(const Vec3f& last_proxy, const Vec3f& hip, bool contact_reported, const Vec3f& proxy) const {
     return check_path(last_proxy, hip, contact_reported, proxy).verdict != PopThrough::kNone;
   }

@@ -25,8 +25,8 @@ SegmentQuery make_segment_query(const Vec3f& p0, const Vec3f& p1) noexcept {
   return q;
 }
 
-bool intersect_segment_triangle(const SegmentQuery& q, const Vec3f& a, const Vec3f& b,
-                                const Vec3f& c, SegmentHit& hit, double t_min, double t_max) noexcept {
+bool intersect_segment_triangle(const SegmentQuery& q, const Vec3f& a, const Vec3f& b, const Vec3f& c, SegmentHit& hit,
+                                double t_min, double t_max) noexcept {
   if (!q.valid) return false;
   const Vec3d A = a.cast<double>() - q.origin;
   const Vec3d B = b.cast<double>() - q.origin;
@@ -43,8 +43,7 @@ bool intersect_segment_triangle(const SegmentQuery& q, const Vec3f& a, const Vec
   if (det == 0 || !std::isfinite(det)) return false;
   const double az = q.sz * A[q.kz], bz = q.sz * B[q.kz], cz = q.sz * C[q.kz];
   const double t_scaled = u * az + v * bz + w * cz;
-  if (det > 0 ? (t_scaled < t_min * det || t_scaled > t_max * det)
-              : (t_scaled > t_min * det || t_scaled < t_max * det))
+  if (det > 0 ? (t_scaled < t_min * det || t_scaled > t_max * det) : (t_scaled > t_min * det || t_scaled < t_max * det))
     return false;
   const double inv = 1.0 / det;
   hit.t = t_scaled * inv;

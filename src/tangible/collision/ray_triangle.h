@@ -31,7 +31,7 @@ struct SegmentHit {
 // the test watertight. Hits with t in [t_min, t_max] count (t_min < 0 and t_max > 1 let a
 // caller accept a hit a hair before p0 or past p1, e.g. a proxy or a HIP lying on the
 // surface). No hit for a triangle seen edge-on (zero determinant).
-bool intersect_segment_triangle(const SegmentQuery& query, const Vec3f& a, const Vec3f& b,
-                                const Vec3f& c, SegmentHit& hit, double t_min = 0, double t_max = 1) noexcept;
+bool intersect_segment_triangle(const SegmentQuery& query, const Vec3f& a, const Vec3f& b, const Vec3f& c,
+                                SegmentHit& hit, double t_min = 0, double t_max = 1) noexcept;
 
 }  // namespace tangible

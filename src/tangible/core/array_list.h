@@ -10,12 +10,12 @@
 
 // Declares const and non-const for_each_array(f) over a list: f(name, span) per array, in
 // list order (the non-const one lets a loader assign the spans).
-#define TANGIBLE_FOR_EACH_ARRAY(LIST)      \
-  template <typename F>                    \
-  void for_each_array(F&& f) const {       \
-    LIST(TANGIBLE_VISIT_ARRAY)             \
-  }                                        \
-  template <typename F>                    \
-  void for_each_array(F&& f) {             \
-    LIST(TANGIBLE_VISIT_ARRAY)             \
+#define TANGIBLE_FOR_EACH_ARRAY(LIST) \
+  template <typename F>               \
+  void for_each_array(F&& f) const {  \
+    LIST(TANGIBLE_VISIT_ARRAY)        \
+  }                                   \
+  template <typename F>               \
+  void for_each_array(F&& f) {        \
+    LIST(TANGIBLE_VISIT_ARRAY)        \
   }

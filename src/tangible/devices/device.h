@@ -14,8 +14,8 @@ namespace tangible {
 struct DeviceLimits {
   Vec3f workspace_min_mm = Vec3f(-80.0f, -60.0f, -35.0f);  // the box the handle can reach
   Vec3f workspace_max_mm = Vec3f(80.0f, 60.0f, 35.0f);
-  float max_force_N = 3.3f;                 // peak force the device may be sent
-  float max_stiffness_N_per_mm = 1.0f;      // stiffest spring it renders stably
+  float max_force_N = 3.3f;             // peak force the device may be sent
+  float max_stiffness_N_per_mm = 1.0f;  // stiffest spring it renders stably
   // The Geomagic Touch (the paper's device): 160 x 120 x 70 mm, 3.3 N peak, about 1 N/mm.
   static DeviceLimits geomagic_touch() { return {}; }
 };
@@ -36,13 +36,13 @@ struct DeviceCommand {
 
 // Health counters, readable from any thread while the loop runs.
 struct DeviceStats {
-  std::uint64_t readings = 0;        // fresh readings
-  std::uint64_t missed_ticks = 0;    // ticks without a fresh reading
-  std::uint64_t lost_packets = 0;    // network devices: gaps in sequence numbers
-  std::uint64_t late_packets = 0;    // network devices: arrived after a newer one, dropped
-  std::uint64_t bad_packets = 0;     // network devices: wrong size or version, dropped
-  std::uint64_t silent_episodes = 0; // times the device went silent
-  bool silent = false;               // no reading for the silence timeout
+  std::uint64_t readings = 0;         // fresh readings
+  std::uint64_t missed_ticks = 0;     // ticks without a fresh reading
+  std::uint64_t lost_packets = 0;     // network devices: gaps in sequence numbers
+  std::uint64_t late_packets = 0;     // network devices: arrived after a newer one, dropped
+  std::uint64_t bad_packets = 0;      // network devices: wrong size or version, dropped
+  std::uint64_t silent_episodes = 0;  // times the device went silent
+  bool silent = false;                // no reading for the silence timeout
 };
 
 // Threading: open() and close() on a normal thread; read() and write() on the servo thread

@@ -12,9 +12,9 @@ namespace tangible {
 
 // The user's hand holding the stylus, in device mm and N: m x'' = k (target - x) - c x' + F.
 struct SimHandParams {
-  float mass_kg = 0.1f;                // hand and stylus
-  float stiffness_N_per_mm = 0.2f;     // how hard the hand pulls toward where it means to go
-  float damping_N_s_per_mm = 0.01f;    // about critical for the hand alone
+  float mass_kg = 0.1f;              // hand and stylus
+  float stiffness_N_per_mm = 0.2f;   // how hard the hand pulls toward where it means to go
+  float damping_N_s_per_mm = 0.01f;  // about critical for the hand alone
 };
 
 class SimHand {
@@ -41,10 +41,10 @@ class SimHand {
 };
 
 struct SimDeviceOptions {
-  Trajectory script;              // device frame (mm); see to_device_frame in haptics if it is in world units
+  Trajectory script;  // device frame (mm); see to_device_frame in haptics if it is in world units
   SimHandParams hand;
-  bool kinematic = false;         // true: the cursor is exactly the script (no hand, force ignored)
-  double period_ms = 1.0;         // the script advances this much per read(): one servo tick
+  bool kinematic = false;  // true: the cursor is exactly the script (no hand, force ignored)
+  double period_ms = 1.0;  // the script advances this much per read(): one servo tick
   DeviceLimits limits = DeviceLimits::geomagic_touch();
 };
 

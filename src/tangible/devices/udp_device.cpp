@@ -11,7 +11,6 @@
 #include <cstring>
 #include <utility>
 
-
 namespace tangible {
 namespace udp {
 
@@ -99,7 +98,8 @@ Status set_nonblocking(int fd, const std::string& who) {
 // steady_clock is CLOCK_MONOTONIC on POSIX systems: the servo loop's time base.
 std::uint64_t now_ns() {
   return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+          .count());
 }
 
 }  // namespace
@@ -311,7 +311,8 @@ Vec3f UdpDeviceEndpoint::receive_force(bool* fresh_out) noexcept {
         packet.type != udp::PacketType::kForce)
       continue;
     if (have_sequence_ && !udp::sequence_after(packet.sequence, last_force_sequence_)) continue;
-    if (have_sequence_ && packet.sequence - last_force_sequence_ > 1) lost_ += packet.sequence - last_force_sequence_ - 1;
+    if (have_sequence_ && packet.sequence - last_force_sequence_ > 1)
+      lost_ += packet.sequence - last_force_sequence_ - 1;
     have_sequence_ = true;
     last_force_sequence_ = packet.sequence;
     last_echo_ = packet.extra;

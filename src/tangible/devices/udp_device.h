@@ -15,12 +15,12 @@
 namespace tangible {
 
 struct UdpDeviceOptions {
-  std::string bind_address = "127.0.0.1";  // loopback: only programs on this machine
-  std::uint16_t port = udp::kDefaultPort;  // 0: any free port (see UdpDevice::port())
+  std::string bind_address = "127.0.0.1";                // loopback: only programs on this machine
+  std::uint16_t port = udp::kDefaultPort;                // 0: any free port (see UdpDevice::port())
   DeviceLimits limits = DeviceLimits::geomagic_touch();  // the bridged device's, told by the user
-  std::uint32_t hold_ticks = 1;            // a tick without a packet holds the last force this long
-  std::uint32_t fade_ticks = 20;           // then fades it to zero over this many ticks
-  std::uint32_t silence_ticks = 100;       // this many ticks without a packet: the device is silent
+  std::uint32_t hold_ticks = 1;                          // a tick without a packet holds the last force this long
+  std::uint32_t fade_ticks = 20;                         // then fades it to zero over this many ticks
+  std::uint32_t silence_ticks = 100;                     // this many ticks without a packet: the device is silent
 };
 
 // tangible's side. read() drains every datagram that arrived since the last tick (non-blocking)
@@ -74,8 +74,8 @@ class UdpDeviceEndpoint {
   UdpDeviceEndpoint(const UdpDeviceEndpoint&) = delete;
   UdpDeviceEndpoint& operator=(const UdpDeviceEndpoint&) = delete;
 
-  static Expected<UdpDeviceEndpoint> connect(const std::string& host, std::uint16_t port,
-                                             std::uint32_t hold_ticks = 1, std::uint32_t fade_ticks = 20);
+  static Expected<UdpDeviceEndpoint> connect(const std::string& host, std::uint16_t port, std::uint32_t hold_ticks = 1,
+                                             std::uint32_t fade_ticks = 20);
 
   // Sends one state packet (next sequence number, timestamp now). false if the send failed.
   bool send_state(const Vec3f& position_mm, std::uint32_t buttons) noexcept;

@@ -37,9 +37,7 @@ void encode(const Packet& packet, std::array<std::uint8_t, kPacketBytes>& out) n
 DecodeError decode(std::span<const std::uint8_t> bytes, Packet& out) noexcept;
 
 // true when sequence `a` is after `b` (wrap-around safe: serial number arithmetic, RFC 1982).
-inline bool sequence_after(std::uint32_t a, std::uint32_t b) noexcept {
-  return static_cast<std::int32_t>(a - b) > 0;
-}
+inline bool sequence_after(std::uint32_t a, std::uint32_t b) noexcept { return static_cast<std::int32_t>(a - b) > 0; }
 
 // The hold-then-fade rule both ends apply to what they receive: on a tick without a fresh
 // packet the last value is held for `hold_ticks`, then faded linearly to zero over

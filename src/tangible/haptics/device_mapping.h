@@ -16,7 +16,7 @@ namespace tangible {
 struct DeviceMapping {
   float mm_per_world_unit = 1.0f;
   Eigen::Matrix3f world_R_device = Eigen::Matrix3f::Identity();  // orthonormal, det +1
-  Vec3f world_t_device = Vec3f::Zero();                           // the device origin in the world
+  Vec3f world_t_device = Vec3f::Zero();                          // the device origin in the world
 
   // Device frame = world frame, 1 mm per world unit by default.
   static DeviceMapping identity(float mm_per_world_unit = 1.0f) {
@@ -31,14 +31,17 @@ struct DeviceMapping {
   Vec3f device_from_world(const Vec3f& p_world) const noexcept {
     return world_R_device.transpose() * (p_world - world_t_device) * mm_per_world_unit;
   }
-  Vec3f device_force_from_world(const Vec3f& f_world_N) const noexcept { return world_R_device.transpose() * f_world_N; }
+  Vec3f device_force_from_world(const Vec3f& f_world_N) const noexcept {
+    return world_R_device.transpose() * f_world_N;
+  }
   Vec3f world_force_from_device(const Vec3f& f_device_N) const noexcept { return world_R_device * f_device_N; }
 
   // A usable similarity: finite, positive scale, rotation orthonormal with det +1 (to 1e-4).
   bool valid() const noexcept {
     if (!(mm_per_world_unit > 0.0f) || !std::isfinite(mm_per_world_unit)) return false;
     if (!world_R_device.allFinite() || !world_t_device.allFinite()) return false;
-    const float orthogonality = (world_R_device.transpose() * world_R_device - Eigen::Matrix3f::Identity()).cwiseAbs().maxCoeff();
+    const float orthogonality =
+        (world_R_device.transpose() * world_R_device - Eigen::Matrix3f::Identity()).cwiseAbs().maxCoeff();
     return orthogonality < 1e-4f && std::abs(world_R_device.determinant() - 1.0f) < 1e-4f;
   }
 };

@@ -22,10 +22,14 @@ ForceParams ForceParams::smooth() {
 }
 
 bool ForceParams::from_name(const std::string& name, ForceParams& out) {
-  if (name == "god-object") out = ForceParams{};
-  else if (name == "smooth") out = smooth();
-  else if (name == "paper") out = paper();
-  else return false;
+  if (name == "god-object")
+    out = ForceParams{};
+  else if (name == "smooth")
+    out = smooth();
+  else if (name == "paper")
+    out = paper();
+  else
+    return false;
   return true;
 }
 

@@ -49,17 +49,17 @@ struct ForceParams {
 };
 
 struct ForceSample {
-  Vec3f force_N = Vec3f::Zero();  // along the world axes; the caller rotates it into the device frame
-  Vec3f proxy = Vec3f::Zero();    // where to draw the cursor: the detector's proxy, moved by friction
-  float normal_N = 0;             // magnitude of the spring part along the contact direction
-  float tangential_N = 0;         // magnitude of the friction part
-  float ramp = 1;                 // 0..1, the ramp factor applied
+  Vec3f force_N = Vec3f::Zero();            // along the world axes; the caller rotates it into the device frame
+  Vec3f proxy = Vec3f::Zero();              // where to draw the cursor: the detector's proxy, moved by friction
+  float normal_N = 0;                       // magnitude of the spring part along the contact direction
+  float tangential_N = 0;                   // magnitude of the friction part
+  float ramp = 1;                           // 0..1, the ramp factor applied
   Vec3f unlimited_force_N = Vec3f::Zero();  // the force before the rate limit (after the clamp)
   bool contact = false;
-  bool sticking = false;          // friction holds the proxy
-  bool clamped = false;           // |force| was cut to max_force_N
-  bool rate_limited = false;      // the force-rate limit cut this tick's change
-  bool invalid = false;           // NaN or Inf in the input or the result: zero force
+  bool sticking = false;      // friction holds the proxy
+  bool clamped = false;       // |force| was cut to max_force_N
+  bool rate_limited = false;  // the force-rate limit cut this tick's change
+  bool invalid = false;       // NaN or Inf in the input or the result: zero force
 };
 
 // One per servo thread. compute() is noexcept and allocates nothing.

@@ -16,8 +16,9 @@ std::array<float, 3> arr(const Vec3f& v) { return {v.x(), v.y(), v.z()}; }
 Expected<ReplayResult> replay_trajectory(const HapticModel& model, const Trajectory& trajectory,
                                          const ReplayOptions& options) {
   if (trajectory.frame != TrajectoryFrame::kWorld) {
-    return make_error("replay takes a trajectory in world (mesh) units with the header t_ms,x,y,z; one in device "
-                      "millimetres (t_ms,dx_mm,dy_mm,dz_mm) needs a view's mapping: use tangible run");
+    return make_error(
+        "replay takes a trajectory in world (mesh) units with the header t_ms,x,y,z; one in device "
+        "millimetres (t_ms,dx_mm,dy_mm,dz_mm) needs a view's mapping: use tangible run");
   }
   if (trajectory.size() == 0) return make_error("the trajectory has no samples");
   if (!(options.period_ms > 0)) return make_error("the replay period must be positive");
@@ -51,7 +52,8 @@ Expected<ReplayResult> replay_trajectory(const HapticModel& model, const Traject
       const ContactReport report = detector.detect(hip);
       const auto q1 = std::chrono::steady_clock::now();
       const ForceSample sample = force.compute(report, dt_s);
-      const auto query_ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(q1 - q0).count());
+      const auto query_ns =
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(q1 - q0).count());
       query.record(query_ns);
       if (report.contact) ++result.contact_ticks;
       if (oracle && k > 0 && oracle->passes_through(last_proxy, hip, report.contact, report.proxy)) {

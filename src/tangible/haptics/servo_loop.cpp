@@ -43,8 +43,7 @@ void sleep_until_deadline(std::int64_t deadline_ns, std::int64_t spin_ns) noexce
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
     }  // EINTR: sleep again to the same absolute time
   }
-  while (monotonic_ns() < deadline_ns) {
-  }
+  while (monotonic_ns() < deadline_ns) {}
 }
 
 namespace {
@@ -281,8 +280,8 @@ void ServoLoop::run() noexcept {
   // SCHED_FIFO when the process may use it; otherwise stay as we are, and say so.
   if (config_.realtime) {
     sched_param param{};
-    param.sched_priority = std::clamp(config_.realtime_priority, sched_get_priority_min(SCHED_FIFO),
-                                      sched_get_priority_max(SCHED_FIFO));
+    param.sched_priority =
+        std::clamp(config_.realtime_priority, sched_get_priority_min(SCHED_FIFO), sched_get_priority_max(SCHED_FIFO));
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0) {
       sched_realtime_.store(true);
       sched_priority_.store(param.sched_priority);
@@ -318,12 +317,14 @@ void ServoLoop::run() noexcept {
     device_.write(out);
     const std::int64_t end = monotonic_ns();
     last_tick_ns_ = wake;
-    timing_.record(static_cast<std::uint64_t>(end - wake), static_cast<std::uint64_t>(std::max<std::int64_t>(0, wake - deadline)));
+    timing_.record(static_cast<std::uint64_t>(end - wake),
+                   static_cast<std::uint64_t>(std::max<std::int64_t>(0, wake - deadline)));
     window_cost_.record(static_cast<std::uint64_t>(end - wake));
     if (window_cost_.count() == window_ticks) {  // once a second: a fixed-size scan, no allocation
       LiveTiming live;
       live.ticks = tick_index_;
-      live.rate_hz = 1e9 * static_cast<double>(window_ticks) / static_cast<double>(std::max<std::int64_t>(1, wake - window_start));
+      live.rate_hz =
+          1e9 * static_cast<double>(window_ticks) / static_cast<double>(std::max<std::int64_t>(1, wake - window_start));
       live.cost_p99_ns = window_cost_.quantile(0.99);
       live.cost_max_ns = window_cost_.max();
       live.late_100us = timing_.late_100us;

@@ -47,8 +47,8 @@ struct ServoWorld {
 // forces in N. Plain data, so the seqlock can copy it.
 struct ServoSnapshot {
   std::uint64_t tick = 0;
-  std::uint64_t generation = 0;     // of the world this tick used (0: none yet)
-  std::int64_t time_ns = 0;         // since the loop started
+  std::uint64_t generation = 0;  // of the world this tick used (0: none yet)
+  std::int64_t time_ns = 0;      // since the loop started
   std::array<float, 3> device_mm{};
   std::array<float, 3> hip{};
   std::array<float, 3> proxy{};
@@ -69,10 +69,10 @@ struct TraceSample {
 
 struct ServoConfig {
   double rate_hz = 1000.0;
-  bool realtime = true;             // ask for SCHED_FIFO; falls back silently (see scheduling())
+  bool realtime = true;  // ask for SCHED_FIFO; falls back silently (see scheduling())
   int realtime_priority = 80;
-  int cpu = -1;                     // pin the servo thread to this CPU; -1: no pinning
-  std::int64_t spin_ns = 100'000;   // sleep until this long before a deadline, then spin
+  int cpu = -1;                    // pin the servo thread to this CPU; -1: no pinning
+  std::int64_t spin_ns = 100'000;  // sleep until this long before a deadline, then spin
   // At the start of that spin, a detector tick at the HIP extrapolated from the last two,
   // result thrown away (HybridDetector::warm): the lines the real tick reads are then in the
   // caches when the device's position comes, not cold loads after a millisecond of the
@@ -81,18 +81,18 @@ struct ServoConfig {
   // (TickTiming::warm_ns), and one that runs past the deadline delays that tick
   // (TickTiming::warm_overruns).
   bool warm_detector = true;
-  float start_ramp_ms = 250.0f;     // force rises linearly over this time after start()
-  float contact_ramp_ms = 5.0f;     // at least this ramp when a contact begins
+  float start_ramp_ms = 250.0f;           // force rises linearly over this time after start()
+  float contact_ramp_ms = 5.0f;           // at least this ramp when a contact begins
   std::size_t trace_capacity = 1u << 16;  // samples (65 s at 1 kHz)
-  bool trace = true;                // push a TraceSample every tick
-  bool lock_memory = false;         // mlockall(MCL_CURRENT) at start(): no page is evicted meanwhile
+  bool trace = true;                      // push a TraceSample every tick
+  bool lock_memory = false;               // mlockall(MCL_CURRENT) at start(): no page is evicted meanwhile
 };
 
 // How the servo thread got scheduled.
 struct SchedulingReport {
   bool started = false;
-  bool realtime = false;  // SCHED_FIFO granted
-  bool pinned = false;    // affinity set to ServoConfig::cpu
+  bool realtime = false;       // SCHED_FIFO granted
+  bool pinned = false;         // affinity set to ServoConfig::cpu
   bool memory_locked = false;  // mlockall succeeded at the last start()
   int priority = 0;
 };
@@ -100,18 +100,18 @@ struct SchedulingReport {
 // The loop's timing over its last full second, for a live display (published once a second
 // by the servo thread; readers take it through a seqlock).
 struct LiveTiming {
-  std::uint64_t ticks = 0;          // ticks so far
-  double rate_hz = 0;               // over the last window
-  std::uint64_t cost_p99_ns = 0;    // tick cost over the last window
+  std::uint64_t ticks = 0;        // ticks so far
+  double rate_hz = 0;             // over the last window
+  std::uint64_t cost_p99_ns = 0;  // tick cost over the last window
   std::uint64_t cost_max_ns = 0;
-  std::uint64_t late_100us = 0;     // since start
+  std::uint64_t late_100us = 0;  // since start
   std::uint64_t late_1ms = 0;
 };
 
 // Counters of the safety stage (servo thread writes, any thread reads).
 struct SafetyStats {
-  std::uint64_t invalid_forces = 0;   // NaN or Inf replaced by zero
-  std::uint64_t clamped_forces = 0;   // cut to the device's max_force_N
+  std::uint64_t invalid_forces = 0;  // NaN or Inf replaced by zero
+  std::uint64_t clamped_forces = 0;  // cut to the device's max_force_N
   std::uint64_t invalid_positions = 0;
 };
 
@@ -188,7 +188,7 @@ class ServoLoop {
   std::atomic<ServoWorld*> retired_{nullptr};  // let go of by the loop, to be freed by the owner
   std::atomic<std::uint64_t> acknowledged_{0};
   std::uint64_t next_generation_ = 0;
-  ServoWorld* current_ = nullptr;              // servo thread only while running
+  ServoWorld* current_ = nullptr;  // servo thread only while running
 
   // Servo-thread state.
   std::uint64_t tick_index_ = 0;
@@ -196,10 +196,10 @@ class ServoLoop {
   std::uint64_t ticks_since_start_ = 0;
   std::uint64_t ticks_in_contact_ = 0;
   bool was_contact_ = false;
-  bool had_position_ = false;  // the last tick had a usable device position in this world
-  bool had_two_positions_ = false;  // ... and the one before too (warm_detector extrapolates)
+  bool had_position_ = false;         // the last tick had a usable device position in this world
+  bool had_two_positions_ = false;    // ... and the one before too (warm_detector extrapolates)
   Vec3f hip_before_ = Vec3f::Zero();  // world, the tick before the detector's last_hip()
-  WarmGate warm_gate_;  // whether the next warm-up fits before its deadline
+  WarmGate warm_gate_;                // whether the next warm-up fits before its deadline
   float stiffness_scale_ = 1.0f;
   float contact_ramp_ms_ = 0.0f;
   TickTiming timing_;

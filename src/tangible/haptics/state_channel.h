@@ -52,8 +52,7 @@ class StateChannel {
   // Retries until a consistent copy (a write takes well under a microsecond).
   T read() const noexcept {
     T out;
-    while (!try_read(out)) {
-    }
+    while (!try_read(out)) {}
     return out;
   }
 

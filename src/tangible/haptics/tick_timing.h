@@ -124,11 +124,11 @@ struct TickTiming {
   static constexpr std::uint64_t kLate100us = 100'000;
   static constexpr std::uint64_t kLate1ms = 1'000'000;
 
-  LatencyHistogram cost_ns;      // from wake-up to the device write returning
-  LatencyHistogram lateness_ns;  // wake-up minus deadline (0 when early)
-  LatencyHistogram warm_ns;      // the detector's warm-up in the spin before the deadline, when it ran
-  std::uint64_t late_100us = 0;  // ticks that started more than 100 us after their deadline
-  std::uint64_t late_1ms = 0;    // ... more than 1 ms
+  LatencyHistogram cost_ns;             // from wake-up to the device write returning
+  LatencyHistogram lateness_ns;         // wake-up minus deadline (0 when early)
+  LatencyHistogram warm_ns;             // the detector's warm-up in the spin before the deadline, when it ran
+  std::uint64_t late_100us = 0;         // ticks that started more than 100 us after their deadline
+  std::uint64_t late_1ms = 0;           // ... more than 1 ms
   std::uint64_t skipped_deadlines = 0;  // deadlines given up after an overrun of a whole period
   std::uint64_t warm_skips = 0;         // warm-ups skipped: the tick was due, or WarmGate said it would not fit
   std::uint64_t warm_overruns = 0;      // warm-ups that ended past their deadline

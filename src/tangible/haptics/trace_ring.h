@@ -68,10 +68,10 @@ class SpscRing {
   std::size_t mask_ = 0;
   std::unique_ptr<T[]> slots_;
   alignas(64) std::atomic<std::uint64_t> head_{0};  // written by the producer
-  std::uint64_t tail_cache_ = 0;                     // producer's view of tail_
+  std::uint64_t tail_cache_ = 0;                    // producer's view of tail_
   std::atomic<std::uint64_t> lost_{0};
   alignas(64) std::atomic<std::uint64_t> tail_{0};  // written by the consumer
-  std::uint64_t head_cache_ = 0;                     // consumer's view of head_
+  std::uint64_t head_cache_ = 0;                    // consumer's view of head_
 };
 
 }  // namespace tangible

@@ -35,8 +35,8 @@ void TraceWriter::judge(const TraceSample& s) {
   if (s.row.contact) ++summary_.contact_ticks;
   if (s.generation != 0) summary_.query_ns.record(s.row.query_ns);
   if (have_previous_ && s.row.tick != previous_.row.tick + 1) ++summary_.gaps;
-  const bool comparable = have_previous_ && s.row.tick == previous_.row.tick + 1 && s.generation == previous_.generation &&
-                          s.generation != 0;
+  const bool comparable = have_previous_ && s.row.tick == previous_.row.tick + 1 &&
+                          s.generation == previous_.generation && s.generation != 0;
   if (comparable && options_.oracle != nullptr) {
     ++summary_.judged_ticks;
     if (options_.oracle->is_pop_through(vec(previous_.row.proxy), vec(s.row.hip), s.row.contact, vec(s.row.proxy))) {

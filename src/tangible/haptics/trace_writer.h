@@ -25,11 +25,11 @@ struct TraceWriterOptions {
 struct TraceSummary {
   std::uint64_t samples = 0;
   std::uint64_t contact_ticks = 0;
-  std::uint64_t pop_throughs = 0;   // ticks the oracle judged (issue 3, sec. 5)
-  std::uint64_t judged_ticks = 0;   // ticks with a previous tick of the same world to judge against
+  std::uint64_t pop_throughs = 0;            // ticks the oracle judged (issue 3, sec. 5)
+  std::uint64_t judged_ticks = 0;            // ticks with a previous tick of the same world to judge against
   std::uint64_t first_pop_through_tick = 0;  // valid when pop_throughs > 0
-  std::uint64_t gaps = 0;           // places where tick numbers jump (lost samples)
-  LatencyHistogram query_ns;        // the collision query's cost per tick (trace rows)
+  std::uint64_t gaps = 0;                    // places where tick numbers jump (lost samples)
+  LatencyHistogram query_ns;                 // the collision query's cost per tick (trace rows)
 };
 
 // Thread: start() launches the drain thread; finish() (owner thread) waits until the ring is

@@ -27,8 +27,10 @@ struct ModelInfo {
   std::size_t params;
 };
 constexpr ModelInfo kModels[] = {
-    {CameraModel::kSimplePinhole, "SIMPLE_PINHOLE", 0, 3}, {CameraModel::kPinhole, "PINHOLE", 1, 4},
-    {CameraModel::kSimpleRadial, "SIMPLE_RADIAL", 2, 4},   {CameraModel::kRadial, "RADIAL", 3, 5},
+    {CameraModel::kSimplePinhole, "SIMPLE_PINHOLE", 0, 3},
+    {CameraModel::kPinhole, "PINHOLE", 1, 4},
+    {CameraModel::kSimpleRadial, "SIMPLE_RADIAL", 2, 4},
+    {CameraModel::kRadial, "RADIAL", 3, 5},
     {CameraModel::kOpenCv, "OPENCV", 4, 8},
 };
 
@@ -115,10 +117,12 @@ Status number_at(const std::vector<std::string_view>& tokens, std::size_t i, con
 
 Status check_camera(const ColmapCamera& cam, const std::string& path, const std::string& location) {
   for (double p : cam.params)
-    if (!std::isfinite(p)) return Error{path, location, "camera " + std::to_string(cam.id) + ": a non-finite parameter"};
+    if (!std::isfinite(p))
+      return Error{path, location, "camera " + std::to_string(cam.id) + ": a non-finite parameter"};
   if (cam.width == 0 || cam.height == 0 || cam.width > (1u << 20) || cam.height > (1u << 20))
-    return Error{path, location, "camera " + std::to_string(cam.id) + ": image size " + std::to_string(cam.width) + "x" +
-                                     std::to_string(cam.height) + " is not plausible"};
+    return Error{path, location,
+                 "camera " + std::to_string(cam.id) + ": image size " + std::to_string(cam.width) + "x" +
+                     std::to_string(cam.height) + " is not plausible"};
   const bool two_focals = cam.model == CameraModel::kPinhole || cam.model == CameraModel::kOpenCv;
   if (cam.params[0] <= 0 || (two_focals && cam.params[1] <= 0))
     return Error{path, location, "camera " + std::to_string(cam.id) + ": the focal length must be positive"};
@@ -135,18 +139,21 @@ Status parse_colmap_cameras_text(std::string_view text, const std::string& path,
     if (is_comment_or_empty(line)) continue;
     split_tokens(line, t);
     if (t.size() < 4)
-      return Error{path, in.location(), "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[], found " + std::to_string(t.size()) + " fields"};
+      return Error{path, in.location(),
+                   "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[], found " + std::to_string(t.size()) + " fields"};
     ColmapCamera cam;
     if (Status s = number_at(t, 0, "CAMERA_ID", path, in, cam.id); !s) return s;
     if (!colmap_model_from_name(t[1], cam.model))
-      return Error{path, in.location(), "camera model " + quoted(t[1]) +
-                                            " is not one tangible reads (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)"};
+      return Error{path, in.location(),
+                   "camera model " + quoted(t[1]) +
+                       " is not one tangible reads (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)"};
     if (Status s = number_at(t, 2, "WIDTH", path, in, cam.width); !s) return s;
     if (Status s = number_at(t, 3, "HEIGHT", path, in, cam.height); !s) return s;
     const std::size_t n = colmap_param_count(cam.model);
     if (t.size() != 4 + n)
-      return Error{path, in.location(), std::string(t[1]) + " has " + std::to_string(n) + " parameters, found " +
-                                            std::to_string(t.size() - 4)};
+      return Error{
+          path, in.location(),
+          std::string(t[1]) + " has " + std::to_string(n) + " parameters, found " + std::to_string(t.size() - 4)};
     cam.params.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       if (Status s = number_at(t, 4 + i, "PARAMS", path, in, cam.params[i]); !s) return s;
@@ -164,8 +171,9 @@ Status parse_colmap_images_text(std::string_view text, const std::string& path, 
     if (is_comment_or_empty(line)) continue;
     split_tokens(line, t);
     if (t.size() < 10)
-      return Error{path, in.location(),
-                   "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, found " + std::to_string(t.size()) + " fields"};
+      return Error{
+          path, in.location(),
+          "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, found " + std::to_string(t.size()) + " fields"};
     ColmapImage image;
     if (Status s = number_at(t, 0, "IMAGE_ID", path, in, image.id); !s) return s;
     for (std::size_t i = 0; i < 4; ++i)
@@ -179,10 +187,12 @@ Status parse_colmap_images_text(std::string_view text, const std::string& path, 
       return Error{path, in.location(), "the quaternion is zero"};
     // The next line always holds the keypoints (COLMAP writes it even when empty).
     if (!in.next(line))
-      return Error{path, in.location(), "unexpected end of file: image " + std::to_string(image.id) + " has no POINTS2D line"};
+      return Error{path, in.location(),
+                   "unexpected end of file: image " + std::to_string(image.id) + " has no POINTS2D line"};
     split_tokens(line, t);
     if (t.size() % 3 != 0)
-      return Error{path, in.location(), "POINTS2D must be triples X Y POINT3D_ID, found " + std::to_string(t.size()) + " fields"};
+      return Error{path, in.location(),
+                   "POINTS2D must be triples X Y POINT3D_ID, found " + std::to_string(t.size()) + " fields"};
     image.first_keypoint = static_cast<std::uint32_t>(model.keypoints.size());
     for (std::size_t i = 0; i < t.size(); i += 3) {
       ColmapKeypoint kp;
@@ -257,9 +267,9 @@ class ByteReader {
   Status read_count(std::uint64_t& out, std::size_t record_bytes, const char* what) {
     if (Status s = read(out, what); !s) return s;
     if (out > (bytes_.size() - pos_) / record_bytes)
-      return Error{path_, location(8), std::string("the file declares ") + std::to_string(out) + " " + what +
-                                           ", more than its " + std::to_string(bytes_.size() - pos_) +
-                                           " remaining bytes can hold"};
+      return Error{path_, location(8),
+                   std::string("the file declares ") + std::to_string(out) + " " + what + ", more than its " +
+                       std::to_string(bytes_.size() - pos_) + " remaining bytes can hold"};
     return {};
   }
   Status read_string(std::string& out, const char* what) {
@@ -299,8 +309,9 @@ Status parse_colmap_cameras_binary(std::span<const std::byte> bytes, const std::
     if (Status s = in.read(cam.id, "camera_id"); !s) return s;
     if (Status s = in.read(model_id, "model_id"); !s) return s;
     if (!colmap_model_from_id(model_id, cam.model))
-      return Error{path, at, "camera model id " + std::to_string(model_id) +
-                                 " is not one tangible reads (0..4: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)"};
+      return Error{path, at,
+                   "camera model id " + std::to_string(model_id) +
+                       " is not one tangible reads (0..4: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)"};
     if (Status s = in.read(cam.width, "width"); !s) return s;
     if (Status s = in.read(cam.height, "height"); !s) return s;
     cam.params.resize(colmap_param_count(cam.model));
@@ -444,10 +455,11 @@ Status write_colmap_binary(const std::string& folder, const ColmapModel& model) 
       {"points3D.bin", encode_colmap_points_binary(model)},
   };
   for (const auto& [name, bytes] : files) {
-    Status s = write_file_atomic((fs::path(folder) / name).string(), [&bytes = bytes](FileWriter& w) {  // clang 14 cannot capture a structured binding
-      w.write(bytes);
-      return Status{};
-    });
+    Status s = write_file_atomic((fs::path(folder) / name).string(),
+                                 [&bytes = bytes](FileWriter& w) {  // clang 14 cannot capture a structured binding
+                                   w.write(bytes);
+                                   return Status{};
+                                 });
     if (!s) return s;
   }
   return {};
@@ -488,10 +500,10 @@ Expected<ColmapModel> read_colmap_model(const std::string& folder, bool* binary_
     }
     Expected<MappedFile> file = MappedFile::open(path);
     if (!file) return file.error();
-    const Status s = binary ? part.bin(file->bytes(), path, model)
-                            : part.text(std::string_view(reinterpret_cast<const char*>(file->bytes().data()),
-                                                         file->bytes().size()),
-                                        path, model);
+    const Status s =
+        binary ? part.bin(file->bytes(), path, model)
+               : part.text(std::string_view(reinterpret_cast<const char*>(file->bytes().data()), file->bytes().size()),
+                           path, model);
     if (!s) return s.error();
     if (!part.required && has_points) *has_points = true;
   }
@@ -550,9 +562,10 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     scene.warnings.push_back(folder + ": " + no_photo_folder);
   std::vector<const ColmapImage*> images;
   for (const ColmapImage& image : model.images) images.push_back(&image);
-  std::stable_sort(images.begin(), images.end(), [](const ColmapImage* a, const ColmapImage* b) { return a->id < b->id; });
+  std::stable_sort(images.begin(), images.end(),
+                   [](const ColmapImage* a, const ColmapImage* b) { return a->id < b->id; });
 
-  std::unordered_map<std::uint32_t, std::uint32_t> view_of_image;   // image id -> view index
+  std::unordered_map<std::uint32_t, std::uint32_t> view_of_image;  // image id -> view index
   std::unordered_map<std::uint32_t, const ColmapImage*> image_of_id;
   for (const ColmapImage* image : images) {
     const std::string where = folder + ": image " + std::to_string(image->id) + " (" + image->name + ")";
@@ -562,7 +575,8 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     }
     const auto cam = cameras.find(image->camera_id);
     if (cam == cameras.end()) {
-      scene.warnings.push_back(where + ": camera " + std::to_string(image->camera_id) + " is not in cameras (view skipped)");
+      scene.warnings.push_back(where + ": camera " + std::to_string(image->camera_id) +
+                               " is not in cameras (view skipped)");
       continue;
     }
     View view;
@@ -579,10 +593,12 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
       if (fs::is_regular_file(photo, ec)) {
         Expected<ImageInfo> info = read_image_info(photo);
         std::string problem;
-        if (!info) problem = info.error().message();
+        if (!info)
+          problem = info.error().message();
         else if (info->width != view.camera.width || info->height != view.camera.height)
           problem = photo + ": the photo is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
-                    " but its camera is " + std::to_string(view.camera.width) + "x" + std::to_string(view.camera.height);
+                    " but its camera is " + std::to_string(view.camera.width) + "x" +
+                    std::to_string(view.camera.height);
         if (problem.empty()) {
           view.image_path = photo;
         } else if (options.require_images) {
@@ -647,9 +663,11 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     point.observation_count = static_cast<std::uint32_t>(scene.observations.size()) - point.first_observation;
     scene.points.push_back(point);
   }
-  if (bad_refs > 1) scene.warnings.push_back(folder + ": " + std::to_string(bad_refs) + " observations with invalid references in all");
+  if (bad_refs > 1)
+    scene.warnings.push_back(folder + ": " + std::to_string(bad_refs) + " observations with invalid references in all");
   if (dropped > 0)
-    scene.warnings.push_back(folder + ": " + std::to_string(dropped) + " observations in views that did not load were left out");
+    scene.warnings.push_back(folder + ": " + std::to_string(dropped) +
+                             " observations in views that did not load were left out");
   return scene;
 }
 

@@ -26,7 +26,8 @@ std::size_t colmap_param_count(CameraModel model);
 bool colmap_model_from_name(std::string_view name, CameraModel& out);
 bool colmap_model_from_id(std::int32_t id, CameraModel& out);
 // A camera's parameters as pixel intrinsics with distortion.
-Intrinsics colmap_intrinsics(CameraModel model, std::uint64_t width, std::uint64_t height, std::span<const double> params);
+Intrinsics colmap_intrinsics(CameraModel model, std::uint64_t width, std::uint64_t height,
+                             std::span<const double> params);
 
 inline constexpr std::uint64_t kColmapNoPoint = ~std::uint64_t{0};  // POINT3D_ID -1
 
@@ -59,7 +60,7 @@ struct ColmapPoint {
   std::uint64_t id = 0;
   Vec3d xyz = Vec3d::Zero();
   std::array<std::uint8_t, 3> rgb{};
-  double error = -1;  // COLMAP's mean reprojection error of the point, pixels
+  double error = -1;                               // COLMAP's mean reprojection error of the point, pixels
   std::uint32_t first_track = 0, track_count = 0;  // range in ColmapModel::tracks
 };
 

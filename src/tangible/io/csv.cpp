@@ -64,7 +64,8 @@ std::size_t split(std::string_view line, std::array<std::string_view, N>& fields
   std::size_t count = 0, start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    const std::string_view field = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view field =
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     if (count < N) fields[count] = trim(field);
     ++count;
     if (comma == std::string_view::npos) return count;
@@ -139,8 +140,9 @@ Expected<Trajectory> parse_trajectory_csv(std::string_view text, const std::stri
   std::string_view line;
   std::size_t number = 0;
   if (!lines.next(line, number)) {
-    return line_error(path, 1, "empty file: expected the header " + std::string(kWorldHeader) + " (world units) or " +
-                                   std::string(kDeviceHeader) + " (device millimetres)");
+    return line_error(path, 1,
+                      "empty file: expected the header " + std::string(kWorldHeader) + " (world units) or " +
+                          std::string(kDeviceHeader) + " (device millimetres)");
   }
   Trajectory out;
   std::array<std::string_view, 4> names{};
@@ -157,28 +159,33 @@ Expected<Trajectory> parse_trajectory_csv(std::string_view text, const std::stri
   } else if (header_is(kDeviceHeader)) {
     out.frame = TrajectoryFrame::kDevice;
   } else {
-    return line_error(path, number, "expected the header " + std::string(kWorldHeader) + " (world units) or " +
-                                        std::string(kDeviceHeader) + " (device millimetres), got " + quoted(line));
+    return line_error(path, number,
+                      "expected the header " + std::string(kWorldHeader) + " (world units) or " +
+                          std::string(kDeviceHeader) + " (device millimetres), got " + quoted(line));
   }
   const std::array<std::string_view, 4> field_names = names;  // the header's own spelling
   std::array<std::string_view, 4> fields{};
   while (lines.next(line, number)) {
     const std::size_t count = split(line, fields);
     if (count != 4) {
-      return line_error(path, number, "expected 4 fields (" + std::string(out.frame == TrajectoryFrame::kWorld ? kWorldHeader : kDeviceHeader) +
-                                          "), got " + std::to_string(count));
+      return line_error(path, number,
+                        "expected 4 fields (" +
+                            std::string(out.frame == TrajectoryFrame::kWorld ? kWorldHeader : kDeviceHeader) +
+                            "), got " + std::to_string(count));
     }
     double v[4];
     for (std::size_t i = 0; i < 4; ++i) {
       std::string why;
       if (!parse_double(fields[i], v[i], why)) {
-        return line_error(path, number, "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) + ") " + why);
+        return line_error(path, number,
+                          "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) + ") " + why);
       }
       // Positions are floats: a finite double beyond float range would become infinite, and
       // interpolating between two near the limit would overflow. 1e30 is far beyond any scene.
       if (i > 0 && std::abs(v[i]) > kMaxTrajectoryCoordinate) {
-        return line_error(path, number, "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) +
-                                            ") is out of range (|value| > 1e30)");
+        return line_error(path, number,
+                          "field " + std::to_string(i + 1) + " (" + std::string(field_names[i]) +
+                              ") is out of range (|value| > 1e30)");
       }
     }
     if (!out.t_ms.empty() && v[0] < out.t_ms.back()) {
@@ -193,8 +200,7 @@ Expected<Trajectory> parse_trajectory_csv(std::string_view text, const std::stri
   return out;
 }
 
-std::vector<std::string> trajectory_warnings(const Trajectory& trajectory, const std::string& path,
-                                             bool writes_trace) {
+std::vector<std::string> trajectory_warnings(const Trajectory& trajectory, const std::string& path, bool writes_trace) {
   // A mean step under this many ms (over 20 kHz) is no recording at 1 kHz or slower: seconds.
   constexpr double kSecondsLikeStepMs = 0.05;
   constexpr std::uint64_t kLargeTraceBytes = std::uint64_t{1} << 30;
@@ -304,7 +310,8 @@ Expected<std::vector<TraceRow>> parse_trace_csv(std::string_view text, const std
   while (lines.next(line, number)) {
     const std::size_t count = split(line, f);
     if (count != kTraceFields) {
-      return line_error(path, number, "expected " + std::to_string(kTraceFields) + " fields, got " + std::to_string(count));
+      return line_error(path, number,
+                        "expected " + std::to_string(kTraceFields) + " fields, got " + std::to_string(count));
     }
     TraceRow r;
     std::string why;
@@ -313,7 +320,8 @@ Expected<std::vector<TraceRow>> parse_trace_csv(std::string_view text, const std
     if (!parse_double(f[1], r.t_ms, why)) return line_error(path, number, "field 2 (t_ms) " + why);
     std::array<float, 9> xyz{};
     for (std::size_t i = 0; i < 9; ++i) {
-      if (!parse_double(f[2 + i], v, why)) return line_error(path, number, "field " + std::to_string(3 + i) + " " + why);
+      if (!parse_double(f[2 + i], v, why))
+        return line_error(path, number, "field " + std::to_string(3 + i) + " " + why);
       xyz[i] = static_cast<float>(v);
     }
     for (int k = 0; k < 3; ++k) {
@@ -336,8 +344,10 @@ Expected<std::vector<TraceRow>> parse_trace_csv(std::string_view text, const std
     } else if (!parse_int(f[13], r.primitive_id)) {
       return line_error(path, number, "field 14 (primitive_id) is not an unsigned integer");
     }
-    if (!parse_int(f[14], r.iterations)) return line_error(path, number, "field 15 (iterations) is not an unsigned integer");
-    if (!parse_int(f[15], r.query_ns)) return line_error(path, number, "field 16 (query_ns) is not an unsigned integer");
+    if (!parse_int(f[14], r.iterations))
+      return line_error(path, number, "field 15 (iterations) is not an unsigned integer");
+    if (!parse_int(f[15], r.query_ns))
+      return line_error(path, number, "field 16 (query_ns) is not an unsigned integer");
     rows.push_back(r);
   }
   return rows;

@@ -15,15 +15,16 @@ Expected<Image> decode_image(std::span<const std::byte> bytes, const std::string
   Expected<ImageInfo> info = parse_image_info(bytes, path);
   if (!info) return info.error();
   if (std::uint64_t{info->width} * info->height > kMaxImagePixels) {
-    return Error{path, "byte 0", "the image is " + std::to_string(info->width) + " x " + std::to_string(info->height) +
-                                     " pixels, more than tangible decodes (" + std::to_string(kMaxImagePixels) + ")"};
+    return Error{path, "byte 0",
+                 "the image is " + std::to_string(info->width) + " x " + std::to_string(info->height) +
+                     " pixels, more than tangible decodes (" + std::to_string(kMaxImagePixels) + ")"};
   }
   if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
     return Error{path, {}, "the file is larger than 2 GiB"};
   }
   int width = 0, height = 0, channels = 0;
-  stbi_uc* pixels = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()),
-                                          &width, &height, &channels, 4);
+  stbi_uc* pixels = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()),
+                                          static_cast<int>(bytes.size()), &width, &height, &channels, 4);
   if (pixels == nullptr) return Error{path, {}, std::string("cannot decode the image: ") + stbi_failure_reason()};
   Image image;
   image.width = static_cast<std::uint32_t>(width);

@@ -24,7 +24,9 @@ struct Image {
   }
   bool empty() const { return width == 0 || height == 0; }
   std::uint8_t* at(std::uint32_t x, std::uint32_t y) { return &pixels[(std::size_t{y} * width + x) * channels]; }
-  const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const { return &pixels[(std::size_t{y} * width + x) * channels]; }
+  const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const {
+    return &pixels[(std::size_t{y} * width + x) * channels];
+  }
 };
 
 // The largest photo tangible decodes; a header asking for more is refused before any allocation.

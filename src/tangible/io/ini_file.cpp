@@ -38,7 +38,8 @@ Expected<IniFile> IniFile::parse(std::string_view text, const std::string& path)
     if (line.empty() || line.front() == '#' || line.front() == ';') continue;
     if (line.front() == '[') {
       if (line.back() != ']' || line.size() < 3)
-        return Error{path, line_of(line_number), "expected a section header like [camera], found " + io_detail::quoted(line)};
+        return Error{path, line_of(line_number),
+                     "expected a section header like [camera], found " + io_detail::quoted(line)};
       section = std::string(trim(line.substr(1, line.size() - 2)));
       continue;
     }
@@ -62,7 +63,8 @@ Error IniFile::missing(std::string_view section, std::string_view key) const {
   return Error{path_, {}, reason};
 }
 
-Expected<std::vector<double>> IniFile::numbers(std::string_view section, std::string_view key, std::size_t count) const {
+Expected<std::vector<double>> IniFile::numbers(std::string_view section, std::string_view key,
+                                               std::size_t count) const {
   const Value* value = find(section, key);
   if (value == nullptr) return missing(section, key);
   std::string what = "[";

@@ -29,11 +29,13 @@ Expected<MveViewMeta> parse_mve_meta(std::string_view text, const std::string& p
   Expected<double> id = ini->number("view", "id");
   if (!id) return id.error();
   if (*id < 0 || *id >= 4294967295.0 || std::floor(*id) != *id)
-    return Error{path, "line " + std::to_string(ini->find("view", "id")->line), "[view] id must be a non-negative integer"};
+    return Error{path, "line " + std::to_string(ini->find("view", "id")->line),
+                 "[view] id must be a non-negative integer"};
   meta.id = static_cast<std::uint32_t>(*id);
   Expected<std::string> name = ini->string("view", "name");
   if (!name) return name.error();
-  if (name->empty()) return Error{path, "line " + std::to_string(ini->find("view", "name")->line), "[view] name is empty"};
+  if (name->empty())
+    return Error{path, "line " + std::to_string(ini->find("view", "name")->line), "[view] name is empty"};
   meta.name = *name;
 
   Expected<double> focal = ini->number("camera", "focal_length");
@@ -92,12 +94,12 @@ namespace {
 Status read_numbers(LineReader& in, const std::string& path, std::size_t count, const char* what,
                     std::vector<std::string_view>& tokens, double* out) {
   std::string_view line;
-  if (!in.next(line))
-    return Error{path, in.location(), std::string("unexpected end of file, expected ") + what};
+  if (!in.next(line)) return Error{path, in.location(), std::string("unexpected end of file, expected ") + what};
   split_tokens(line, tokens);
   if (tokens.size() != count)
-    return Error{path, in.location(),
-                 "expected " + std::to_string(count) + " numbers (" + what + "), found " + std::to_string(tokens.size())};
+    return Error{
+        path, in.location(),
+        "expected " + std::to_string(count) + " numbers (" + what + "), found " + std::to_string(tokens.size())};
   for (std::size_t i = 0; i < count; ++i)
     if (!parse_number(tokens[i], out[i]) || !std::isfinite(out[i]))
       return Error{path, in.location(), io_detail::quoted(tokens[i]) + " is not a finite number (" + what + ")"};
@@ -158,11 +160,13 @@ Expected<MveBundle> parse_mve_bundle(std::string_view text, const std::string& p
     if (tokens.empty() || !parse_number(tokens[0], n))
       return Error{path, in.location(), "expected the view list 'n  view feature quality ...'"};
     if (n > num_cameras)
-      return Error{path, in.location(), "the point is seen in " + std::to_string(n) + " views but the bundle has " +
-                                            std::to_string(num_cameras) + " cameras"};
+      return Error{path, in.location(),
+                   "the point is seen in " + std::to_string(n) + " views but the bundle has " +
+                       std::to_string(num_cameras) + " cameras"};
     if (tokens.size() != 1 + 3 * std::size_t{n})
-      return Error{path, in.location(), "the view list of " + std::to_string(n) + " views needs " +
-                                            std::to_string(1 + 3 * n) + " fields, found " + std::to_string(tokens.size())};
+      return Error{path, in.location(),
+                   "the view list of " + std::to_string(n) + " views needs " + std::to_string(1 + 3 * n) +
+                       " fields, found " + std::to_string(tokens.size())};
     for (std::uint32_t j = 0; j < n; ++j) {
       MveBundle::Reference ref;
       double quality = 0;
@@ -170,8 +174,9 @@ Expected<MveBundle> parse_mve_bundle(std::string_view text, const std::string& p
           !parse_number(tokens[3 + 3 * j], quality))
         return Error{path, in.location(), "view list entry " + std::to_string(j) + " is not 'view feature quality'"};
       if (ref.view >= num_cameras)
-        return Error{path, in.location(), "view " + std::to_string(ref.view) + " is out of range (" +
-                                              std::to_string(num_cameras) + " cameras)"};
+        return Error{
+            path, in.location(),
+            "view " + std::to_string(ref.view) + " is out of range (" + std::to_string(num_cameras) + " cameras)"};
       bundle.references.push_back(ref);
     }
     bundle.reference_offsets.push_back(static_cast<std::uint32_t>(bundle.references.size()));
@@ -189,7 +194,8 @@ Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, con
   std::size_t pos = kSignatureLength;
   const auto byte_at = [](std::size_t p) { return "byte " + std::to_string(p); };
   const auto read_count = [&](std::int32_t& out, const char* what) -> Status {
-    if (bytes.size() - pos < 4) return Error{path, byte_at(pos), std::string("unexpected end of file, expected ") + what};
+    if (bytes.size() - pos < 4)
+      return Error{path, byte_at(pos), std::string("unexpected end of file, expected ") + what};
     std::memcpy(&out, bytes.data() + pos, 4);
     if (out < 0) return Error{path, byte_at(pos), std::string("negative ") + what};
     pos += 4;
@@ -199,7 +205,8 @@ Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, con
   if (Status s = read_count(views, "the view count"); !s) return s.error();
   // Every view takes at least its two counts.
   if (static_cast<std::uint64_t>(views) * 8 > bytes.size() - pos)
-    return Error{path, byte_at(pos - 4), "the file declares " + std::to_string(views) + " views, more than it can hold"};
+    return Error{path, byte_at(pos - 4),
+                 "the file declares " + std::to_string(views) + " views, more than it can hold"};
   MvePrebundle pre;
   pre.offsets.reserve(static_cast<std::size_t>(views) + 1);
   pre.offsets.push_back(0);
@@ -207,8 +214,9 @@ Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, con
     std::int32_t n = 0, m = 0;
     if (Status s = read_count(n, "a feature count"); !s) return s.error();
     if (static_cast<std::uint64_t>(n) * 8 > bytes.size() - pos)
-      return Error{path, byte_at(pos - 4), "view " + std::to_string(v) + " declares " + std::to_string(n) +
-                                               " features, more than the file holds"};
+      return Error{
+          path, byte_at(pos - 4),
+          "view " + std::to_string(v) + " declares " + std::to_string(n) + " features, more than the file holds"};
     const std::size_t start = pre.positions.size();
     pre.positions.resize(start + 2 * static_cast<std::size_t>(n));
     if (n > 0) std::memcpy(pre.positions.data() + start, bytes.data() + pos, 8 * static_cast<std::size_t>(n));
@@ -220,8 +228,9 @@ Expected<MvePrebundle> parse_mve_prebundle(std::span<const std::byte> bytes, con
     pre.offsets.push_back(static_cast<std::uint32_t>(pre.positions.size() / 2));
     if (Status s = read_count(m, "a colour count"); !s) return s.error();
     if (static_cast<std::uint64_t>(m) * 3 > bytes.size() - pos)
-      return Error{path, byte_at(pos - 4), "view " + std::to_string(v) + " declares " + std::to_string(m) +
-                                               " colours, more than the file holds"};
+      return Error{
+          path, byte_at(pos - 4),
+          "view " + std::to_string(v) + " declares " + std::to_string(m) + " colours, more than the file holds"};
     pos += 3 * static_cast<std::size_t>(m);
   }
   return pre;
@@ -276,9 +285,11 @@ Expected<View> load_mve_view(const fs::path& dir, const SceneLoadOptions& option
       Expected<ImageInfo> other = read_image_info(original);
       if (other && std::abs(double(info->width) * other->height - double(other->width) * info->height) >
                        double(std::max(info->width, other->width)))
-        info = Error{image, {}, "the photo is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
-                                    " but original is " + std::to_string(other->width) + "x" +
-                                    std::to_string(other->height) + ": their aspects disagree"};
+        info = Error{image,
+                     {},
+                     "the photo is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
+                         " but original is " + std::to_string(other->width) + "x" + std::to_string(other->height) +
+                         ": their aspects disagree"};
     }
     if (info) {
       view.image_path = image;
@@ -332,8 +343,8 @@ void load_mve_points(const fs::path& root, Scene& scene) {
   bool have_features = false;
   if (fs::exists(pre_path)) {
     Expected<MappedFile> pre_file = MappedFile::open(pre_path);
-    Expected<MvePrebundle> parsed = pre_file ? parse_mve_prebundle(pre_file->bytes(), pre_path)
-                                             : Expected<MvePrebundle>(pre_file.error());
+    Expected<MvePrebundle> parsed =
+        pre_file ? parse_mve_prebundle(pre_file->bytes(), pre_path) : Expected<MvePrebundle>(pre_file.error());
     if (parsed) {
       pre = std::move(*parsed);
       have_features = true;
@@ -464,8 +475,10 @@ Expected<Scene> load_mve_scene(const std::string& folder, const SceneLoadOptions
   }
   if (scene.registered_view_count() == 0) {
     std::string reason = "no usable view";
-    if (!scene.warnings.empty()) reason += " (first problem: " + scene.warnings.front() + ")";
-    else reason += ": every view is unregistered (focal_length 0)";
+    if (!scene.warnings.empty())
+      reason += " (first problem: " + scene.warnings.front() + ")";
+    else
+      reason += ": every view is unregistered (focal_length 0)";
     return Error{folder, {}, reason};
   }
   if (Status s = io_detail::resolve_mesh({folder}, options, scene); !s) return s.error();

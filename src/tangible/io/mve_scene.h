@@ -26,7 +26,7 @@ struct MveViewMeta {
   double focal_length = 0;
   double pixel_aspect = 1;
   double principal_x = 0.5, principal_y = 0.5;
-  double k1 = 0, k2 = 0;  // radial_distortion of the ORIGINAL photo (Bundler model)
+  double k1 = 0, k2 = 0;                                   // radial_distortion of the ORIGINAL photo (Bundler model)
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // world to camera, row-major in the file
   Vec3d translation = Vec3d::Zero();
 };

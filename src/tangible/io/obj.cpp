@@ -35,13 +35,17 @@ class ObjParser {
       if (Status s = parse_line(line_end); !s) return s.error();
       p_ = found != nullptr ? line_end + 1 : end_;
     }
-    if (mesh_.positions.empty()) return at_line(std::max<std::size_t>(line_, 1), "empty mesh: the file has no 'v' lines");
-    if (mesh_.faces.empty()) return at_line(line_, "empty mesh: the file has no 'f' lines (a point cloud, not a surface)");
+    if (mesh_.positions.empty())
+      return at_line(std::max<std::size_t>(line_, 1), "empty mesh: the file has no 'v' lines");
+    if (mesh_.faces.empty())
+      return at_line(line_, "empty mesh: the file has no 'f' lines (a point cloud, not a surface)");
     return std::move(mesh_);
   }
 
  private:
-  Error at_line(std::size_t line, std::string reason) const { return Error{path_, "line " + std::to_string(line), std::move(reason)}; }
+  Error at_line(std::size_t line, std::string reason) const {
+    return Error{path_, "line " + std::to_string(line), std::move(reason)};
+  }
 
   // The next word before `line_end`; empty at the line's end.
   std::string_view word(const char* line_end) {
@@ -79,18 +83,22 @@ class ObjParser {
     for (std::string_view w = word(line_end); !w.empty() && w.front() != '#'; w = word(line_end)) {
       const std::string_view number = w.substr(0, w.find('/'));
       std::int64_t index = 0;
-      if (!parse_number(number, index)) return at_line(line_, "face " + std::to_string(face) + ": " + quoted(w) + " is not a vertex reference");
-      if (index == 0) return at_line(line_, "face " + std::to_string(face) + " references vertex 0; OBJ indices start at 1");
+      if (!parse_number(number, index))
+        return at_line(line_, "face " + std::to_string(face) + ": " + quoted(w) + " is not a vertex reference");
+      if (index == 0)
+        return at_line(line_, "face " + std::to_string(face) + " references vertex 0; OBJ indices start at 1");
       // Positive indices count from 1; negative ones back from the last vertex defined so far.
       const std::int64_t resolved = index > 0 ? index - 1 : static_cast<std::int64_t>(vertices) + index;
       if (resolved < 0 || resolved >= static_cast<std::int64_t>(vertices))
-        return at_line(line_, "face " + std::to_string(face) + " references vertex " + std::to_string(index) + " but only " +
-                                  std::to_string(vertices) + " vertices are defined above it");
+        return at_line(line_, "face " + std::to_string(face) + " references vertex " + std::to_string(index) +
+                                  " but only " + std::to_string(vertices) + " vertices are defined above it");
       corners_.push_back(static_cast<std::uint32_t>(resolved));
     }
     if (corners_.size() < 3)
-      return at_line(line_, "face " + std::to_string(face) + " has " + std::to_string(corners_.size()) + " vertices; a face needs at least 3");
-    if (mesh_.faces.size() / 3 + (corners_.size() - 2) > kMaxRecords) return at_line(line_, "more triangles than 32-bit ids can number");
+      return at_line(line_, "face " + std::to_string(face) + " has " + std::to_string(corners_.size()) +
+                                " vertices; a face needs at least 3");
+    if (mesh_.faces.size() / 3 + (corners_.size() - 2) > kMaxRecords)
+      return at_line(line_, "more triangles than 32-bit ids can number");
     // Fan triangulation from the first corner keeps the polygon's winding.
     for (std::size_t k = 2; k < corners_.size(); ++k) {
       const std::uint32_t t[3] = {corners_[0], corners_[k - 1], corners_[k]};
@@ -112,6 +120,8 @@ class ObjParser {
 
 }  // namespace
 
-Expected<TriangleMesh> parse_obj(std::span<const std::byte> bytes, const std::string& path) { return ObjParser(bytes, path).run(); }
+Expected<TriangleMesh> parse_obj(std::span<const std::byte> bytes, const std::string& path) {
+  return ObjParser(bytes, path).run();
+}
 
 }  // namespace tangible

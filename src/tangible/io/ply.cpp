@@ -72,11 +72,11 @@ std::optional<ScalarType> parse_type(std::string_view name) {
     ScalarType type;
   };
   static constexpr Entry kTypes[] = {
-      {"char", ScalarType::kInt8},     {"int8", ScalarType::kInt8},       {"uchar", ScalarType::kUInt8},
-      {"uint8", ScalarType::kUInt8},   {"short", ScalarType::kInt16},     {"int16", ScalarType::kInt16},
-      {"ushort", ScalarType::kUInt16}, {"uint16", ScalarType::kUInt16},   {"int", ScalarType::kInt32},
-      {"int32", ScalarType::kInt32},   {"uint", ScalarType::kUInt32},     {"uint32", ScalarType::kUInt32},
-      {"float", ScalarType::kFloat32}, {"float32", ScalarType::kFloat32}, {"double", ScalarType::kFloat64},
+      {"char", ScalarType::kInt8},      {"int8", ScalarType::kInt8},       {"uchar", ScalarType::kUInt8},
+      {"uint8", ScalarType::kUInt8},    {"short", ScalarType::kInt16},     {"int16", ScalarType::kInt16},
+      {"ushort", ScalarType::kUInt16},  {"uint16", ScalarType::kUInt16},   {"int", ScalarType::kInt32},
+      {"int32", ScalarType::kInt32},    {"uint", ScalarType::kUInt32},     {"uint32", ScalarType::kUInt32},
+      {"float", ScalarType::kFloat32},  {"float32", ScalarType::kFloat32}, {"double", ScalarType::kFloat64},
       {"float64", ScalarType::kFloat64}};
   for (const Entry& e : kTypes)
     if (e.name == name) return e.type;
@@ -86,12 +86,30 @@ std::optional<ScalarType> parse_type(std::string_view name) {
 // Range of the integer types, for ascii values.
 void integer_range(ScalarType t, std::int64_t& lo, std::int64_t& hi) {
   switch (t) {
-    case ScalarType::kInt8: lo = -128; hi = 127; return;
-    case ScalarType::kUInt8: lo = 0; hi = 255; return;
-    case ScalarType::kInt16: lo = -32768; hi = 32767; return;
-    case ScalarType::kUInt16: lo = 0; hi = 65535; return;
-    case ScalarType::kInt32: lo = std::numeric_limits<std::int32_t>::min(); hi = std::numeric_limits<std::int32_t>::max(); return;
-    default: lo = 0; hi = std::numeric_limits<std::uint32_t>::max(); return;
+    case ScalarType::kInt8:
+      lo = -128;
+      hi = 127;
+      return;
+    case ScalarType::kUInt8:
+      lo = 0;
+      hi = 255;
+      return;
+    case ScalarType::kInt16:
+      lo = -32768;
+      hi = 32767;
+      return;
+    case ScalarType::kUInt16:
+      lo = 0;
+      hi = 65535;
+      return;
+    case ScalarType::kInt32:
+      lo = std::numeric_limits<std::int32_t>::min();
+      hi = std::numeric_limits<std::int32_t>::max();
+      return;
+    default:
+      lo = 0;
+      hi = std::numeric_limits<std::uint32_t>::max();
+      return;
   }
 }
 
@@ -109,7 +127,8 @@ T load(const std::byte* p, bool swap) {
   if constexpr (sizeof(T) == 1) {
     std::memcpy(&value, p, 1);
   } else {
-    using U = std::conditional_t<sizeof(T) == 2, std::uint16_t, std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
+    using U = std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                                 std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
     U u;
     std::memcpy(&u, p, sizeof(U));
     if (swap) u = byteswap_unsigned(u);
@@ -195,14 +214,19 @@ class PlyParser {
   }
 
  private:
-  Error at_line(std::size_t line, std::string reason) const { return Error{path_, "line " + std::to_string(line), std::move(reason)}; }
-  Error at_byte(std::size_t offset, std::string reason) const { return Error{path_, "byte " + std::to_string(offset), std::move(reason)}; }
+  Error at_line(std::size_t line, std::string reason) const {
+    return Error{path_, "line " + std::to_string(line), std::move(reason)};
+  }
+  Error at_byte(std::size_t offset, std::string reason) const {
+    return Error{path_, "byte " + std::to_string(offset), std::move(reason)};
+  }
 
   // ---- header ----
 
   Status parse_header() {
     const std::size_t size = bytes_.size();
-    const bool magic = (size >= 4 && std::memcmp(text_, "ply\n", 4) == 0) || (size >= 5 && std::memcmp(text_, "ply\r\n", 5) == 0);
+    const bool magic =
+        (size >= 4 && std::memcmp(text_, "ply\n", 4) == 0) || (size >= 5 && std::memcmp(text_, "ply\r\n", 5) == 0);
     if (!magic) return at_line(1, "not a PLY file: it does not begin with the line \"ply\"");
     std::size_t pos = text_[3] == '\n' ? 4 : 5;
     std::size_t line = 1;
@@ -231,11 +255,17 @@ class PlyParser {
       if (key == "comment" || key == "obj_info") continue;
       if (key == "format") {
         if (have_format) return at_line(line, "a second format line");
-        if (tokens.size() != 3) return at_line(line, "a format line needs a format and a version, as in \"format binary_little_endian 1.0\"");
-        if (tokens[1] == "ascii") format_ = Format::kAscii;
-        else if (tokens[1] == "binary_little_endian") format_ = Format::kBinaryLittleEndian;
-        else if (tokens[1] == "binary_big_endian") format_ = Format::kBinaryBigEndian;
-        else return at_line(line, "unknown PLY format " + quoted(tokens[1]) + " (expected ascii, binary_little_endian or binary_big_endian)");
+        if (tokens.size() != 3)
+          return at_line(line, "a format line needs a format and a version, as in \"format binary_little_endian 1.0\"");
+        if (tokens[1] == "ascii")
+          format_ = Format::kAscii;
+        else if (tokens[1] == "binary_little_endian")
+          format_ = Format::kBinaryLittleEndian;
+        else if (tokens[1] == "binary_big_endian")
+          format_ = Format::kBinaryBigEndian;
+        else
+          return at_line(line, "unknown PLY format " + quoted(tokens[1]) +
+                                   " (expected ascii, binary_little_endian or binary_big_endian)");
         have_format = true;
       } else if (key == "element") {
         if (Status s = parse_element(tokens, line); !s) return s;
@@ -255,13 +285,16 @@ class PlyParser {
   }
 
   Status parse_element(const std::vector<std::string_view>& tokens, std::size_t line) {
-    if (tokens.size() != 3) return at_line(line, "an element line needs a name and a count, as in \"element vertex 100\"");
+    if (tokens.size() != 3)
+      return at_line(line, "an element line needs a name and a count, as in \"element vertex 100\"");
     Element e;
     e.name = std::string(tokens[1]);
     e.line = line;
     std::int64_t count = 0;
-    if (!parse_number(tokens[2], count)) return at_line(line, "the count " + quoted(tokens[2]) + " of element '" + e.name + "' is not an integer");
-    if (count < 0) return at_line(line, "element '" + e.name + "' has a negative count (" + std::to_string(count) + ")");
+    if (!parse_number(tokens[2], count))
+      return at_line(line, "the count " + quoted(tokens[2]) + " of element '" + e.name + "' is not an integer");
+    if (count < 0)
+      return at_line(line, "element '" + e.name + "' has a negative count (" + std::to_string(count) + ")");
     e.count = static_cast<std::uint64_t>(count);
     if (e.name == "vertex" || e.name == "face") {
       const ElementKind kind = e.name == "vertex" ? ElementKind::kVertex : ElementKind::kFace;
@@ -270,7 +303,8 @@ class PlyParser {
       e.kind = kind;
       if (e.count == 0) return at_line(line, "empty mesh: the header declares 0 " + plural(e));
       if (e.count > kMaxRecords)
-        return at_line(line, "the header declares " + std::to_string(e.count) + " " + plural(e) + ", more than 32-bit ids can number");
+        return at_line(line, "the header declares " + std::to_string(e.count) + " " + plural(e) +
+                                 ", more than 32-bit ids can number");
     }
     elements_.push_back(std::move(e));
     return {};
@@ -281,7 +315,9 @@ class PlyParser {
     Property p;
     const bool is_list = tokens.size() >= 2 && tokens[1] == "list";
     if (tokens.size() != (is_list ? 5u : 3u))
-      return at_line(line, "a property line needs a type and a name, as in \"property float x\" or \"property list uchar int vertex_indices\"");
+      return at_line(line,
+                     "a property line needs a type and a name, as in \"property float x\" or \"property list uchar int "
+                     "vertex_indices\"");
     const std::string_view type_token = is_list ? tokens[3] : tokens[1];
     const auto type = parse_type(type_token);
     if (!type) return at_line(line, "unknown property type " + quoted(type_token));
@@ -292,7 +328,8 @@ class PlyParser {
       const auto count_type = parse_type(tokens[2]);
       if (!count_type) return at_line(line, "unknown property type " + quoted(tokens[2]));
       if (is_float_type(*count_type))
-        return at_line(line, "list '" + p.name + "' has count type " + type_name(*count_type) + "; a list count must be an integer type");
+        return at_line(line, "list '" + p.name + "' has count type " + type_name(*count_type) +
+                                 "; a list count must be an integer type");
       p.count_type = *count_type;
     }
     elements_.back().properties.push_back(std::move(p));
@@ -307,14 +344,18 @@ class PlyParser {
         Role role = Role::kNone;
         if (e.kind == ElementKind::kVertex && (p.name == "x" || p.name == "y" || p.name == "z"))
           role = p.name == "x" ? Role::kX : p.name == "y" ? Role::kY : Role::kZ;
-        if (e.kind == ElementKind::kFace && (p.name == "vertex_indices" || p.name == "vertex_index")) role = Role::kIndices;
+        if (e.kind == ElementKind::kFace && (p.name == "vertex_indices" || p.name == "vertex_index"))
+          role = Role::kIndices;
         if (role != Role::kNone) {
           for (const Property& q : e.properties)
             if (q.role == role) return at_line(e.line, "element '" + e.name + "' has two '" + p.name + "' properties");
-          if (role == Role::kIndices && !p.is_list) return at_line(e.line, "face property '" + p.name + "' must be a list");
+          if (role == Role::kIndices && !p.is_list)
+            return at_line(e.line, "face property '" + p.name + "' must be a list");
           if (role == Role::kIndices && is_float_type(p.type))
-            return at_line(e.line, "face property '" + p.name + "' has item type " + type_name(p.type) + "; vertex indices must be integers");
-          if (role != Role::kIndices && p.is_list) return at_line(e.line, "vertex property '" + p.name + "' must be a scalar, not a list");
+            return at_line(e.line, "face property '" + p.name + "' has item type " + type_name(p.type) +
+                                       "; vertex indices must be integers");
+          if (role != Role::kIndices && p.is_list)
+            return at_line(e.line, "vertex property '" + p.name + "' must be a scalar, not a list");
         }
         p.role = role;
         const std::size_t values = p.is_list ? 1 + (role == Role::kIndices ? 3 : 0) : 1;
@@ -327,7 +368,9 @@ class PlyParser {
         }
         e.min_ascii_size += 2 * values;
       }
-      const auto has = [&](Role r) { return std::any_of(e.properties.begin(), e.properties.end(), [r](const Property& p) { return p.role == r; }); };
+      const auto has = [&](Role r) {
+        return std::any_of(e.properties.begin(), e.properties.end(), [r](const Property& p) { return p.role == r; });
+      };
       if (e.kind == ElementKind::kVertex) {
         for (const auto& [role, name] : {std::pair{Role::kX, "x"}, std::pair{Role::kY, "y"}, std::pair{Role::kZ, "z"}})
           if (!has(role)) return at_line(e.line, std::string("element 'vertex' has no property '") + name + "'");
@@ -336,9 +379,14 @@ class PlyParser {
       if (e.kind == ElementKind::kFace && !has(Role::kIndices))
         return at_line(e.line, "element 'face' has no list property 'vertex_indices' (or 'vertex_index')");
     }
-    const auto has_kind = [&](ElementKind k) { return std::any_of(elements_.begin(), elements_.end(), [k](const Element& e) { return e.kind == k; }); };
-    if (!has_kind(ElementKind::kVertex)) return at_line(end_header_line_, "empty mesh: the header declares no 'vertex' element");
-    if (!has_kind(ElementKind::kFace)) return at_line(end_header_line_, "empty mesh: the header declares no 'face' element (a point cloud, not a surface)");
+    const auto has_kind = [&](ElementKind k) {
+      return std::any_of(elements_.begin(), elements_.end(), [k](const Element& e) { return e.kind == k; });
+    };
+    if (!has_kind(ElementKind::kVertex))
+      return at_line(end_header_line_, "empty mesh: the header declares no 'vertex' element");
+    if (!has_kind(ElementKind::kFace))
+      return at_line(end_header_line_,
+                     "empty mesh: the header declares no 'face' element (a point cloud, not a surface)");
     return {};
   }
 
@@ -346,8 +394,9 @@ class PlyParser {
   Status check_capacity(const Element& e, std::size_t remaining) const {
     const std::size_t min = format_ == Format::kAscii ? e.min_ascii_size : e.min_binary_size;
     if (e.count > remaining / min)
-      return at_line(e.line, "the header declares " + std::to_string(e.count) + " " + plural(e) + " (at least " + std::to_string(min) +
-                                 " bytes each) but only " + std::to_string(remaining) + " bytes follow: the file is truncated or the count is wrong");
+      return at_line(e.line, "the header declares " + std::to_string(e.count) + " " + plural(e) + " (at least " +
+                                 std::to_string(min) + " bytes each) but only " + std::to_string(remaining) +
+                                 " bytes follow: the file is truncated or the count is wrong");
     return {};
   }
 
@@ -366,7 +415,8 @@ class PlyParser {
 
   // Empty when a polygon of n vertices is acceptable, else the reason.
   static std::string polygon_problem(std::uint64_t face, std::uint64_t n) {
-    if (n < 3) return "face " + std::to_string(face) + " has " + std::to_string(n) + " vertices; a face needs at least 3";
+    if (n < 3)
+      return "face " + std::to_string(face) + " has " + std::to_string(n) + " vertices; a face needs at least 3";
     if (n > kMaxPolygonVertices)
       return "face " + std::to_string(face) + " declares " + std::to_string(n) + " vertices, more than the " +
              std::to_string(kMaxPolygonVertices) + " a polygon may have (a corrupt count?)";
@@ -378,7 +428,8 @@ class PlyParser {
     const std::uint64_t need = triangles_ + now + later;
     if (need > kMaxRecords) return false;
     if (3 * need > mesh_.faces.size())
-      mesh_.faces.resize(std::min<std::size_t>(std::max<std::size_t>(3 * need, mesh_.faces.size() + mesh_.faces.size() / 2), 3 * kMaxRecords));
+      mesh_.faces.resize(std::min<std::size_t>(
+          std::max<std::size_t>(3 * need, mesh_.faces.size() + mesh_.faces.size() / 2), 3 * kMaxRecords));
     return true;
   }
 
@@ -395,8 +446,8 @@ class PlyParser {
   }
 
   std::string non_finite_reason(std::uint64_t vertex, const float xyz[3]) const {
-    return "vertex " + std::to_string(vertex) + " has a non-finite coordinate (" + std::to_string(xyz[0]) + ", " + std::to_string(xyz[1]) +
-           ", " + std::to_string(xyz[2]) + ")";
+    return "vertex " + std::to_string(vertex) + " has a non-finite coordinate (" + std::to_string(xyz[0]) + ", " +
+           std::to_string(xyz[1]) + ", " + std::to_string(xyz[2]) + ")";
   }
 
   // ---- binary ----
@@ -407,10 +458,14 @@ class PlyParser {
       if (Status s = check_capacity(e, bytes_.size() - pos); !s) return s;
       allocate(e);
       Status s;
-      if (e.kind == ElementKind::kVertex && e.fixed_size && !swap_ && all_xyz_float(e)) s = binary_vertices_fast(e, pos);
-      else if (e.kind == ElementKind::kFace && !swap_ && is_fast_face_layout(e)) s = binary_faces_fast(e, pos);
-      else if (e.kind == ElementKind::kOther && e.fixed_size) pos += e.count * e.record_size;  // fits: checked above
-      else s = binary_general(e, pos);
+      if (e.kind == ElementKind::kVertex && e.fixed_size && !swap_ && all_xyz_float(e))
+        s = binary_vertices_fast(e, pos);
+      else if (e.kind == ElementKind::kFace && !swap_ && is_fast_face_layout(e))
+        s = binary_faces_fast(e, pos);
+      else if (e.kind == ElementKind::kOther && e.fixed_size)
+        pos += e.count * e.record_size;  // fits: checked above
+      else
+        s = binary_general(e, pos);
       if (!s) return s;
     }
     return {};  // bytes after the last element are ignored, as other readers do
@@ -429,8 +484,8 @@ class PlyParser {
   }
 
   Status truncated(const Element& e, std::uint64_t r, std::size_t pos) const {
-    return at_byte(pos, "premature end of file in " + record_name(e, r) + " (the header declares " + std::to_string(e.count) + " " +
-                            plural(e) + ")");
+    return at_byte(pos, "premature end of file in " + record_name(e, r) + " (the header declares " +
+                            std::to_string(e.count) + " " + plural(e) + ")");
   }
 
   // Fixed-size records with float x, y, z: three copies at the stride, then one pass for NaN/Inf.
@@ -477,7 +532,8 @@ class PlyParser {
     const std::byte* p = data + pos;
     const bool is_signed = e.properties[0].type == ScalarType::kInt32;
     // A negative int32 read as uint32 is >= 2^31, so this limit rejects it too.
-    const std::uint32_t limit = static_cast<std::uint32_t>(is_signed ? std::min<std::uint64_t>(vertex_count_, std::uint64_t{1} << 31) : vertex_count_);
+    const std::uint32_t limit = static_cast<std::uint32_t>(
+        is_signed ? std::min<std::uint64_t>(vertex_count_, std::uint64_t{1} << 31) : vertex_count_);
     const auto as_index = [is_signed](std::uint32_t raw) -> std::int64_t {
       return is_signed ? static_cast<std::int64_t>(static_cast<std::int32_t>(raw)) : static_cast<std::int64_t>(raw);
     };
@@ -546,8 +602,8 @@ class PlyParser {
         if (size - pos < count_size) return truncated(e, r, pos);
         const double count = read_scalar(data + pos, prop.count_type, swap_);
         if (count < 0)
-          return at_byte(pos, record_name(e, r) + " has a negative count (" + std::to_string(static_cast<std::int64_t>(count)) + ") for list '" +
-                                  prop.name + "'");
+          return at_byte(pos, record_name(e, r) + " has a negative count (" +
+                                  std::to_string(static_cast<std::int64_t>(count)) + ") for list '" + prop.name + "'");
         pos += count_size;
         const auto n = static_cast<std::uint64_t>(count);
         const std::size_t item = type_size(prop.type);
@@ -609,10 +665,13 @@ class PlyParser {
     }
   };
 
-  Status ascii_value(const Element& e, std::uint64_t r, const Property& prop, ScalarType type, Cursor& c, double& out) const {
+  Status ascii_value(const Element& e, std::uint64_t r, const Property& prop, ScalarType type, Cursor& c,
+                     double& out) const {
     const std::string_view w = c.word();
     if (w.empty()) {
-      if (c.p == c.end) return at_line(c.line, "premature end of file in " + record_name(e, r) + " (the header declares " + std::to_string(e.count) + " " + plural(e) + ")");
+      if (c.p == c.end)
+        return at_line(c.line, "premature end of file in " + record_name(e, r) + " (the header declares " +
+                                   std::to_string(e.count) + " " + plural(e) + ")");
       return at_line(c.line, record_name(e, r) + " ends before the values of property '" + prop.name + "'");
     }
     bool ok = false;
@@ -631,14 +690,16 @@ class PlyParser {
       out = static_cast<double>(i);
     }
     if (!ok)
-      return at_line(c.line, record_name(e, r) + ": " + quoted(w) + " is not a valid " + type_name(type) + " value for property '" + prop.name + "'");
+      return at_line(c.line, record_name(e, r) + ": " + quoted(w) + " is not a valid " + type_name(type) +
+                                 " value for property '" + prop.name + "'");
     return {};
   }
 
   Status ascii_element(const Element& e, Cursor& c) {
     for (std::uint64_t r = 0; r < e.count; ++r) {
       if (!c.next_record())
-        return at_line(c.line, "premature end of file before " + record_name(e, r) + " (the header declares " + std::to_string(e.count) + " " + plural(e) + ")");
+        return at_line(c.line, "premature end of file before " + record_name(e, r) + " (the header declares " +
+                                   std::to_string(e.count) + " " + plural(e) + ")");
       float xyz[3] = {0.0f, 0.0f, 0.0f};
       for (const Property& prop : e.properties) {
         double value = 0.0;
@@ -648,7 +709,9 @@ class PlyParser {
           continue;
         }
         if (value < 0)
-          return at_line(c.line, record_name(e, r) + " has a negative count (" + std::to_string(static_cast<std::int64_t>(value)) + ") for list '" + prop.name + "'");
+          return at_line(c.line, record_name(e, r) + " has a negative count (" +
+                                     std::to_string(static_cast<std::int64_t>(value)) + ") for list '" + prop.name +
+                                     "'");
         const auto n = static_cast<std::uint64_t>(value);
         if (prop.role == Role::kIndices) {
           if (std::string why = polygon_problem(r, n); !why.empty()) return at_line(c.line, std::move(why));
@@ -659,7 +722,8 @@ class PlyParser {
           double index = 0.0;
           if (Status s = ascii_value(e, r, prop, prop.type, c, index); !s) return s;
           if (prop.role != Role::kIndices) continue;
-          if (!(index >= 0 && index < static_cast<double>(vertex_count_))) return at_line(c.line, index_reason(r, static_cast<std::int64_t>(index)));
+          if (!(index >= 0 && index < static_cast<double>(vertex_count_)))
+            return at_line(c.line, index_reason(r, static_cast<std::int64_t>(index)));
           const auto id = static_cast<std::uint32_t>(index);
           if (k < 2) {
             v[k] = id;
@@ -670,9 +734,11 @@ class PlyParser {
         }
       }
       if (!c.word().empty())
-        return at_line(c.line, record_name(e, r) + " has more values than the " + std::to_string(e.properties.size()) + " properties the header declares");
+        return at_line(c.line, record_name(e, r) + " has more values than the " + std::to_string(e.properties.size()) +
+                                   " properties the header declares");
       // A record must end with its line: a file cut inside the last number is then an error.
-      if (c.p == c.end) return at_line(c.line, "premature end of file: the line of " + record_name(e, r) + " has no line end");
+      if (c.p == c.end)
+        return at_line(c.line, "premature end of file: the line of " + record_name(e, r) + " has no line end");
       ++c.p;
       const std::size_t line = c.line++;
       if (e.kind == ElementKind::kVertex) {
@@ -710,7 +776,9 @@ class PlyParser {
 
 }  // namespace
 
-Expected<TriangleMesh> parse_ply(std::span<const std::byte> bytes, const std::string& path) { return PlyParser(bytes, path).run(); }
+Expected<TriangleMesh> parse_ply(std::span<const std::byte> bytes, const std::string& path) {
+  return PlyParser(bytes, path).run();
+}
 
 Status write_ply(const std::string& path, const TriangleMesh& mesh) {
   if (mesh.positions.size() % 3 != 0 || mesh.faces.size() % 3 != 0)
@@ -718,14 +786,19 @@ Status write_ply(const std::string& path, const TriangleMesh& mesh) {
   const std::size_t vertices = mesh.positions.size() / 3;
   const std::size_t faces = mesh.faces.size() / 3;
   if (vertices == 0 || faces == 0) return Error{path, {}, "cannot write an empty mesh (the reader would reject it)"};
-  if (vertices > kMaxRecords || faces > kMaxRecords) return Error{path, {}, "cannot write more vertices or faces than 32-bit ids can number"};
+  if (vertices > kMaxRecords || faces > kMaxRecords)
+    return Error{path, {}, "cannot write more vertices or faces than 32-bit ids can number"};
   for (std::size_t i = 0; i < mesh.faces.size(); ++i)
     if (mesh.faces[i] >= vertices)
-      return Error{path, {}, "cannot write face " + std::to_string(i / 3) + ": it references vertex " + std::to_string(mesh.faces[i]) + " of " + std::to_string(vertices)};
+      return Error{path,
+                   {},
+                   "cannot write face " + std::to_string(i / 3) + ": it references vertex " +
+                       std::to_string(mesh.faces[i]) + " of " + std::to_string(vertices)};
 
-  const std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by tangible\nelement vertex " + std::to_string(vertices) +
-                             "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(faces) +
-                             "\nproperty list uchar uint vertex_indices\nend_header\n";
+  const std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by tangible\nelement vertex " +
+                             std::to_string(vertices) +
+                             "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                             std::to_string(faces) + "\nproperty list uchar uint vertex_indices\nend_header\n";
   constexpr bool kSwap = std::endian::native == std::endian::big;
   return write_file_atomic(path, [&](FileWriter& w) {
     w.write(header);

@@ -43,10 +43,10 @@ struct Intrinsics {
 };
 
 struct View {
-  std::uint32_t id = 0;    // MVE view id or COLMAP image id
-  std::string name;        // photo name (MVE: without extension; COLMAP: as in images.txt)
-  std::string image_path;  // the photo this view shows; empty when it was not found
-  bool registered = false; // false: no valid camera (MVE focal_length 0); nothing below is valid
+  std::uint32_t id = 0;     // MVE view id or COLMAP image id
+  std::string name;         // photo name (MVE: without extension; COLMAP: as in images.txt)
+  std::string image_path;   // the photo this view shows; empty when it was not found
+  bool registered = false;  // false: no valid camera (MVE focal_length 0); nothing below is valid
 
   Intrinsics camera;           // the photo at image_path
   Intrinsics features_camera;  // the photo the sparse observations were measured in (MVE: the
@@ -69,7 +69,7 @@ struct Observation {
 struct SparsePoint {
   Vec3d position = Vec3d::Zero();
   std::array<std::uint8_t, 3> color{};
-  double reported_error_px = -1;  // COLMAP's own mean reprojection error; -1 where unknown
+  double reported_error_px = -1;                               // COLMAP's own mean reprojection error; -1 where unknown
   std::uint32_t first_observation = 0, observation_count = 0;  // range in Scene::observations
 };
 
@@ -95,17 +95,17 @@ struct Scene {
 };
 
 struct SceneLoadOptions {
-  std::string mesh_path;        // --mesh: overrides the search; must exist
-  std::string image_dir;        // COLMAP: folder of the photos (default: images/ beside the model)
-  bool require_images = true;   // false: a view whose photo is missing still loads, with an
-                                // empty image_path and no warning (check-alignment, info and
-                                // project need no pixels)
+  std::string mesh_path;             // --mesh: overrides the search; must exist
+  std::string image_dir;             // COLMAP: folder of the photos (default: images/ beside the model)
+  bool require_images = true;        // false: a view whose photo is missing still loads, with an
+                                     // empty image_path and no warning (check-alignment, info and
+                                     // project need no pixels)
   bool note_missing_photos = false;  // with require_images false: still say where the photos
                                      // were looked for when none is found (info)
   // MVE without photos: the image size to calibrate with (0: take it from the photo).
   std::uint32_t fallback_width = 0, fallback_height = 0;
-  bool load_points = true;      // the sparse points and their observations
-  bool find_mesh = true;        // false: no mesh search (check-alignment needs no mesh)
+  bool load_points = true;  // the sparse points and their observations
+  bool find_mesh = true;    // false: no mesh search (check-alignment needs no mesh)
 };
 
 }  // namespace tangible

@@ -326,7 +326,9 @@ HapticMesh build_from_storage(std::shared_ptr<HapticMeshStorage> s, TopologyRepo
           }
           return acc;
         },
-        [](Bounds x, const Bounds& y) { return Bounds{x.lo.cwiseMin(y.lo), x.hi.cwiseMax(y.hi)}; });
+        [](Bounds x, const Bounds& y) {
+          return Bounds{x.lo.cwiseMin(y.lo), x.hi.cwiseMax(y.hi)};
+        });
     a.bbox_min = {b.lo.x(), b.lo.y(), b.lo.z()};
     a.bbox_max = {b.hi.x(), b.hi.y(), b.hi.z()};
   }

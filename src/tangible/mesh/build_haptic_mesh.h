@@ -22,7 +22,7 @@ struct TopologyReport {
 
 // f(name, field) for each count of a TopologyReport (const or not): how the cache stores it.
 template <typename Report, typename F>
-  requires std::same_as<std::remove_const_t<Report>, TopologyReport>
+requires std::same_as<std::remove_const_t<Report>, TopologyReport>
 void for_each_field(Report& r, F&& f) {
   f("edges", r.edges);
   f("boundary_edges", r.boundary_edges);

@@ -20,23 +20,23 @@ struct CleanOptions {
 struct CleanReport {
   std::uint32_t vertices_in = 0;
   std::uint32_t faces_in = 0;
-  std::uint32_t duplicate_groups = 0;                 // groups of 2+ vertices at one position
-  std::uint32_t duplicate_vertices = 0;               // vertices beyond the first of each group
-  std::uint32_t faces_removed_duplicate_vertices = 0; // 2+ corners in one group (or one index twice)
-  std::uint32_t faces_removed_zero_area = 0;          // collinear or coincident corners, exact test
-  std::uint32_t faces_removed_duplicate = 0;          // same three vertices as an earlier face
+  std::uint32_t duplicate_groups = 0;                  // groups of 2+ vertices at one position
+  std::uint32_t duplicate_vertices = 0;                // vertices beyond the first of each group
+  std::uint32_t faces_removed_duplicate_vertices = 0;  // 2+ corners in one group (or one index twice)
+  std::uint32_t faces_removed_zero_area = 0;           // collinear or coincident corners, exact test
+  std::uint32_t faces_removed_duplicate = 0;           // same three vertices as an earlier face
   std::uint32_t vertices_removed_unreferenced = 0;
-  std::uint32_t vertices = 0;                         // after cleaning
+  std::uint32_t vertices = 0;  // after cleaning
   std::uint32_t faces = 0;
   // Set by preprocessing after the topology (fill_holes.h); not by clean_mesh.
-  std::uint32_t holes_filled = 0;                     // boundary loops closed
+  std::uint32_t holes_filled = 0;  // boundary loops closed
   std::uint32_t faces_added_filling_holes = 0;
-  std::uint32_t vertices_added_filling_holes = 0;     // one centroid per loop of 4+ edges
+  std::uint32_t vertices_added_filling_holes = 0;  // one centroid per loop of 4+ edges
 };
 
 // f(name, field) for each count of a CleanReport (const or not): how the cache stores it.
 template <typename Report, typename F>
-  requires std::same_as<std::remove_const_t<Report>, CleanReport>
+requires std::same_as<std::remove_const_t<Report>, CleanReport>
 void for_each_field(Report& r, F&& f) {
   f("vertices_in", r.vertices_in);
   f("faces_in", r.faces_in);

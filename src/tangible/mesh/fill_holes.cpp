@@ -91,8 +91,9 @@ HoleFill find_small_holes(const HapticMesh& mesh, std::uint32_t max_edges) {
       const Vec3d normal = unit_normal(a, b, c);
       for (std::size_t j = 0; j < (single ? 3 : 1) && fits; ++j) {
         const FaceId f = across[single ? j : i];
-        const Vec3d neighbour = unit_normal(mesh.position(mesh.face_vertex(f, 0)), mesh.position(mesh.face_vertex(f, 1)),
-                                            mesh.position(mesh.face_vertex(f, 2)));
+        const Vec3d neighbour =
+            unit_normal(mesh.position(mesh.face_vertex(f, 0)), mesh.position(mesh.face_vertex(f, 1)),
+                        mesh.position(mesh.face_vertex(f, 2)));
         if (!(normal.dot(neighbour) > 0)) fits = false;
       }
     }

@@ -12,10 +12,10 @@
 namespace tangible {
 
 struct HoleFill {
-  std::uint32_t holes = 0;              // loops closed
-  std::vector<float> new_positions;     // 3 floats per added vertex (the loops' centroids)
-  std::vector<std::uint32_t> new_faces; // 3 vertex ids per added face; added vertices are numbered
-                                        // from mesh.vertex_count() on
+  std::uint32_t holes = 0;               // loops closed
+  std::vector<float> new_positions;      // 3 floats per added vertex (the loops' centroids)
+  std::vector<std::uint32_t> new_faces;  // 3 vertex ids per added face; added vertices are numbered
+                                         // from mesh.vertex_count() on
 };
 
 // The boundary loops of `mesh` with at most `max_edges` edges, each traced through its

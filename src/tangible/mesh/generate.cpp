@@ -6,7 +6,6 @@
 #include <unordered_map>
 #include <vector>
 
-
 namespace tangible {
 
 namespace {
@@ -20,7 +19,8 @@ class MidpointCache {
     auto [it, inserted] = ids_.try_emplace(key, mesh_.vertex_count());
     if (inserted)
       for (int i = 0; i < 3; ++i)
-        mesh_.positions.push_back(0.5f * (mesh_.positions[3 * std::size_t{a} + i] + mesh_.positions[3 * std::size_t{b} + i]));
+        mesh_.positions.push_back(0.5f *
+                                  (mesh_.positions[3 * std::size_t{a} + i] + mesh_.positions[3 * std::size_t{b} + i]));
     return it->second;
   }
 
@@ -48,10 +48,10 @@ TriangleMesh subdivide_1to4(const TriangleMesh& mesh) {
 TriangleMesh make_noisy_sphere(std::uint32_t subdivisions, float noise, std::uint64_t seed) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
   TriangleMesh mesh;
-  mesh.positions = {-1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t,
-                    0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1, -t, 0, 1};
-  mesh.faces = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8,
-                3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  mesh.positions = {-1, t,  0,  1, t, 0,  -1, -t, 0,  1, -t, 0, 0,  -1, t,  0,  1, t,
+                    0,  -1, -t, 0, 1, -t, t,  0,  -1, t, 0,  1, -t, 0,  -1, -t, 0, 1};
+  mesh.faces = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4,  11, 10, 2,  10, 7, 6, 7, 1, 8,
+                3, 9,  4, 3, 4, 2, 3, 2, 6, 3, 6, 8,  3, 8,  9,  4, 9, 5, 2, 4,  11, 6,  2,  10, 8,  6, 7, 9, 8, 1};
   auto project = [](TriangleMesh& m) {
     for (std::uint32_t v = 0; v < m.vertex_count(); ++v) {
       const float len = m.position(v).norm();

@@ -14,31 +14,31 @@
 // Every array of a HapticMesh, once: X(name, element type). It declares HapticMesh::Arrays
 // and drives everything that walks all of them (resident size, prefault, build storage, cache).
 #define TANGIBLE_HAPTIC_MESH_ARRAYS(X)                                                          \
-  X(positions, float)                 /* 3V */                                                 \
-  X(vertex_normals, float)            /* 3V, angle-weighted (eq. 1) */                         \
-  X(faces, std::uint32_t)             /* 3F vertex ids */                                      \
-  X(face_normals, float)              /* 3F, unit */                                           \
-  X(face_edges, std::uint32_t)        /* 3F edge ids (conventions.h) */                        \
-  X(edges, std::uint32_t)             /* 2E vertex ids, v0 < v1 */                             \
-  X(edge_normals, float)              /* 3E, mean of incident face normals */                  \
-  X(edge_flags, std::uint8_t)         /* E, EdgeFlag bits */                                   \
-  X(vertex_face_offsets, std::uint32_t) /* V + 1 */                                            \
-  X(vertex_faces, std::uint32_t)      /* 3F */                                                 \
-  X(edge_face_offsets, std::uint32_t) /* E + 1 */                                              \
-  X(edge_faces, std::uint32_t)        /* sum of edge valences */                               \
+  X(positions, float)                   /* 3V */                                                \
+  X(vertex_normals, float)              /* 3V, angle-weighted (eq. 1) */                        \
+  X(faces, std::uint32_t)               /* 3F vertex ids */                                     \
+  X(face_normals, float)                /* 3F, unit */                                          \
+  X(face_edges, std::uint32_t)          /* 3F edge ids (conventions.h) */                       \
+  X(edges, std::uint32_t)               /* 2E vertex ids, v0 < v1 */                            \
+  X(edge_normals, float)                /* 3E, mean of incident face normals */                 \
+  X(edge_flags, std::uint8_t)           /* E, EdgeFlag bits */                                  \
+  X(vertex_face_offsets, std::uint32_t) /* V + 1 */                                             \
+  X(vertex_faces, std::uint32_t)        /* 3F */                                                \
+  X(edge_face_offsets, std::uint32_t)   /* E + 1 */                                             \
+  X(edge_faces, std::uint32_t)          /* sum of edge valences */                              \
   /* 3F: the face across each face's edge i (conventions.h), kInvalidId where that edge is a */ \
-  /* boundary or non-manifold: one read per step for the straight walk over the faces. */      \
+  /* boundary or non-manifold: one read per step for the straight walk over the faces. */       \
   X(face_neighbors, std::uint32_t)
 
 namespace tangible {
 
 // Bits of HapticMesh::edge_flags().
 enum EdgeFlag : std::uint8_t {
-  kEdgeBoundary = 1 << 0,       // exactly one incident face: outer contour or hole
-  kEdgeNonManifold = 1 << 1,    // three or more incident faces
-  kEdgeConvex = 1 << 2,         // two faces, the surface bends away from the normals
-  kEdgeConcave = 1 << 3,        // two faces, the surface bends toward the normals
-  kEdgeInconsistent = 1 << 4,   // two faces that traverse the edge in the same direction
+  kEdgeBoundary = 1 << 0,      // exactly one incident face: outer contour or hole
+  kEdgeNonManifold = 1 << 1,   // three or more incident faces
+  kEdgeConvex = 1 << 2,        // two faces, the surface bends away from the normals
+  kEdgeConcave = 1 << 3,       // two faces, the surface bends toward the normals
+  kEdgeInconsistent = 1 << 4,  // two faces that traverse the edge in the same direction
 };
 
 class HapticMesh {
@@ -60,8 +60,7 @@ class HapticMesh {
 
   HapticMesh() = default;
   // `owner` keeps the memory behind `arrays` alive (vectors, or a mapped cache file).
-  HapticMesh(const Arrays& arrays, std::shared_ptr<const void> owner)
-      : a_(arrays), owner_(std::move(owner)) {}
+  HapticMesh(const Arrays& arrays, std::shared_ptr<const void> owner) : a_(arrays), owner_(std::move(owner)) {}
 
   const Arrays& arrays() const { return a_; }
 
@@ -84,8 +83,7 @@ class HapticMesh {
                                    a_.vertex_face_offsets[v + 1] - a_.vertex_face_offsets[v]);
   }
   std::span<const FaceId> faces_of_edge(EdgeId e) const {
-    return a_.edge_faces.subspan(a_.edge_face_offsets[e],
-                                 a_.edge_face_offsets[e + 1] - a_.edge_face_offsets[e]);
+    return a_.edge_faces.subspan(a_.edge_face_offsets[e], a_.edge_face_offsets[e + 1] - a_.edge_face_offsets[e]);
   }
 
   // The faces a primitive lies on: a face itself (through `self`, which must outlive the

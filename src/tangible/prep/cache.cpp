@@ -59,7 +59,7 @@ struct CacheScalars {
   std::uint32_t grid_dims[3];
   std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells;
   std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
-  double surface_origin[3];    // SurfaceCells::Arrays
+  double surface_origin[3];  // SurfaceCells::Arrays
   float surface_cell_size, surface_asked_cell_size;
   std::uint32_t surface_dims[3], surface_reserved;
   std::uint64_t surface_cubes;
@@ -129,7 +129,7 @@ struct SectionSource {
 
 // f(name, field) for each field of the report the cache keeps (the rest is derived on load).
 template <typename Report, typename F>
-  requires std::same_as<std::remove_const_t<Report>, PrepReport>
+requires std::same_as<std::remove_const_t<Report>, PrepReport>
 void for_each_stored_field(Report& r, F&& f) {
   for_each_field(r.clean, [&](const char* name, auto& v) { f(std::string("clean.") + name, v); });
   for_each_field(r.topology, [&](const char* name, auto& v) { f(std::string("topology.") + name, v); });
@@ -467,8 +467,7 @@ Status check_grid(const UniformGrid::Arrays& g, std::uint64_t faces, std::uint64
 // Surface cells: a probe ends at a free slot, so one must be left; every kept face in range.
 Status check_surface_cells(const SurfaceCells::Arrays& c, std::uint64_t faces, std::uint64_t at,
                            const std::string& path) {
-  if (c.slots.empty())
-    return c.cubes == 0 ? Status{} : Status{corrupt(path, at, "surface cell table is inconsistent")};
+  if (c.slots.empty()) return c.cubes == 0 ? Status{} : Status{corrupt(path, at, "surface cell table is inconsistent")};
   const bool frame = std::isfinite(c.origin[0]) && std::isfinite(c.origin[1]) && std::isfinite(c.origin[2]) &&
                      std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
   const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
@@ -565,10 +564,11 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
 // A heap copy with the alignment the sections were written at (mmap gives page alignment),
 // huge pages advised before the copy first touches it.
 struct AlignedBuffer {
-  explicit AlignedBuffer(std::size_t n) : size(n), data(static_cast<std::byte*>(::operator new(n == 0 ? 1 : n, std::align_val_t{kAlignment}))) {
+  explicit AlignedBuffer(std::size_t n)
+      : size(n), data(static_cast<std::byte*>(::operator new (n == 0 ? 1 : n, std::align_val_t{kAlignment}))) {
     advise_huge_pages(data, n);
   }
-  ~AlignedBuffer() { ::operator delete(data, std::align_val_t{kAlignment}); }
+  ~AlignedBuffer() { ::operator delete (data, std::align_val_t{kAlignment}); }
   AlignedBuffer(const AlignedBuffer&) = delete;
   AlignedBuffer& operator=(const AlignedBuffer&) = delete;
   std::size_t size;

@@ -23,7 +23,7 @@ struct GridStats {
   std::uint32_t max_faces_per_cell = 0;
   std::uint32_t bound = 0;  // the max_faces_per_cell asked for
   bool bound_reached = true;
-  std::uint32_t sizes_tried = 0;  // cell sizes the search counted (0 when loaded from a cache)
+  std::uint32_t sizes_tried = 0;            // cell sizes the search counted (0 when loaded from a cache)
   double mean_faces_per_nonempty_cell = 0;  // over non-empty leaves
   std::uint32_t nonempty_cells = 0;         // top cells
   std::uint32_t refined_cells = 0;          // top cells cut into sub-cells
@@ -37,7 +37,7 @@ struct PrepReport {
   TopologyReport topology;
   GridStats grid;
   std::uint64_t surface_cells_bytes = 0;
-  std::uint64_t bytes_total = 0;                         // mesh + grid + surface cells
+  std::uint64_t bytes_total = 0;                        // mesh + grid + surface cells
   std::vector<std::pair<std::string, double>> seconds;  // per step, in order
 };
 

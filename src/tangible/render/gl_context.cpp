@@ -45,13 +45,9 @@ Expected<OffscreenContext> OffscreenContext::create() {
                       "; install libegl-mesa0 and libgl1-mesa-dri)");
   }
   if (eglBindAPI(EGL_OPENGL_API) == EGL_FALSE) return make_error("no headless OpenGL: EGL cannot bind desktop OpenGL");
-  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
-                               3,
-                               EGL_CONTEXT_MINOR_VERSION,
-                               3,
-                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                               EGL_NONE};
+  const EGLint attributes[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   impl->context = eglCreateContext(impl->display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
   if (impl->context == EGL_NO_CONTEXT) {
     return make_error("no headless OpenGL: cannot create an OpenGL 3.3 core context (" + egl_error_text() + ")");

@@ -105,7 +105,8 @@ Status MeshPhotoRenderer::set_mesh(std::span<const float> positions, std::span<c
                       std::to_string(vertex_count) + " vertices");
   }
   for (std::uint32_t v : faces) {
-    if (v >= vertex_count) return make_error("a face names vertex " + std::to_string(v) + " of " + std::to_string(vertex_count));
+    if (v >= vertex_count)
+      return make_error("a face names vertex " + std::to_string(v) + " of " + std::to_string(vertex_count));
   }
   // Area-weighted vertex normals (the cross products' sum), for smooth shading.
   std::vector<float> normals(positions.size(), 0.0f);
@@ -149,7 +150,8 @@ Status MeshPhotoRenderer::set_mesh(std::span<const float> positions, std::span<c
   return {};
 }
 
-Expected<Image> MeshPhotoRenderer::render(const ViewCamera& camera, const DepthRange& depth, const MeshPhotoStyle& style) {
+Expected<Image> MeshPhotoRenderer::render(const ViewCamera& camera, const DepthRange& depth,
+                                          const MeshPhotoStyle& style) {
   const Intrinsics& k = camera.intrinsics();
   Expected<RenderTarget> target = RenderTarget::create(k.width, k.height);
   if (!target) return target.error();

@@ -15,7 +15,7 @@
 namespace tangible {
 
 struct MeshPhotoStyle {
-  std::array<float, 3> sky_top{0.55f, 0.66f, 0.80f};     // background gradient, linear RGB
+  std::array<float, 3> sky_top{0.55f, 0.66f, 0.80f};  // background gradient, linear RGB
   std::array<float, 3> sky_bottom{0.86f, 0.86f, 0.82f};
   float texture_period = 0.05f;  // world units per period of the procedural texture (stone grain)
   float ambient = 0.25f;

@@ -129,8 +129,8 @@ Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
 PhotoLayout letterbox(std::uint32_t frame_width, std::uint32_t frame_height, std::uint32_t photo_width,
                       std::uint32_t photo_height) {
   PhotoLayout layout;
-  const double scale = std::min(static_cast<double>(frame_width) / photo_width,
-                                static_cast<double>(frame_height) / photo_height);
+  const double scale =
+      std::min(static_cast<double>(frame_width) / photo_width, static_cast<double>(frame_height) / photo_height);
   layout.width = std::max(1.0, std::round(photo_width * scale));
   layout.height = std::max(1.0, std::round(photo_height * scale));
   layout.x = std::floor((frame_width - layout.width) / 2);
@@ -163,7 +163,7 @@ struct PhotoView::Impl {
   gl::VertexArray mesh_vao;
   gl::Buffer mesh_positions, view_indices, all_indices;
   GLsizei view_index_count = 0;
-  bool draw_all_faces = false;  // the view's faces are most of the mesh: draw all_indices
+  bool draw_all_faces = false;           // the view's faces are most of the mesh: draw all_indices
   std::span<const std::uint32_t> faces;  // set_mesh's, for building a view's index buffer
   std::uint32_t vertex_count = 0;
   gl::Texture photo;
@@ -406,7 +406,8 @@ Status PhotoView::compose(std::uint32_t width, std::uint32_t height, const Curso
     m.depth_stale = true;
   }
   const auto& k = m.camera.intrinsics();
-  PhotoLayout layout = letterbox(width, height, static_cast<std::uint32_t>(k.width), static_cast<std::uint32_t>(k.height));
+  PhotoLayout layout =
+      letterbox(width, height, static_cast<std::uint32_t>(k.width), static_cast<std::uint32_t>(k.height));
   layout.zoom = m.zoom;
   layout.zoom_center_pixel = m.zoom_center;
   m.layout = layout;
@@ -443,7 +444,8 @@ Status PhotoView::compose(std::uint32_t width, std::uint32_t height, const Curso
   glUniform4f(gl::uniform(pp, "distortion"), static_cast<float>(k.distortion[0]), static_cast<float>(k.distortion[1]),
               static_cast<float>(k.distortion[2]), static_cast<float>(k.distortion[3]));
   const Eigen::Vector2d c = zoom_center_ndc(layout, k.width, k.height);
-  glUniform3f(gl::uniform(pp, "zoom"), static_cast<float>(m.zoom), static_cast<float>(c.x()), static_cast<float>(c.y()));
+  glUniform3f(gl::uniform(pp, "zoom"), static_cast<float>(m.zoom), static_cast<float>(c.x()),
+              static_cast<float>(c.y()));
   glUniform1i(gl::uniform(pp, "tint"), style.tint_tangible ? 1 : 0);
   glUniform3f(gl::uniform(pp, "tint_rgb"), style.tint_rgb.x(), style.tint_rgb.y(), style.tint_rgb.z());
   glUniform1f(gl::uniform(pp, "tint_amount"), style.tint_amount);
@@ -510,7 +512,8 @@ std::optional<Eigen::Vector2d> PhotoView::frame_pixel_of(const Vec3d& world) con
 std::optional<double> PhotoView::mesh_depth_at(const Eigen::Vector2d& frame_pixel) const {
   const Impl& m = *impl_;
   const double lx = frame_pixel.x() - m.layout.x, ly = frame_pixel.y() - m.layout.y;
-  if (!m.depth_framebuffer.get() || lx < 0 || ly < 0 || lx >= m.depth_width || ly >= m.depth_height) return std::nullopt;
+  if (!m.depth_framebuffer.get() || lx < 0 || ly < 0 || lx >= m.depth_width || ly >= m.depth_height)
+    return std::nullopt;
   float d = 1.0f;
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.depth_framebuffer.get());
   glReadPixels(static_cast<GLint>(lx), static_cast<GLint>(m.depth_height - 1 - static_cast<std::uint32_t>(ly)), 1, 1,

@@ -41,7 +41,7 @@ struct CursorDraw {
   Vec3f force_world_N = Vec3f::Zero();  // drawn as a line from the proxy when contact is true
   bool contact = false;
   float radius_world = 0.01f;
-  float line_world_per_N = 0.01f;       // force line length per newton
+  float line_world_per_N = 0.01f;  // force line length per newton
 };
 
 struct TraceMarker {
@@ -50,14 +50,14 @@ struct TraceMarker {
 };
 
 struct FrameStyle {
-  bool tint_tangible = false;                            // tint where the mesh has depth (T)
+  bool tint_tangible = false;  // tint where the mesh has depth (T)
   Eigen::Vector3f tint_rgb{0.15f, 0.75f, 0.95f};
   float tint_amount = 0.35f;
   Eigen::Vector3f cursor_free_rgb{0.90f, 0.08f, 0.08f};     // red, as in the paper
   Eigen::Vector3f cursor_contact_rgb{1.00f, 0.78f, 0.10f};  // the contact cue: amber
   Eigen::Vector3f force_rgb{0.95f, 0.05f, 0.05f};
   Eigen::Vector3f trace_rgb{0.10f, 0.45f, 0.95f};
-  Eigen::Vector3f border_rgb{0.06f, 0.06f, 0.06f};          // outside the letterbox
+  Eigen::Vector3f border_rgb{0.06f, 0.06f, 0.06f};  // outside the letterbox
 };
 
 // Threads: the thread whose GL context is current (the graphics thread). The depth pass runs
@@ -81,8 +81,8 @@ class PhotoView {
   void set_zoom(double zoom, const Eigen::Vector2d& center_pixel);
 
   // Draws one frame of this size into the view's own target (see target()).
-  Status compose(std::uint32_t width, std::uint32_t height, const CursorDraw& cursor, std::span<const TraceMarker> trace,
-                 const FrameStyle& style = {});
+  Status compose(std::uint32_t width, std::uint32_t height, const CursorDraw& cursor,
+                 std::span<const TraceMarker> trace, const FrameStyle& style = {});
 
   const RenderTarget& target() const;
   const PhotoLayout& layout() const;

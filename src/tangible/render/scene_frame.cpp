@@ -19,7 +19,8 @@ std::vector<TraceMarker> trace_markers(std::span<const TraceRow> rows, double hz
   double next_ms = -1e300;
   for (const TraceRow& row : rows) {
     if (row.t_ms < next_ms) continue;
-    markers.push_back({Vec3f(row.proxy[0], row.proxy[1], row.proxy[2]), Vec3f(row.force[0], row.force[1], row.force[2])});
+    markers.push_back(
+        {Vec3f(row.proxy[0], row.proxy[1], row.proxy[2]), Vec3f(row.force[0], row.force[1], row.force[2])});
     next_ms = row.t_ms + step_ms;
   }
   return markers;

@@ -18,8 +18,8 @@ namespace tangible {
 struct SampleOptions {
   std::uint64_t triangles = 2'000'000;  // about this many faces in the written mesh
   std::uint64_t seed = 1;
-  std::uint32_t rows = 3;            // camera elevations, highest first
-  std::uint32_t views_per_row = 12;  // cameras per elevation, evenly spaced in azimuth
+  std::uint32_t rows = 3;                    // camera elevations, highest first
+  std::uint32_t views_per_row = 12;          // cameras per elevation, evenly spaced in azimuth
   std::uint32_t width = 1024, height = 768;  // photo size in pixels
 };
 
@@ -33,25 +33,25 @@ struct SampleTruth {
   std::uint32_t zero_area_faces = 0;     // exactly collinear slivers on existing edges
   std::uint32_t holes = 0;               // each the removed 1-ring of one vertex: one boundary loop
   std::uint32_t hole_faces_removed = 0;
-  std::uint32_t flipped_faces = 0;       // winding reversed, no two sharing a vertex
-  std::uint32_t dense_faces = 0;         // faces of the patch subdivided dense_levels times more
+  std::uint32_t flipped_faces = 0;  // winding reversed, no two sharing a vertex
+  std::uint32_t dense_faces = 0;    // faces of the patch subdivided dense_levels times more
   std::uint32_t dense_levels = 0;
-  std::uint32_t components = 0;          // edge-connected parts after welding
+  std::uint32_t components = 0;  // edge-connected parts after welding
 
   // Expected after clean_mesh: the hole centres and sliver apexes become unreferenced.
   std::uint32_t unreferenced_vertices = 0;
   std::uint32_t clean_vertices = 0, clean_faces = 0;
   // Expected from build_haptic_mesh on the cleaned mesh.
-  std::uint32_t boundary_edges = 0;        // the holes' loops: sum of the removed vertices' valences
-  std::uint32_t inconsistent_edges = 0;    // 3 per flipped face
+  std::uint32_t boundary_edges = 0;      // the holes' loops: sum of the removed vertices' valences
+  std::uint32_t inconsistent_edges = 0;  // 3 per flipped face
 };
 
 struct SampleScene {
-  TriangleMesh mesh;                      // with its defects, as written
-  std::vector<std::uint8_t> vertex_rgb;   // 3 bytes per vertex: albedo
-  std::vector<View> views;                // registered pinhole cameras, row-major from the top row
-  Vec3d object_center = Vec3d::Zero();    // what every camera looks at (world, z up)
-  double object_radius = 0;               // bounding sphere of the mesh about object_center
+  TriangleMesh mesh;                     // with its defects, as written
+  std::vector<std::uint8_t> vertex_rgb;  // 3 bytes per vertex: albedo
+  std::vector<View> views;               // registered pinhole cameras, row-major from the top row
+  Vec3d object_center = Vec3d::Zero();   // what every camera looks at (world, z up)
+  double object_radius = 0;              // bounding sphere of the mesh about object_center
   SampleTruth truth;
 };
 

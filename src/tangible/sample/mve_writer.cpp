@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <bit>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -46,15 +46,17 @@ Status write_colored_ply(const std::string& path, const SampleScene& scene) {
   const TriangleMesh& mesh = scene.mesh;
   const std::uint32_t V = mesh.vertex_count(), F = mesh.face_count();
   if (scene.vertex_rgb.size() != 3 * std::size_t{V})
-    return Error{path, {}, "the sample has " + std::to_string(scene.vertex_rgb.size() / 3) + " colours for " +
-                               std::to_string(V) + " vertices"};
+    return Error{path,
+                 {},
+                 "the sample has " + std::to_string(scene.vertex_rgb.size() / 3) + " colours for " + std::to_string(V) +
+                     " vertices"};
   for (std::uint32_t i : mesh.faces)
     if (i >= V) return Error{path, {}, "a face references vertex " + std::to_string(i) + " of " + std::to_string(V)};
   const std::string header = "ply\nformat binary_little_endian 1.0\ncomment tangible make-sample, seed " +
                              std::to_string(scene.truth.seed) + "\nelement vertex " + std::to_string(V) +
                              "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
-                             "property uchar green\nproperty uchar blue\nelement face " + std::to_string(F) +
-                             "\nproperty list uchar int vertex_indices\nend_header\n";
+                             "property uchar green\nproperty uchar blue\nelement face " +
+                             std::to_string(F) + "\nproperty list uchar int vertex_indices\nend_header\n";
   return write_file_atomic(path, [&](FileWriter& w) -> Status {
     w.write(header);
     constexpr std::uint32_t kChunk = 1 << 15;  // records per buffered write
@@ -63,8 +65,11 @@ Status write_colored_ply(const std::string& path, const SampleScene& scene) {
     for (std::uint32_t v0 = 0; v0 < V; v0 += kChunk) {
       buffer.clear();
       for (std::uint32_t v = v0; v < std::min(V, v0 + kChunk); ++v) {
-        for (int k = 0; k < 3; ++k) put_u32(buffer, std::bit_cast<std::uint32_t>(mesh.positions[3 * std::size_t{v} + static_cast<std::size_t>(k)]));
-        for (int k = 0; k < 3; ++k) buffer.push_back(static_cast<std::byte>(scene.vertex_rgb[3 * std::size_t{v} + static_cast<std::size_t>(k)]));
+        for (int k = 0; k < 3; ++k)
+          put_u32(buffer,
+                  std::bit_cast<std::uint32_t>(mesh.positions[3 * std::size_t{v} + static_cast<std::size_t>(k)]));
+        for (int k = 0; k < 3; ++k)
+          buffer.push_back(static_cast<std::byte>(scene.vertex_rgb[3 * std::size_t{v} + static_cast<std::size_t>(k)]));
       }
       w.write(buffer.data(), buffer.size());
     }
@@ -159,9 +164,11 @@ Status write_scene_files(const fs::path& root, const SampleScene& scene,
     if (!photo) return photo.error();
     const std::string photo_path = (view_dir / "undistorted.png").string();
     if (photo->width != view.camera.width || photo->height != view.camera.height)
-      return Error{photo_path, {}, "the photo is " + std::to_string(photo->width) + "x" + std::to_string(photo->height) +
-                                       " but the camera is calibrated for " + std::to_string(view.camera.width) + "x" +
-                                       std::to_string(view.camera.height)};
+      return Error{photo_path,
+                   {},
+                   "the photo is " + std::to_string(photo->width) + "x" + std::to_string(photo->height) +
+                       " but the camera is calibrated for " + std::to_string(view.camera.width) + "x" +
+                       std::to_string(view.camera.height)};
     if (Status s = write_png(photo_path, *photo); !s) return s;
     if (Status s = write_text((view_dir / "meta.ini").string(), mve_meta_text(view)); !s) return s;
   }
@@ -179,7 +186,8 @@ void remove_dead_temporaries(const fs::path& root) {
     const std::string name = e.path().filename().string();
     if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size()) continue;
     const std::string digits = name.substr(prefix.size());
-    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) || digits.size() > 9) continue;
+    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) || digits.size() > 9)
+      continue;
     const pid_t pid = static_cast<pid_t>(std::stol(digits));
     if (pid > 0 && pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) dead.push_back(e.path());
   }

@@ -23,12 +23,12 @@
 namespace tangible {
 namespace {
 
-constexpr std::uint32_t kDenseLevels = 3;            // the close-up patch: 4^3 = 64 times the faces
-constexpr std::int32_t kFine = 1 << kDenseLevels;    // lattice coordinate = coarse index * kFine
-constexpr double kDenseShare = 0.12;                 // of the requested faces
+constexpr std::uint32_t kDenseLevels = 3;          // the close-up patch: 4^3 = 64 times the faces
+constexpr std::int32_t kFine = 1 << kDenseLevels;  // lattice coordinate = coarse index * kFine
+constexpr double kDenseShare = 0.12;               // of the requested faces
 constexpr std::uint32_t kHoles = 12, kFlips = 20, kSlivers = 30;
-constexpr double kNoiseRelative = 0.12;              // vertex noise, times the local edge length
-constexpr double kBaseCoarsening = 1.5;              // plinth and platforms: longer edges
+constexpr double kNoiseRelative = 0.12;  // vertex noise, times the local edge length
+constexpr double kBaseCoarsening = 1.5;  // plinth and platforms: longer edges
 
 std::uint64_t mix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -145,7 +145,8 @@ struct LatticeVertex {
 
 std::uint64_t lattice_key(const LatticeVertex& v) {
   return std::uint64_t{v.part} << 57 | std::uint64_t(static_cast<std::uint32_t>(v.ijk[0])) << 38 |
-         std::uint64_t(static_cast<std::uint32_t>(v.ijk[1])) << 19 | std::uint64_t(static_cast<std::uint32_t>(v.ijk[2]));
+         std::uint64_t(static_cast<std::uint32_t>(v.ijk[1])) << 19 |
+         std::uint64_t(static_cast<std::uint32_t>(v.ijk[2]));
 }
 
 Vec3d cube_point(const Part& part, const std::array<std::int32_t, 3>& ijk) {
@@ -213,7 +214,8 @@ class MeshBuilder {
       // Copies beyond the first of each lattice point on the cube's surface.
       const std::int64_t nx = part.cells[0], ny = part.cells[1], nz = part.cells[2];
       const std::int64_t distinct = (nx + 1) * (ny + 1) * (nz + 1) - (nx - 1) * (ny - 1) * (nz - 1);
-      seam_duplicates += static_cast<std::uint32_t>(static_cast<std::int64_t>(vertices.size() - first_vertex) - distinct);
+      seam_duplicates +=
+          static_cast<std::uint32_t>(static_cast<std::int64_t>(vertices.size() - first_vertex) - distinct);
     }
   }
 
@@ -228,8 +230,8 @@ class MeshBuilder {
 // subdivided 1-to-4 kDenseLevels times with new vertices on the true surface; each coarse face
 // with one edge on the patch is fanned to that edge's new vertices, so the mesh stays conforming.
 struct DensePatch {
-  std::uint32_t faces = 0;          // patch faces after subdivision
-  std::vector<bool> touched_face;   // coarse faces replaced (patch and fans)
+  std::uint32_t faces = 0;         // patch faces after subdivision
+  std::vector<bool> touched_face;  // coarse faces replaced (patch and fans)
 };
 
 DensePatch add_dense_patch(MeshBuilder& mb, const Part& column, std::uint64_t target_coarse_faces) {
@@ -246,11 +248,14 @@ DensePatch add_dense_patch(MeshBuilder& mb, const Part& column, std::uint64_t ta
   const double fraction = static_cast<double>(target_coarse_faces) / static_cast<double>(front.size());
   const double ru = std::min(0.8, std::sqrt(4 * fraction / (0.7 * std::numbers::pi))), rz = 0.7 * ru;
   const auto inside_margin = [&](const LatticeVertex& v) {
-    return v.ijk[0] >= 2 * kFine && v.ijk[0] <= (nx - 2) * kFine && v.ijk[2] >= 2 * kFine && v.ijk[2] <= (nz - 2) * kFine;
+    return v.ijk[0] >= 2 * kFine && v.ijk[0] <= (nx - 2) * kFine && v.ijk[2] >= 2 * kFine &&
+           v.ijk[2] <= (nz - 2) * kFine;
   };
   std::vector<bool> in_patch(F, false);
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces;
-  const auto edge_key = [](std::uint32_t a, std::uint32_t b) { return std::uint64_t{std::min(a, b)} << 32 | std::max(a, b); };
+  const auto edge_key = [](std::uint32_t a, std::uint32_t b) {
+    return std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+  };
   for (std::uint32_t f : front) {
     Vec3d centroid = Vec3d::Zero();
     bool margin = true;
@@ -262,7 +267,8 @@ DensePatch add_dense_patch(MeshBuilder& mb, const Part& column, std::uint64_t ta
     const double u = centroid.x() / ru, w = (centroid.z() - 0.15) / rz;
     in_patch[f] = margin && u * u + w * w <= 1;
     for (int k = 0; k < 3; ++k)
-      edge_faces[edge_key(mb.faces[3 * f + static_cast<std::uint32_t>(k)], mb.faces[3 * f + static_cast<std::uint32_t>((k + 1) % 3)])]
+      edge_faces[edge_key(mb.faces[3 * f + static_cast<std::uint32_t>(k)],
+                          mb.faces[3 * f + static_cast<std::uint32_t>((k + 1) % 3)])]
           .push_back(f);
   }
   const auto patch_edges = [&](std::uint32_t f, std::array<bool, 3>& on) {
@@ -312,7 +318,8 @@ DensePatch add_dense_patch(MeshBuilder& mb, const Part& column, std::uint64_t ta
     current = std::move(next);
   }
   patch.faces = static_cast<std::uint32_t>(current.size() / 3);
-  for (std::size_t t = 0; t < current.size(); t += 3) mb.add_face(current[t], current[t + 1], current[t + 2], 0, kFront);
+  for (std::size_t t = 0; t < current.size(); t += 3)
+    mb.add_face(current[t], current[t + 1], current[t + 2], 0, kFront);
 
   // The chain of dense vertices along a coarse edge a -> b (a and b included).
   const auto chain = [&](std::uint32_t a, std::uint32_t b) {
@@ -405,7 +412,9 @@ struct VertexFaces {
     std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
     for (std::size_t i = 0; i < corners.size(); ++i) faces[cursor[corners[i]]++] = static_cast<std::uint32_t>(i / 3);
   }
-  std::span<const std::uint32_t> of(std::uint32_t v) const { return {faces.data() + offsets[v], faces.data() + offsets[v + 1]}; }
+  std::span<const std::uint32_t> of(std::uint32_t v) const {
+    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
+  }
 };
 
 float fold_zero(float x) { return x == 0.0f ? 0.0f : x; }
@@ -472,11 +481,13 @@ std::vector<View> orbit_views(const SampleOptions& options, const Vec3d& center,
   std::vector<View> views;
   const double deg = std::numbers::pi / 180.0;
   for (std::uint32_t r = 0; r < options.rows; ++r) {
-    const double elevation =
-        options.rows == 1 ? 12.0 * deg : (35.0 - 43.0 * static_cast<double>(r) / static_cast<double>(options.rows - 1)) * deg;
+    const double elevation = options.rows == 1
+                                 ? 12.0 * deg
+                                 : (35.0 - 43.0 * static_cast<double>(r) / static_cast<double>(options.rows - 1)) * deg;
     for (std::uint32_t k = 0; k < options.views_per_row; ++k) {
-      const double azimuth = 2 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(options.views_per_row) -
-                             0.5 * std::numbers::pi;  // view 0 of each row faces the niche (from -y)
+      const double azimuth =
+          2 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(options.views_per_row) -
+          0.5 * std::numbers::pi;  // view 0 of each row faces the niche (from -y)
       const Vec3d eye = center + distance * Vec3d(std::cos(elevation) * std::cos(azimuth),
                                                   std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
       const Vec3d z = (center - eye).normalized();
@@ -553,7 +564,8 @@ SampleScene make_sample_scene(const SampleOptions& options) {
   for (Part& part : parts) {
     part.edge = part.sculpture ? edge : edge * kBaseCoarsening;
     if (part.shape == Shape::kBox) {
-      for (int a = 0; a < 3; ++a) part.cells[static_cast<std::size_t>(a)] = cells(2 * part.axes.col(a).norm(), part.edge, 1);
+      for (int a = 0; a < 3; ++a)
+        part.cells[static_cast<std::size_t>(a)] = cells(2 * part.axes.col(a).norm(), part.edge, 1);
     } else if (part.shape == Shape::kColumn) {
       part.cells = {cells(2.2 * part.size.x(), part.edge, 8), cells(2.2 * part.size.x(), part.edge, 8),
                     cells(part.size.z(), part.edge, 8)};
@@ -598,7 +610,8 @@ SampleScene make_sample_scene(const SampleOptions& options) {
     const std::uint64_t h = mix64(seed_hash ^ keys[v]);
     const double amp = kNoiseRelative * part.edge * (part.sculpture ? 1.0 : 0.5) / static_cast<double>(1u << lv.level);
     const Vec3d noisy = clean + amp * Vec3d(signed_unit(h), signed_unit(mix64(h + 1)), signed_unit(mix64(h + 2)));
-    for (int k = 0; k < 3; ++k) positions[3 * std::size_t{v} + static_cast<std::size_t>(k)] = static_cast<float>(noisy[k]);
+    for (int k = 0; k < 3; ++k)
+      positions[3 * std::size_t{v} + static_cast<std::size_t>(k)] = static_cast<float>(noisy[k]);
     const std::array<std::uint8_t, 3> c = albedo(part.material, clean, seed_hash, mix64(h + 3));
     std::copy(c.begin(), c.end(), rgb.begin() + 3 * std::ptrdiff_t{v});
   }
@@ -612,7 +625,8 @@ SampleScene make_sample_scene(const SampleOptions& options) {
       for (int k = 0; k < 3; ++k) blocked[faces[3 * std::size_t{f} + static_cast<std::size_t>(k)]] = true;
   };
   const auto free_face = [&](std::uint32_t f) {
-    return !blocked[faces[3 * std::size_t{f}]] && !blocked[faces[3 * std::size_t{f} + 1]] && !blocked[faces[3 * std::size_t{f} + 2]];
+    return !blocked[faces[3 * std::size_t{f}]] && !blocked[faces[3 * std::size_t{f} + 1]] &&
+           !blocked[faces[3 * std::size_t{f} + 2]];
   };
   const std::uint32_t F = static_cast<std::uint32_t>(face_part.size());
   for (std::uint32_t f = 0; f < F; ++f)
@@ -663,12 +677,15 @@ SampleScene make_sample_scene(const SampleOptions& options) {
     const std::array<std::uint32_t, 3> mb_bits{std::bit_cast<std::uint32_t>(fold_zero(m[0])),
                                                std::bit_cast<std::uint32_t>(fold_zero(m[1])),
                                                std::bit_cast<std::uint32_t>(fold_zero(m[2]))};
-    const auto hit = std::lower_bound(by_position.begin(), by_position.end(), mb_bits,
-                                      [&](std::uint32_t v, const std::array<std::uint32_t, 3>& bits) { return position_bits(positions, v) < bits; });
+    const auto hit = std::lower_bound(
+        by_position.begin(), by_position.end(), mb_bits,
+        [&](std::uint32_t v, const std::array<std::uint32_t, 3>& bits) { return position_bits(positions, v) < bits; });
     if (hit != by_position.end() && position_bits(positions, *hit) == mb_bits) continue;
     if (std::find(apexes.begin(), apexes.end(), m) != apexes.end()) continue;
-    for (std::uint32_t g : vf.of(a)) for (int c = 0; c < 3; ++c) block_around(faces[3 * std::size_t{g} + static_cast<std::size_t>(c)]);
-    for (std::uint32_t g : vf.of(b)) for (int c = 0; c < 3; ++c) block_around(faces[3 * std::size_t{g} + static_cast<std::size_t>(c)]);
+    for (std::uint32_t g : vf.of(a))
+      for (int c = 0; c < 3; ++c) block_around(faces[3 * std::size_t{g} + static_cast<std::size_t>(c)]);
+    for (std::uint32_t g : vf.of(b))
+      for (int c = 0; c < 3; ++c) block_around(faces[3 * std::size_t{g} + static_cast<std::size_t>(c)]);
     apexes.push_back(m);
     sliver_edges.push_back({a, b});
   }
@@ -680,15 +697,19 @@ SampleScene make_sample_scene(const SampleOptions& options) {
   mesh.faces.reserve(faces.size() + 3 * apexes.size());
   for (std::uint32_t f = 0; f < F; ++f) {
     if (removed[f]) continue;
-    const std::uint32_t a = faces[3 * std::size_t{f}], b = faces[3 * std::size_t{f} + 1], c = faces[3 * std::size_t{f} + 2];
-    if (flipped[f]) mesh.faces.insert(mesh.faces.end(), {a, c, b});
-    else mesh.faces.insert(mesh.faces.end(), {a, b, c});
+    const std::uint32_t a = faces[3 * std::size_t{f}], b = faces[3 * std::size_t{f} + 1],
+                        c = faces[3 * std::size_t{f} + 2];
+    if (flipped[f])
+      mesh.faces.insert(mesh.faces.end(), {a, c, b});
+    else
+      mesh.faces.insert(mesh.faces.end(), {a, b, c});
   }
   for (std::size_t s = 0; s < apexes.size(); ++s) {
     const std::uint32_t m = mesh.vertex_count();
     mesh.positions.insert(mesh.positions.end(), apexes[s].begin(), apexes[s].end());
-    for (std::size_t k = 0; k < 3; ++k) rgb.push_back(static_cast<std::uint8_t>((rgb[3 * std::size_t{sliver_edges[s][0]} + k] +
-                                                                                   rgb[3 * std::size_t{sliver_edges[s][1]} + k]) / 2));
+    for (std::size_t k = 0; k < 3; ++k)
+      rgb.push_back(static_cast<std::uint8_t>(
+          (rgb[3 * std::size_t{sliver_edges[s][0]} + k] + rgb[3 * std::size_t{sliver_edges[s][1]} + k]) / 2));
     mesh.faces.insert(mesh.faces.end(), {sliver_edges[s][0], m, sliver_edges[s][1]});
   }
   scene.vertex_rgb = std::move(rgb);

@@ -24,14 +24,14 @@ struct ViewAlignment {
 };
 
 struct AlignmentReport {
-  std::uint64_t points = 0;             // sparse points with at least one usable observation
-  std::uint64_t observations = 0;       // observations measured
-  std::uint64_t behind_camera = 0;      // observations whose point lies behind its camera (left out)
+  std::uint64_t points = 0;         // sparse points with at least one usable observation
+  std::uint64_t observations = 0;   // observations measured
+  std::uint64_t behind_camera = 0;  // observations whose point lies behind its camera (left out)
   // COLMAP's definition, so the figure compares with what COLMAP reports for its model: the
   // mean over points of each point's mean error over its observations.
   double mean_px = 0;
-  ErrorStats all;                       // over all observations (mean_px there: per observation)
-  std::vector<ViewAlignment> views;     // registered views, in scene order
+  ErrorStats all;                    // over all observations (mean_px there: per observation)
+  std::vector<ViewAlignment> views;  // registered views, in scene order
 };
 
 // Projects each sparse point through the camera its observations were measured with

@@ -24,10 +24,10 @@ void set_depth_rows(Eigen::Matrix4d& p, double z_near, double z_far) {
 
 Eigen::Matrix4d projection_matrix_eq3(double f, double pp_x, double pp_y, double width, double height, double z_near,
                                       double z_far) {
-  const double aspect = width / height;                   // eq. 4
+  const double aspect = width / height;                    // eq. 4
   const double alpha_x = aspect > 1 ? 1.0 : 1.0 / aspect;  // eq. 5
   const double alpha_y = aspect > 1 ? aspect : 1.0;        // eq. 6
-  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();              // eq. 3
+  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();             // eq. 3
   p(0, 0) = 2.0 * f * alpha_x;
   p(0, 2) = 2.0 * (pp_x - 0.5);
   p(1, 1) = 2.0 * f * alpha_y;
@@ -60,7 +60,8 @@ std::optional<DepthRange> fit_depth_range(const ViewCamera& camera, std::span<co
   for (const FaceId f : subset) {
     for (std::uint32_t c = 0; c < 3; ++c) {
       const std::uint32_t v = faces[3 * std::size_t{f} + c];
-      const Vec3d p(positions[3 * std::size_t{v}], positions[3 * std::size_t{v} + 1], positions[3 * std::size_t{v} + 2]);
+      const Vec3d p(positions[3 * std::size_t{v}], positions[3 * std::size_t{v} + 1],
+                    positions[3 * std::size_t{v} + 2]);
       const double z = camera.camera_from_world(p).z();
       if (z <= 0) continue;
       lo = std::min(lo, z);

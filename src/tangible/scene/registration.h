@@ -20,8 +20,8 @@ Eigen::Matrix4d modelview_matrix(const ViewCamera& camera);
 // image side), the principal point (pp_x, pp_y) as fractions of the image, and the image size.
 // aspect = W / H; alpha_x = 1 and alpha_y = aspect when aspect > 1, else 1 / aspect and 1.
 // Clip w = z_camera; z_near maps to NDC z = -1 and z_far to +1. NDC y points DOWN the image.
-Eigen::Matrix4d projection_matrix_eq3(double f, double pp_x, double pp_y, double width, double height,
-                                      double z_near, double z_far);
+Eigen::Matrix4d projection_matrix_eq3(double f, double pp_x, double pp_y, double width, double height, double z_near,
+                                      double z_far);
 
 // The same matrix from pixel intrinsics (the pinhole part): row 0 = (2 fx / W, 0, 2 cx / W - 1, 0),
 // row 1 = (0, 2 fy / H, 2 cy / H - 1, 0). It equals eq. 3 for MVE's calibration and also covers

@@ -28,8 +28,10 @@ Expected<Scene> load_scene(const std::string& folder, const SceneLoadOptions& op
   std::string model_folder;
   const std::optional<SceneFormat> format = detect_scene_format(folder, &model_folder);
   if (!format)
-    return Error{folder, {}, "not a scene folder: expected an MVE scene (with views/) or a COLMAP model "
-                             "(with cameras.txt or cameras.bin)"};
+    return Error{folder,
+                 {},
+                 "not a scene folder: expected an MVE scene (with views/) or a COLMAP model "
+                 "(with cameras.txt or cameras.bin)"};
   return *format == SceneFormat::kMve ? load_mve_scene(folder, options) : load_colmap_scene(model_folder, options);
 }
 

@@ -58,7 +58,8 @@ HapticModel submodel_of_faces(const HapticModel& model, std::span<const FaceId> 
   CleanResult cleaned = clean_mesh(sub, options.clean);
   if (full_face_of != nullptr) {
     full_face_of->resize(cleaned.old_face_from_new.size());
-    for (std::size_t i = 0; i < cleaned.old_face_from_new.size(); ++i) (*full_face_of)[i] = faces[cleaned.old_face_from_new[i]];
+    for (std::size_t i = 0; i < cleaned.old_face_from_new.size(); ++i)
+      (*full_face_of)[i] = faces[cleaned.old_face_from_new[i]];
   }
   const CleanReport report = cleaned.report;
   out = preprocess(cleaned.mesh, options);
@@ -172,7 +173,8 @@ Expected<SceneSession> SceneSession::open(Scene scene, const SceneSessionOptions
 Expected<ViewState> SceneSession::select_view(std::uint32_t view_index, double zoom,
                                               std::optional<Eigen::Vector2d> zoom_pixel) {
   if (view_index >= scene_.views.size()) {
-    return Error{scene_.folder, {},
+    return Error{scene_.folder,
+                 {},
                  "no view with index " + std::to_string(view_index) + " (the scene has " +
                      std::to_string(scene_.views.size()) + ")"};
   }

@@ -25,7 +25,7 @@ namespace tangible {
 // Which part of the mesh the device touches in a view. kView: only the faces seen in the view
 // (Sec. 3.1, Fig. 9b: "only the part of the mesh seen in the view is haptically rendered").
 enum class HapticsExtent : std::uint8_t { kFull, kView };
-const char* to_string(HapticsExtent extent);                      // "full", "view"
+const char* to_string(HapticsExtent extent);                               // "full", "view"
 std::optional<HapticsExtent> parse_haptics_extent(std::string_view text);  // the same names
 
 // The WorkspaceMap's device -> world map as the servo loop's DeviceMapping. With R =

@@ -12,7 +12,8 @@ Expected<ViewSetup> setup_view(const View& view, std::span<const float> position
   s.camera = ViewCamera(view.camera.pinhole(), view.camera_R_world, view.camera_t_world);
   s.faces = faces_in_frustum(positions, faces, view_frustum(s.camera, min_depth), &s.stats);
   const std::optional<DepthRange> depth = fit_depth_range(s.camera, positions, faces, s.faces);
-  if (s.faces.empty() || !depth) return make_error(where + ": no part of the mesh is in front of the camera in the image");
+  if (s.faces.empty() || !depth)
+    return make_error(where + ": no part of the mesh is in front of the camera in the image");
   s.depth = *depth;
   s.modelview = modelview_matrix(s.camera);
   s.projection = opengl_projection_matrix(s.camera.intrinsics(), s.depth.z_near, s.depth.z_far);

@@ -14,12 +14,8 @@ Frustum view_frustum(const ViewCamera& camera, double z_near, double z_far) {
   // Camera-space planes through the centre: u >= 0, u <= W, v >= 0, v <= H with
   // u = fx x / z + cx, multiplied by z > 0.
   Eigen::Vector4d local[6] = {
-      {k.fx, 0, k.cx, 0},
-      {-k.fx, 0, w - k.cx, 0},
-      {0, k.fy, k.cy, 0},
-      {0, -k.fy, h - k.cy, 0},
-      {0, 0, 1, -z_near},
-      {0, 0, -1, z_far},
+      {k.fx, 0, k.cx, 0},      {-k.fx, 0, w - k.cx, 0}, {0, k.fy, k.cy, 0},
+      {0, -k.fy, h - k.cy, 0}, {0, 0, 1, -z_near},      {0, 0, -1, z_far},
   };
   Frustum out;
   out.count = std::isfinite(z_far) ? 6u : 5u;
@@ -76,15 +72,17 @@ std::vector<FaceId> faces_in_frustum(std::span<const float> positions, std::span
   // Which planes each vertex is outside of, once per vertex.
   const std::size_t vertex_count = positions.size() / 3;
   std::vector<std::uint8_t> outcode(vertex_count);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_count, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      const Vec3d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
-      std::uint8_t code = 0;
-      for (std::uint32_t i = 0; i < frustum.count; ++i)
-        if (frustum.planes[i].head<3>().dot(p) + frustum.planes[i].w() < 0) code |= static_cast<std::uint8_t>(1u << i);
-      outcode[v] = code;
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_count, 1 << 14),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                        const Vec3d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+                        std::uint8_t code = 0;
+                        for (std::uint32_t i = 0; i < frustum.count; ++i)
+                          if (frustum.planes[i].head<3>().dot(p) + frustum.planes[i].w() < 0)
+                            code |= static_cast<std::uint8_t>(1u << i);
+                        outcode[v] = code;
+                      }
+                    });
   // Per face: a vertex inside takes it, a plane all three are outside of drops it, the rest are
   // clipped exactly. Blocks of faces in order, so the ids come out sorted.
   const std::size_t face_count = faces.size() / 3;
@@ -109,7 +107,8 @@ std::vector<FaceId> faces_in_frustum(std::span<const float> positions, std::span
         ++st.faces_rejected;
       } else {
         ++st.faces_tested;
-        if (triangle_intersects_frustum(frustum, vertex(i0), vertex(i1), vertex(i2))) out.push_back(static_cast<FaceId>(f));
+        if (triangle_intersects_frustum(frustum, vertex(i0), vertex(i1), vertex(i2)))
+          out.push_back(static_cast<FaceId>(f));
       }
     }
   });

@@ -30,8 +30,7 @@ struct Frustum {
 
 // The view's frustum: the four planes through the camera centre and the borders of the
 // undistorted image [0, W] x [0, H], the near plane z = z_near and, when finite, z = z_far.
-Frustum view_frustum(const ViewCamera& camera, double z_near,
-                     double z_far = std::numeric_limits<double>::infinity());
+Frustum view_frustum(const ViewCamera& camera, double z_near, double z_far = std::numeric_limits<double>::infinity());
 
 // Exact test: the closed triangle and the frustum share a point (the triangle is clipped by
 // each plane in turn, Sutherland-Hodgman; empty means outside).

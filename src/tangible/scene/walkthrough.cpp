@@ -12,7 +12,8 @@ Expected<WalkthroughOptions> parse_rows_option(const std::string& text) {
   WalkthroughOptions out;
   if (text.find_first_of(",;") == std::string::npos) {
     if (!io_detail::parse_number(text, out.rows) || out.rows == 0)
-      return make_error("--rows " + io_detail::quoted(text) + ": expected a number of rows (1 or more) or view ids "
+      return make_error("--rows " + io_detail::quoted(text) +
+                        ": expected a number of rows (1 or more) or view ids "
                         "per row like '0,1,2;3,4,5'");
     return out;
   }
@@ -166,7 +167,8 @@ Walkthrough Walkthrough::build(const Scene& scene, const WalkthroughOptions& opt
       label[i] = rest;
       const std::uint32_t id = scene.views[w.order_[i]].id;
       for (std::uint32_t r = 0; r < rest && label[i] == rest; ++r)
-        if (std::find(options.explicit_rows[r].begin(), options.explicit_rows[r].end(), id) != options.explicit_rows[r].end())
+        if (std::find(options.explicit_rows[r].begin(), options.explicit_rows[r].end(), id) !=
+            options.explicit_rows[r].end())
           label[i] = r;
     }
   } else {

@@ -80,7 +80,8 @@ Eigen::Matrix4d WorkspaceMap::world_T_device() const {
   const Eigen::Matrix3d d = Eigen::Vector3d(1, -1, -1).asDiagonal();
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   m.topLeftCorner<3, 3>() = world_units_per_mm_ * rt * d;
-  m.topRightCorner<3, 1>() = rt * (center_camera_ - world_units_per_mm_ * flip(box_.center_mm) - camera_.camera_t_world());
+  m.topRightCorner<3, 1>() =
+      rt * (center_camera_ - world_units_per_mm_ * flip(box_.center_mm) - camera_.camera_t_world());
   return m;
 }
 

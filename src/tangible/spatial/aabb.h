@@ -13,8 +13,8 @@ namespace tangible {
 // [t0, t1] is the part inside (t0 == t1 when it only touches); false when it misses. An axis
 // with d == 0 keeps the segment only if p0 lies within that slab. Computed in double so the
 // grid walk agrees with the cells' double-precision bounds.
-inline bool clip_segment_to_box(const Vec3d& p0, const Vec3d& d, const Vec3d& lo, const Vec3d& hi,
-                                double& t0, double& t1) noexcept {
+inline bool clip_segment_to_box(const Vec3d& p0, const Vec3d& d, const Vec3d& lo, const Vec3d& hi, double& t0,
+                                double& t1) noexcept {
   for (int axis = 0; axis < 3; ++axis) {
     if (d[axis] == 0.0) {
       if (p0[axis] < lo[axis] || p0[axis] > hi[axis]) return false;
@@ -60,8 +60,7 @@ struct Aabb {
     const Vec3d a = p0.cast<double>();
     double u0 = 0.0;
     double u1 = 1.0;
-    if (!clip_segment_to_box(a, p1.cast<double>() - a, min.cast<double>(), max.cast<double>(), u0, u1))
-      return false;
+    if (!clip_segment_to_box(a, p1.cast<double>() - a, min.cast<double>(), max.cast<double>(), u0, u1)) return false;
     t0 = static_cast<float>(u0);
     t1 = static_cast<float>(u1);
     return true;

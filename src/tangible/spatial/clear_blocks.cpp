@@ -31,7 +31,8 @@ ClearBlocks::ClearBlocks(const UniformGrid& grid, std::uint32_t max_blocks_per_a
   for (const GridSlot& s : a.slots) {
     if (s.key == kEmptyCellKey) continue;
     const std::uint64_t x = s.key % a.dims[0], y = (s.key / a.dims[0]) % a.dims[1], z = s.key / plane;
-    const std::uint64_t i = (x >> block_shift_) + dims_[0] * ((y >> block_shift_) + std::uint64_t{dims_[1]} * (z >> block_shift_));
+    const std::uint64_t i =
+        (x >> block_shift_) + dims_[0] * ((y >> block_shift_) + std::uint64_t{dims_[1]} * (z >> block_shift_));
     if (i < blocks) bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
   }
 }
@@ -49,7 +50,7 @@ bool ClearBlocks::segment_is_clear(const Vec3f& from, const Vec3f& to) const noe
   for (int i = 0; i < 3; ++i) {
     const double a = std::min(from[i], to[i]) - margin_, b = std::max(from[i], to[i]) + margin_;
     const double first = std::floor((a - origin_[i]) / block_size_), last = std::floor((b - origin_[i]) / block_size_);
-    if (!(first <= last)) return false;  // NaN: no claim
+    if (!(first <= last)) return false;                                   // NaN: no claim
     if (last < 0 || first >= static_cast<double>(dims_[i])) return true;  // outside the grid on this axis
     lo[i] = static_cast<std::int64_t>(std::max(first, 0.0));
     hi[i] = static_cast<std::int64_t>(std::min(last, static_cast<double>(dims_[i] - 1)));
@@ -59,7 +60,8 @@ bool ClearBlocks::segment_is_clear(const Vec3f& from, const Vec3f& to) const noe
   for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
     for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
       for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
-        if (occupied(static_cast<std::uint64_t>(x), static_cast<std::uint64_t>(y), static_cast<std::uint64_t>(z))) return false;
+        if (occupied(static_cast<std::uint64_t>(x), static_cast<std::uint64_t>(y), static_cast<std::uint64_t>(z)))
+          return false;
   return true;
 }
 

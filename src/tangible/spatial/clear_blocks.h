@@ -49,7 +49,7 @@ class ClearBlocks {
   }
   std::vector<std::uint64_t> bits_;
   std::array<std::uint32_t, 3> dims_{};  // blocks per axis
-  std::uint32_t block_shift_ = 0;  // log2 of the top cells per block edge
+  std::uint32_t block_shift_ = 0;        // log2 of the top cells per block edge
   std::array<double, 3> origin_{};
   double block_size_ = 0;
   double margin_ = 0;

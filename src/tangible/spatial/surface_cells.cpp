@@ -114,8 +114,8 @@ SurfaceCells::SurfaceCells(std::span<const float> positions, std::span<const std
   // coordinate (a floor, a plinth's base) then lies in the middle of a layer of cubes, and a
   // point a rounding error either side of it finds the sheet's cube.
   double size = cell_size;
-  while ((hi[0] - lo[0]) / size >= kMaxSurfaceCubesPerAxis - 3 || (hi[1] - lo[1]) / size >= kMaxSurfaceCubesPerAxis - 3 ||
-         (hi[2] - lo[2]) / size >= kMaxSurfaceCubesPerAxis - 3)
+  while ((hi[0] - lo[0]) / size >= kMaxSurfaceCubesPerAxis - 3 ||
+         (hi[1] - lo[1]) / size >= kMaxSurfaceCubesPerAxis - 3 || (hi[2] - lo[2]) / size >= kMaxSurfaceCubesPerAxis - 3)
     size *= 2;
   Arrays a;
   a.asked_cell_size = cell_size;

@@ -39,8 +39,8 @@ class SurfaceCells {
   struct Arrays {
     std::span<const SurfaceCellSlot> slots;  // empty, or a power of two with free slots left
     std::array<double, 3> origin{};
-    float cell_size = 0;        // the cubes' edge (asked_cell_size, doubled where the box needed it)
-    float asked_cell_size = 0;  // what the build was asked for: a detector compares its own wish with it
+    float cell_size = 0;                  // the cubes' edge (asked_cell_size, doubled where the box needed it)
+    float asked_cell_size = 0;            // what the build was asked for: a detector compares its own wish with it
     std::array<std::uint32_t, 3> dims{};  // each below kMaxSurfaceCubesPerAxis
     std::uint64_t cubes = 0;              // slots in use
 

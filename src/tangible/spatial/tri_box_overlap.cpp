@@ -43,7 +43,9 @@ bool TriangleBoxTest::overlaps(const Vec3d& box_min, const Vec3d& box_max) const
   if ((tri_min_.array() >= box_min.array()).all() && (tri_max_.array() <= box_max.array()).all()) return true;
   // So does one with a corner in the box, also decided exactly (a corner on a face of the box
   // must not be lost to rounding in the axis tests below).
-  const auto inside = [&](const Vec3d& p) { return (p.array() >= box_min.array()).all() && (p.array() <= box_max.array()).all(); };
+  const auto inside = [&](const Vec3d& p) {
+    return (p.array() >= box_min.array()).all() && (p.array() <= box_max.array()).all();
+  };
   if (inside(origin_) || inside(b_) || inside(c_)) return true;
   const Vec3d centre = 0.5 * (box_min + box_max) - origin_;
   const Vec3d half = 0.5 * (box_max - box_min);

@@ -99,7 +99,6 @@ double min_cell_size(const Aabb& box) {
   return extent / static_cast<double>(kMaxCellsPerAxis - 2);
 }
 
-
 // The boundaries of one level's lattice (grid_boundary with `level`) and the index range the
 // faces are limited to: the whole grid for the top level, one top cell for its sub-cells.
 // boundary() is grid_boundary(origin, cell_size, level, k), with the leaf size computed once.
@@ -127,7 +126,8 @@ void cell_range(const Lattice& lattice, int axis, double lo, double hi, std::uin
   const std::uint64_t top = lattice.last[axis];
   const auto guess = [&](double x) {
     const double u = std::floor((x - lattice.boundary(axis, 0)) * lattice.inv_size);
-    return u <= static_cast<double>(bottom) ? bottom : (u >= static_cast<double>(top) ? top : static_cast<std::uint64_t>(u));
+    return u <= static_cast<double>(bottom) ? bottom
+                                            : (u >= static_cast<double>(top) ? top : static_cast<std::uint64_t>(u));
   };
   first = guess(lo);
   while (first > bottom && lattice.boundary(axis, first) >= lo) --first;
@@ -239,7 +239,8 @@ struct CellBlock {
       if (dx > 1 || dy > 1 || dz > 1) return 0;
       mask |= std::uint64_t{1} << (dx + 2 * dy + 4 * dz);
     }
-    return mask << kFaceCellMaskShift | (lo[0] + std::uint64_t{layout.dims[0]} * (lo[1] + std::uint64_t{layout.dims[1]} * lo[2]));
+    return mask << kFaceCellMaskShift |
+           (lo[0] + std::uint64_t{layout.dims[0]} * (lo[1] + std::uint64_t{layout.dims[1]} * lo[2]));
   }
 };
 
@@ -302,19 +303,21 @@ constexpr std::size_t kMergeWindow = 4;
 std::uint64_t candidate_cells(const Layout& layout, const MeshView& mesh, std::uint64_t limit) {
   const double inv = 1.0 / static_cast<double>(layout.cell_size);
   std::atomic<std::uint64_t> total{0};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count(), 16384), [&](const tbb::blocked_range<std::size_t>& r) {
-    if (total.load(std::memory_order_relaxed) > limit) return;
-    double local = 0;
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const Vec3f a = mesh.vertex(mesh.faces[3 * f]), b = mesh.vertex(mesh.faces[3 * f + 1]),
-                  c = mesh.vertex(mesh.faces[3 * f + 2]);
-      const Vec3f lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
-      double cells = 1;
-      for (int axis = 0; axis < 3; ++axis) cells *= std::floor(double(hi[axis] - lo[axis]) * inv) + 2.0;
-      local += cells;
-    }
-    total.fetch_add(static_cast<std::uint64_t>(std::min(local, 1e18)), std::memory_order_relaxed);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count(), 16384),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      if (total.load(std::memory_order_relaxed) > limit) return;
+                      double local = 0;
+                      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+                        const Vec3f a = mesh.vertex(mesh.faces[3 * f]), b = mesh.vertex(mesh.faces[3 * f + 1]),
+                                    c = mesh.vertex(mesh.faces[3 * f + 2]);
+                        const Vec3f lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+                        double cells = 1;
+                        for (int axis = 0; axis < 3; ++axis)
+                          cells *= std::floor(double(hi[axis] - lo[axis]) * inv) + 2.0;
+                        local += cells;
+                      }
+                      total.fetch_add(static_cast<std::uint64_t>(std::min(local, 1e18)), std::memory_order_relaxed);
+                    });
   return total.load();
 }
 
@@ -354,37 +357,38 @@ CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t
       }
     }
   };
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
-    // Consecutive faces mostly lie in the same few cells: a key already pending adds to its
-    // count, so most pairs cost no atomic operation on the table.
-    std::uint64_t pending[kProbeBatch];
-    std::uint32_t pending_count[kProbeBatch];
-    std::size_t n = 0;
-    const auto flush = [&] {
-      for (std::size_t i = 0; i < n; ++i) __builtin_prefetch(&slots[CellCounts::home(pending[i], capacity)], 1);
-      for (std::size_t i = 0; i < n; ++i) insert(pending[i], pending_count[i]);
-      n = 0;
-    };
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      if (overflow.load(std::memory_order_relaxed)) return;
-      CellBlock block;
-      for_each_cell_of_face(lattice, mesh, f, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-        if (coded) block.add(x, y, z);
-        const std::uint64_t key = layout.key(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
-                                             static_cast<std::uint32_t>(z));
-        for (std::size_t i = n, end = n > kMergeWindow ? n - kMergeWindow : 0; i-- > end;)
-          if (pending[i] == key) {
-            ++pending_count[i];
-            return;
-          }
-        if (n == kProbeBatch) flush();
-        pending[n] = key;
-        pending_count[n++] = 1;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
+        // Consecutive faces mostly lie in the same few cells: a key already pending adds to its
+        // count, so most pairs cost no atomic operation on the table.
+        std::uint64_t pending[kProbeBatch];
+        std::uint32_t pending_count[kProbeBatch];
+        std::size_t n = 0;
+        const auto flush = [&] {
+          for (std::size_t i = 0; i < n; ++i) __builtin_prefetch(&slots[CellCounts::home(pending[i], capacity)], 1);
+          for (std::size_t i = 0; i < n; ++i) insert(pending[i], pending_count[i]);
+          n = 0;
+        };
+        for (std::size_t f = r.begin(); f != r.end(); ++f) {
+          if (overflow.load(std::memory_order_relaxed)) return;
+          CellBlock block;
+          for_each_cell_of_face(lattice, mesh, f, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+            if (coded) block.add(x, y, z);
+            const std::uint64_t key =
+                layout.key(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z));
+            for (std::size_t i = n, end = n > kMergeWindow ? n - kMergeWindow : 0; i-- > end;)
+              if (pending[i] == key) {
+                ++pending_count[i];
+                return;
+              }
+            if (n == kProbeBatch) flush();
+            pending[n] = key;
+            pending_count[n++] = 1;
+          });
+          if (coded) face_cells[f] = block.code(layout);
+        }
+        flush();
       });
-      if (coded) face_cells[f] = block.code(layout);
-    }
-    flush();
-  });
   out.overflow = overflow.load();
   if (out.overflow) return out;
 
@@ -401,7 +405,9 @@ CellCounts count_cells(const Layout& layout, const MeshView& mesh, std::uint64_t
         }
         return s;
       },
-      [](Sums x, const Sums& y) { return Sums{std::max(x.max_count, y.max_count), x.pairs + y.pairs}; });
+      [](Sums x, const Sums& y) {
+        return Sums{std::max(x.max_count, y.max_count), x.pairs + y.pairs};
+      });
   out.max_count = sums.max_count;
   out.pairs = sums.pairs;
   out.cells = occupied.load();
@@ -434,7 +440,8 @@ std::uint32_t max_faces_on_a_vertex(const MeshView& mesh, std::span<const std::u
         for (std::size_t h = r.begin(); h != r.end(); ++h) {
           corners.clear();
           for (const std::uint32_t f : faces.subspan(begins[heavy[h]], counts[heavy[h]]))
-            corners.insert(corners.end(), mesh.faces.begin() + 3 * std::size_t{f}, mesh.faces.begin() + 3 * std::size_t{f} + 3);
+            corners.insert(corners.end(), mesh.faces.begin() + 3 * std::size_t{f},
+                           mesh.faces.begin() + 3 * std::size_t{f} + 3);
           std::sort(corners.begin(), corners.end());
           for (std::size_t i = 0; i < corners.size();) {
             std::size_t j = i + 1;
@@ -463,7 +470,6 @@ double total_area(const MeshView& mesh) {
       [](double x, double y) { return x + y; });
 }
 
-
 // The median area of (up to 2^18 evenly spaced) faces with positive area; 0 when none has any.
 double median_face_area(const MeshView& mesh) {
   const std::size_t face_count = mesh.face_count();
@@ -486,11 +492,11 @@ double median_face_area(const MeshView& mesh) {
 // The top level (step 2): slots, and each cell's sorted faces in a temporary cell_faces.
 struct TopLevel {
   std::vector<GridSlot> slots;
-  std::vector<std::uint32_t> faces;        // cell_faces of the top cells, in key order
-  std::vector<std::uint64_t> keys;         // the cells in key order
-  std::vector<std::uint32_t> counts;       // faces of each cell
-  std::vector<std::uint64_t> begins;       // its first entry in `faces`
-  std::vector<std::uint64_t> slot_index;   // its slot
+  std::vector<std::uint32_t> faces;       // cell_faces of the top cells, in key order
+  std::vector<std::uint64_t> keys;        // the cells in key order
+  std::vector<std::uint32_t> counts;      // faces of each cell
+  std::vector<std::uint64_t> begins;      // its first entry in `faces`
+  std::vector<std::uint64_t> slot_index;  // its slot
   std::uint32_t max_count = 0;
 };
 
@@ -503,7 +509,8 @@ TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts cou
       if (slot.key != kEmptyCellKey) cells.push_back(slot);
     // The counting table goes before the slots are allocated; the face codes stay for the fill.
     std::vector<CountSlot>().swap(counts.slots);
-    tbb::parallel_sort(cells.begin(), cells.end(), [](const CountSlot& x, const CountSlot& y) { return x.key < y.key; });
+    tbb::parallel_sort(cells.begin(), cells.end(),
+                       [](const CountSlot& x, const CountSlot& y) { return x.key < y.key; });
     top.keys.resize(cells.size());
     top.counts.resize(cells.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size()), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -537,46 +544,51 @@ TopLevel assemble_top(const Layout& layout, const MeshView& mesh, CellCounts cou
   // Fill: the slot's count serves as the fill cursor, begin holds the cell's first entry
   // (32-bit, as cell_faces offsets are); assemble() sets both for good.
   GridSlot* slots = top.slots.data();
-  for (std::size_t i = 0; i < top.keys.size(); ++i) slots[top.slot_index[i]].begin = static_cast<std::uint32_t>(top.begins[i]);
+  for (std::size_t i = 0; i < top.keys.size(); ++i)
+    slots[top.slot_index[i]].begin = static_cast<std::uint32_t>(top.begins[i]);
   std::uint32_t* cell_faces = top.faces.data();
   const Lattice lattice = top_lattice(layout);
   const std::uint64_t* face_cells = counts.face_cells.get();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::uint64_t pending_key[kProbeBatch];
-    std::uint32_t pending_face[kProbeBatch];
-    std::size_t n = 0;
-    const auto flush = [&] {
-      for (std::size_t i = 0; i < n; ++i) __builtin_prefetch(&slots[grid_cell_hash(pending_key[i]) & mask], 1);
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::uint64_t key = pending_key[i];
-        std::uint64_t h = grid_cell_hash(key) & mask;
-        while (slots[h].key != key) h = (h + 1) & mask;
-        const std::uint32_t k = std::atomic_ref<std::uint32_t>(slots[h].count).fetch_add(1, std::memory_order_relaxed);
-        cell_faces[std::uint64_t{slots[h].begin} + k] = pending_face[i];
-      }
-      n = 0;
-    };
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const auto put = [&](std::uint64_t key) {
-        if (n == kProbeBatch) flush();
-        pending_key[n] = key;
-        pending_face[n++] = static_cast<std::uint32_t>(f);
-      };
-      const std::uint64_t code = face_cells ? face_cells[f] : 0;
-      if (code != 0)
-        for_each_cell_of_code(layout, code, put);
-      else
-        for_each_cell_of_face(layout, lattice, mesh, f, put);
-    }
-    flush();
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::uint64_t pending_key[kProbeBatch];
+                      std::uint32_t pending_face[kProbeBatch];
+                      std::size_t n = 0;
+                      const auto flush = [&] {
+                        for (std::size_t i = 0; i < n; ++i)
+                          __builtin_prefetch(&slots[grid_cell_hash(pending_key[i]) & mask], 1);
+                        for (std::size_t i = 0; i < n; ++i) {
+                          const std::uint64_t key = pending_key[i];
+                          std::uint64_t h = grid_cell_hash(key) & mask;
+                          while (slots[h].key != key) h = (h + 1) & mask;
+                          const std::uint32_t k =
+                              std::atomic_ref<std::uint32_t>(slots[h].count).fetch_add(1, std::memory_order_relaxed);
+                          cell_faces[std::uint64_t{slots[h].begin} + k] = pending_face[i];
+                        }
+                        n = 0;
+                      };
+                      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+                        const auto put = [&](std::uint64_t key) {
+                          if (n == kProbeBatch) flush();
+                          pending_key[n] = key;
+                          pending_face[n++] = static_cast<std::uint32_t>(f);
+                        };
+                        const std::uint64_t code = face_cells ? face_cells[f] : 0;
+                        if (code != 0)
+                          for_each_cell_of_code(layout, code, put);
+                        else
+                          for_each_cell_of_face(layout, lattice, mesh, f, put);
+                      }
+                      flush();
+                    });
   const std::uint64_t* begins = top.begins.data();
   counts = CellCounts{};
   // Threads wrote each cell's faces in any order: sort them, so the result is deterministic.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      std::sort(cell_faces + begins[i], cell_faces + begins[i] + top.counts[i]);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, top.keys.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        std::sort(cell_faces + begins[i], cell_faces + begins[i] + top.counts[i]);
+                    });
   return top;
 }
 
@@ -607,15 +619,14 @@ Refinement refine_cell(const Layout& layout, const MeshView& mesh, std::uint64_t
     counts.assign(r * r * r, 0);
     pairs.clear();
     for (const std::uint32_t f : cell_faces) {
-      for_each_cell_of_triangle(lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(),
-                                mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
-                                mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(),
-                                [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-                                  const auto s = static_cast<std::uint32_t>(
-                                      (x - lattice.first[0]) + r * ((y - lattice.first[1]) + r * (z - lattice.first[2])));
-                                  ++counts[s];
-                                  pairs.emplace_back(s, f);
-                                });
+      for_each_cell_of_triangle(
+          lattice, mesh.vertex(mesh.faces[3 * f]).cast<double>(), mesh.vertex(mesh.faces[3 * f + 1]).cast<double>(),
+          mesh.vertex(mesh.faces[3 * f + 2]).cast<double>(), [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+            const auto s = static_cast<std::uint32_t>((x - lattice.first[0]) +
+                                                      r * ((y - lattice.first[1]) + r * (z - lattice.first[2])));
+            ++counts[s];
+            pairs.emplace_back(s, f);
+          });
     }
     const std::uint32_t max_count = *std::max_element(counts.begin(), counts.end());
     if (max_count >= best.max_count) break;  // no progress: coincident or fanned faces
@@ -648,8 +659,7 @@ struct BuildStats {
 };
 
 // Steps 3 and 4.
-UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, std::uint32_t bound,
-                     BuildStats& stats) {
+UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, std::uint32_t bound, BuildStats& stats) {
   std::vector<std::size_t> heavy;
   for (std::size_t i = 0; i < top.keys.size(); ++i)
     if (top.counts[i] > bound) heavy.push_back(i);
@@ -661,9 +671,9 @@ UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, s
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, heavy.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t h = r.begin(); h != r.end(); ++h) {
       const std::size_t i = heavy[h];
-      refined[h] = refine_cell(layout, mesh, top.keys[i],
-                               std::span<const std::uint32_t>(top.faces).subspan(top.begins[i], top.counts[i]), bound,
-                               stop_at);
+      refined[h] =
+          refine_cell(layout, mesh, top.keys[i],
+                      std::span<const std::uint32_t>(top.faces).subspan(top.begins[i], top.counts[i]), bound, stop_at);
     }
   });
 
@@ -745,7 +755,8 @@ UniformGrid assemble(const Layout& layout, const MeshView& mesh, TopLevel top, s
   arrays.max_faces_per_cell = max_count;
   arrays.nonempty_cells = static_cast<std::uint32_t>(n);
   arrays.refined_cells = refined_cells;
-  arrays.leaf_cells = static_cast<std::uint32_t>(std::min<std::uint64_t>(leaves, std::numeric_limits<std::uint32_t>::max()));
+  arrays.leaf_cells =
+      static_cast<std::uint32_t>(std::min<std::uint64_t>(leaves, std::numeric_limits<std::uint32_t>::max()));
   arrays.max_level = max_level;
   return UniformGrid(arrays, std::move(storage));
 }
@@ -771,7 +782,6 @@ bool UniformGrid::cell_of(const Vec3f& p, CellCoord& out) const noexcept {
   return true;
 }
 
-
 bool UniformGrid::leaf_of(const Vec3f& p, GridLeaf& out) const noexcept {
   CellCoord c;
   if (!cell_of(p, c)) return false;
@@ -786,7 +796,9 @@ bool UniformGrid::leaf_of(const Vec3f& p, GridLeaf& out) const noexcept {
     const std::uint64_t last = first + r - 1;
     const double u = std::floor((x - grid_boundary(a_.origin[axis], a_.cell_size, 0)) /
                                 std::ldexp(static_cast<double>(a_.cell_size), -static_cast<int>(out.level)));
-    std::uint64_t k = u <= static_cast<double>(first) ? first : (u >= static_cast<double>(last) ? last : static_cast<std::uint64_t>(u));
+    std::uint64_t k = u <= static_cast<double>(first)
+                          ? first
+                          : (u >= static_cast<double>(last) ? last : static_cast<std::uint64_t>(u));
     while (k > first && x < grid_boundary(a_.origin[axis], a_.cell_size, out.level, k)) --k;
     while (k < last && x >= grid_boundary(a_.origin[axis], a_.cell_size, out.level, k + 1)) ++k;
     sub[axis] = static_cast<std::uint32_t>(k - first);
@@ -861,7 +873,10 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
         }
         return b;
       },
-      [](Aabb x, const Aabb& y) { x.extend(y); return x; });
+      [](Aabb x, const Aabb& y) {
+        x.extend(y);
+        return x;
+      });
 
   const std::uint32_t bound = std::max<std::uint32_t>(1, options.max_faces_per_cell);
   const double floor_size = min_cell_size(box);
@@ -913,8 +928,8 @@ UniformGrid build_uniform_grid(std::span<const float> positions, std::span<const
     previous_mean = mean;
     ++rescales;
     const double next =
-        std::clamp(layout.cell_size * std::pow(aim / mean, 1.0 / exponent), std::max(floor_size, layout.cell_size / 8.0),
-                   std::min(ceiling_size, layout.cell_size * 8.0));
+        std::clamp(layout.cell_size * std::pow(aim / mean, 1.0 / exponent),
+                   std::max(floor_size, layout.cell_size / 8.0), std::min(ceiling_size, layout.cell_size * 8.0));
     if (next == layout.cell_size) break;
     size = next;
   }

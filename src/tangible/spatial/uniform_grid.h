@@ -74,30 +74,29 @@ struct GridLeaf {
 };
 
 // The grid's arrays, once: X(name, element type) (core/array_list.h).
-#define TANGIBLE_UNIFORM_GRID_ARRAYS(X)                                                 \
-  X(slots, GridSlot)              /* power-of-two capacity, load factor <= 0.5 */        \
-  X(cell_faces, std::uint32_t)    /* face ids of each leaf, increasing within a leaf */  \
-  X(sub_offsets, std::uint32_t)   /* r^3 + 1 offsets into cell_faces per refined cell */
+#define TANGIBLE_UNIFORM_GRID_ARRAYS(X)                                               \
+  X(slots, GridSlot)            /* power-of-two capacity, load factor <= 0.5 */       \
+  X(cell_faces, std::uint32_t)  /* face ids of each leaf, increasing within a leaf */ \
+  X(sub_offsets, std::uint32_t) /* r^3 + 1 offsets into cell_faces per refined cell */
 
 class UniformGrid {
  public:
   struct Arrays {
     TANGIBLE_UNIFORM_GRID_ARRAYS(TANGIBLE_DECLARE_ARRAY)
-    std::array<float, 3> origin{};              // min corner of top cell (0, 0, 0)
-    float cell_size = 0;                        // top cells
-    std::array<std::uint32_t, 3> dims{};        // top cells per axis
-    std::uint32_t max_faces_per_cell = 0;       // in any leaf
-    std::uint32_t nonempty_cells = 0;           // top cells in the table
-    std::uint32_t refined_cells = 0;            // of those, refined ones
-    std::uint32_t leaf_cells = 0;               // non-empty leaves
-    std::uint32_t max_level = 0;                // finest refinement level (finest leaf cell_size / 2^max_level)
+    std::array<float, 3> origin{};         // min corner of top cell (0, 0, 0)
+    float cell_size = 0;                   // top cells
+    std::array<std::uint32_t, 3> dims{};   // top cells per axis
+    std::uint32_t max_faces_per_cell = 0;  // in any leaf
+    std::uint32_t nonempty_cells = 0;      // top cells in the table
+    std::uint32_t refined_cells = 0;       // of those, refined ones
+    std::uint32_t leaf_cells = 0;          // non-empty leaves
+    std::uint32_t max_level = 0;           // finest refinement level (finest leaf cell_size / 2^max_level)
 
     TANGIBLE_FOR_EACH_ARRAY(TANGIBLE_UNIFORM_GRID_ARRAYS)
   };
 
   UniformGrid() = default;
-  UniformGrid(const Arrays& arrays, std::shared_ptr<const void> owner)
-      : a_(arrays), owner_(std::move(owner)) {}
+  UniformGrid(const Arrays& arrays, std::shared_ptr<const void> owner) : a_(arrays), owner_(std::move(owner)) {}
   const Arrays& arrays() const { return a_; }
 
   Vec3f origin() const { return {a_.origin[0], a_.origin[1], a_.origin[2]}; }
@@ -168,7 +167,8 @@ class UniformGrid {
   // such a block in one step, without visiting its empty leaves or probing the hash table for
   // them; every other leaf is visited as walk_segment does, with the same times.
   template <typename Visitor, typename ClearBlockShift>
-  bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit, ClearBlockShift&& clear_block_shift) const noexcept;
+  bool walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit,
+                    ClearBlockShift&& clear_block_shift) const noexcept;
 
  private:
   Arrays a_;
@@ -176,14 +176,15 @@ class UniformGrid {
 };
 
 struct GridBuildOptions {
-  std::uint32_t max_faces_per_cell = 64;  // bound on faces per leaf (why 64: docs/experiments/2026-12-two-level-grid.md)
-  float cell_size = 0;                    // > 0: top cells of exactly this size (no estimate)
+  std::uint32_t max_faces_per_cell =
+      64;               // bound on faces per leaf (why 64: docs/experiments/2026-12-two-level-grid.md)
+  float cell_size = 0;  // > 0: top cells of exactly this size (no estimate)
 };
 
 struct GridBuildReport {
-  std::uint32_t iterations = 0;       // top-level counting passes
-  bool bound_reached = true;          // false when a leaf cannot get under the bound (e.g. a
-                                      // vertex with more faces than the bound)
+  std::uint32_t iterations = 0;                 // top-level counting passes
+  bool bound_reached = true;                    // false when a leaf cannot get under the bound (e.g. a
+                                                // vertex with more faces than the bound)
   double mean_faces_per_nonempty_cell = 0;      // over non-empty leaves
   double mean_faces_per_nonempty_top_cell = 0;  // before refinement
 };

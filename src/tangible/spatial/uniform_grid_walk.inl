@@ -69,7 +69,8 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
   if (!clip_segment_to_box(start, d, lo, hi, t0, t1)) return true;
 
   const auto call = [&](const GridLeaf& leaf, std::span<const FaceId> faces, double te, double tx) -> bool {
-    if constexpr (std::is_void_v<std::invoke_result_t<Visitor&, const GridLeaf&, std::span<const FaceId>, float, float>>) {
+    if constexpr (std::is_void_v<
+                      std::invoke_result_t<Visitor&, const GridLeaf&, std::span<const FaceId>, float, float>>) {
       visit(leaf, faces, static_cast<float>(te), static_cast<float>(tx));
       return true;
     } else {
@@ -85,7 +86,8 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
   for (int axis = 0; axis < 3; ++axis) {
     const double entry = start[axis] + t0 * d[axis];
     const double u = std::floor((entry - lo[axis]) * inv_size);
-    std::uint32_t i = u <= 0.0 ? 0u : (u >= static_cast<double>(dims[axis] - 1) ? dims[axis] - 1 : static_cast<std::uint32_t>(u));
+    std::uint32_t i =
+        u <= 0.0 ? 0u : (u >= static_cast<double>(dims[axis] - 1) ? dims[axis] - 1 : static_cast<std::uint32_t>(u));
     // Exact against the boundary planes; on a plane, take the cell the segment goes into.
     while (i > 0 && entry < grid_boundary(a_.origin[axis], a_.cell_size, i)) --i;
     while (i + 1 < dims[axis] && entry >= grid_boundary(a_.origin[axis], a_.cell_size, i + 1)) ++i;
@@ -128,7 +130,9 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
       const std::uint64_t near = cell[axis], far = step[axis] > 0 ? block_hi[axis] : block_lo[axis];
       const std::uint64_t lo_i = std::min(near, far), hi_i = std::max(near, far);
       const double u = std::floor((start[axis] + t_leave * d[axis] - lo[axis]) * inv_size);
-      std::uint64_t i = u <= static_cast<double>(lo_i) ? lo_i : (u >= static_cast<double>(hi_i) ? hi_i : static_cast<std::uint64_t>(u));
+      std::uint64_t i = u <= static_cast<double>(lo_i)
+                            ? lo_i
+                            : (u >= static_cast<double>(hi_i) ? hi_i : static_cast<std::uint64_t>(u));
       const auto back = [&](std::uint64_t j) { return step[axis] > 0 ? j - 1 : j + 1; };
       const auto front = [&](std::uint64_t j) { return step[axis] > 0 ? j + 1 : j - 1; };
       while (i != near && t_in(i) >= t_leave) i = back(i);
@@ -163,7 +167,8 @@ bool UniformGrid::walk_segment(const Vec3f& p0, const Vec3f& p1, Visitor&& visit
       const double t_exit = std::max(t_enter, std::min(t_next[axis], t1));
       const std::span<const FaceId> faces =
           slot == nullptr ? std::span<const FaceId>() : a_.cell_faces.subspan(slot->begin, slot->count);
-      if (shift < 0 && !call(GridLeaf{c, 0, {0, 0, 0}}, faces, t_enter, t_exit)) return false;  // a clear block's leaves are empty
+      if (shift < 0 && !call(GridLeaf{c, 0, {0, 0, 0}}, faces, t_enter, t_exit))
+        return false;  // a clear block's leaves are empty
       if (t_exit >= t1) return true;
       t_enter = t_exit;
     } else {

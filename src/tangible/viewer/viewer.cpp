@@ -3,9 +3,9 @@
 #include <epoxy/gl.h>
 // GLFW after epoxy, which provides the GL declarations.
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,7 +26,9 @@ namespace tangible {
 namespace {
 
 std::string g_glfw_error;  // the last GLFW error (GLFW reports through a global callback)
-extern "C" void on_glfw_error(int code, const char* text) { g_glfw_error = fmt::format("{} (GLFW error 0x{:x})", text, code); }
+extern "C" void on_glfw_error(int code, const char* text) {
+  g_glfw_error = fmt::format("{} (GLFW error 0x{:x})", text, code);
+}
 
 double elapsed_ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
@@ -63,7 +65,7 @@ struct Viewer::Impl {
   ForceParams force;
   std::vector<TraceMarker> markers;  // the recording's overlay, 20 Hz
   std::int64_t next_marker_ns = 0;
-  double pending_switch_ms = -1;     // a view change whose depth pass is still to come
+  double pending_switch_ms = -1;  // a view change whose depth pass is still to come
   std::uint64_t depth_passes_seen = 0;
   std::uint32_t screenshot_count = 0, trace_count = 0;
   double pointer_x = -1, pointer_y = -1;
@@ -83,9 +85,7 @@ struct Viewer::Impl {
     glfwTerminate();
   }
 
-  void publish_world() {
-    loop->publish(std::make_unique<ServoWorld>(state.model, state.mapping, force));
-  }
+  void publish_world() { loop->publish(std::make_unique<ServoWorld>(state.model, state.mapping, force)); }
   Status select(std::uint32_t view, double zoom, std::optional<Eigen::Vector2d> pixel);
   void start_writer(const std::string& path) {
     writer = std::make_unique<TraceWriter>(*loop->trace(), TraceWriterOptions{path, nullptr, 5});
@@ -93,7 +93,8 @@ struct Viewer::Impl {
   }
   std::string next_name(const char* stem, const char* extension, std::uint32_t& counter) const {
     for (;;) {
-      const std::filesystem::path p = std::filesystem::path(options.output_dir) / fmt::format("{}-{:03}{}", stem, ++counter, extension);
+      const std::filesystem::path p =
+          std::filesystem::path(options.output_dir) / fmt::format("{}-{:03}{}", stem, ++counter, extension);
       if (!std::filesystem::exists(p)) return p.string();
     }
   }
@@ -195,7 +196,8 @@ Expected<std::unique_ptr<Viewer>> Viewer::open(SceneSession session, std::unique
   });
   glfwSetScrollCallback(m.window, [](GLFWwindow* w, double, double dy) {
     if (ImGui::GetCurrentContext() != nullptr && ImGui::GetIO().WantCaptureMouse) return;
-    const bool ctrl = glfwGetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
+    const bool ctrl =
+        glfwGetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
     static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_scroll(dy, ctrl);
   });
   glfwSetCursorPosCallback(m.window, [](GLFWwindow* w, double x, double y) {
@@ -220,8 +222,8 @@ Status Viewer::frame() {
   const ServoSnapshot s = m.loop->state().read();
   // The recording's overlay: one marker per 50 ms of servo time (Fig. 13).
   if (m.status.recording && s.generation != 0 && s.time_ns >= m.next_marker_ns) {
-    m.markers.push_back({Vec3f(s.proxy[0], s.proxy[1], s.proxy[2]),
-                         Vec3f(s.force_world_N[0], s.force_world_N[1], s.force_world_N[2])});
+    m.markers.push_back(
+        {Vec3f(s.proxy[0], s.proxy[1], s.proxy[2]), Vec3f(s.force_world_N[0], s.force_world_N[1], s.force_world_N[2])});
     m.next_marker_ns = s.time_ns + static_cast<std::int64_t>(1e9 / kTraceMarkerHz);
   }
   CursorDraw cursor = cursor_in_workspace(m.state.workspace, Vec3f(s.proxy[0], s.proxy[1], s.proxy[2]),
@@ -297,8 +299,9 @@ void Viewer::Impl::draw_panel() {
   }
   if (gap_known) {
     const float fraction = static_cast<float>(std::clamp(0.5 + gap_mm / 40.0, 0.0, 1.0));
-    ImGui::ProgressBar(fraction, ImVec2(220, 0),
-                       fmt::format("{} {:.1f} mm", gap_mm >= 0 ? "above surface" : "pressed", std::abs(gap_mm)).c_str());
+    ImGui::ProgressBar(
+        fraction, ImVec2(220, 0),
+        fmt::format("{} {:.1f} mm", gap_mm >= 0 ? "above surface" : "pressed", std::abs(gap_mm)).c_str());
   } else {
     ImGui::TextDisabled("no surface under the cursor");
   }

@@ -18,12 +18,12 @@ namespace tangible {
 
 struct ViewerOptions {
   std::uint32_t window_width = 1280, window_height = 960;
-  bool visible = true;             // false: a hidden window (tests under Xvfb)
+  bool visible = true;  // false: a hidden window (tests under Xvfb)
   bool vsync = true;
   std::uint32_t first_view = kInvalidId;  // kInvalidId: the walkthrough's first
-  ForceParams force;  // the god-object preset
-  bool realtime = true;            // ask for SCHED_FIFO for the servo thread
-  std::string output_dir = ".";    // screenshots (P, F12) and traces (R) go here
+  ForceParams force;                      // the god-object preset
+  bool realtime = true;                   // ask for SCHED_FIFO for the servo thread
+  std::string output_dir = ".";           // screenshots (P, F12) and traces (R) go here
   bool panel = true;
 };
 
@@ -35,8 +35,8 @@ struct ViewerStatus {
   bool cursor_shown = true;
   bool recording = false;
   std::uint64_t frames = 0;
-  double frame_ms = 0;              // the last frame's CPU time, compose to swap
-  double view_switch_ms = 0;        // the last view change: select, decode, upload, depth pass
+  double frame_ms = 0;        // the last frame's CPU time, compose to swap
+  double view_switch_ms = 0;  // the last view change: select, decode, upload, depth pass
   double depth_pass_ms = 0;
   // The parts of the last view change: the view's setup (clipping, first visit only), decoding
   // the photo, uploading it and the view's faces, and building the servo loop's world.
