@@ -112,3 +112,7 @@ add_test(NAME InstallConsumer.FindPackage
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -DGENERATOR=${CMAKE_GENERATOR}
                  -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
 set_tests_properties(InstallConsumer.FindPackage PROPERTIES LABELS "slow" TIMEOUT 600)
+
+# `tangible run --device dhd` through the stand-in DHD library
+target_compile_definitions(test_cli PRIVATE TANGIBLE_FAKE_DHD_PATH="$<TARGET_FILE:tangible_fake_dhd>")
+add_dependencies(test_cli tangible_fake_dhd)

@@ -27,9 +27,10 @@ int fail(const tangible::Error& e) {
 int main(int argc, char** argv) {
   using namespace tangible;
   CLI::App app{"tangible-device-sim: a simulated haptic device speaking tangible's UDP protocol"};
+  app.option_defaults()->always_capture_default();  // --help shows each option's default
   std::string host = "127.0.0.1", trajectory_path, pattern = "press";
   int port = udp::kDefaultPort;
-  double seconds = 0, rate_hz = 1000, depth_mm = 5, radius_mm = 20;
+  double seconds = 0, rate_hz = 1000, depth_mm = 5, radius_mm = 20, surface_z_mm = 0;
   std::uint32_t drop_every = 0;
   double silent_after_ms = -1;
   bool kinematic = false, json = false;
@@ -37,9 +38,12 @@ int main(int argc, char** argv) {
   app.add_option("--port", port, "Its port (tangible run --device udp:PORT)")->check(CLI::Range(1, 65535));
   app.add_option("--trajectory", trajectory_path, "Script: CSV t_ms,dx_mm,dy_mm,dz_mm (or t_ms,x,y,z taken as mm)");
   app.add_option("--pattern", pattern,
-                 "Procedural script when no --trajectory: press (down through z = 0 and hold) or circle")
+                 "Procedural script when no --trajectory, from 10 mm in front of the surface: press (down "
+                 "through it and hold) or circle (down, then circles in it)")
       ->check(CLI::IsMember({"press", "circle"}));
-  app.add_option("--depth", depth_mm, "How far below z = 0 the script aims, mm");
+  app.add_option("--surface-z", surface_z_mm,
+                 "Where the surface lies along device z, mm: surface_mm.nearest of `tangible run --json`");
+  app.add_option("--depth", depth_mm, "How far behind the surface the script aims, mm");
   app.add_option("--radius", radius_mm, "Circle radius, mm");
   app.add_option("--seconds", seconds, "Run this long (default: the script's length)")->check(CLI::Range(0.0, 1e6));
   app.add_option("--rate", rate_hz, "Packets per second")->check(CLI::Range(1.0, 10000.0));
@@ -48,6 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--silent-after-ms", silent_after_ms, "Stop sending after this long (a device gone silent)");
   app.add_flag("--kinematic", kinematic, "The cursor follows the script exactly (forces are only recorded)");
   app.add_flag("--json", json, "Print a summary as one JSON object on stdout");
+  app.footer("Example: tangible-device-sim --port 7000 --pattern press --surface-z 12 --depth 3");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,10 +65,17 @@ int main(int argc, char** argv) {
     Expected<Trajectory> t = read_trajectory_csv(trajectory_path);
     if (!t) return fail(t.error());
     script = std::move(*t);
-  } else if (pattern == "press") {
-    script = make_press_script(Vec3f(0, 0, 10), Vec3f(0, 0, static_cast<float>(-depth_mm)), 500, 1000);
   } else {
-    script = make_circle_script(Vec3f(0, 0, static_cast<float>(-depth_mm)), static_cast<float>(radius_mm), 1000, 1.5);
+    // Both patterns start in free space, 10 mm in front of the surface.
+    const auto z = [&](double mm) { return static_cast<float>(surface_z_mm + mm); };
+    if (pattern == "press") {
+      script = make_press_script(Vec3f(0, 0, z(10)), Vec3f(0, 0, z(-depth_mm)), 500, 1000);
+    } else {
+      script = make_circle_script(Vec3f(0, 0, z(-depth_mm)), static_cast<float>(radius_mm), 1000, 1.5);
+      for (double& t : script.t_ms) t += 500;  // first the approach, from in front of the circle's start
+      script.t_ms.insert(script.t_ms.begin(), 0.0);
+      script.points.insert(script.points.begin(), Vec3f(script.points.front().x(), script.points.front().y(), z(10)));
+    }
   }
   Expected<UdpDeviceEndpoint> endpoint = UdpDeviceEndpoint::connect(host, static_cast<std::uint16_t>(port));
   if (!endpoint) return fail(endpoint.error());

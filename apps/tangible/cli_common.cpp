@@ -143,4 +143,41 @@ ForceParams preset_params(const std::string& name) {
   return p;
 }
 
+void add_device_flags(CLI::App& verb, DeviceFlags& flags, bool cursor) {
+  verb.add_option("--workspace", flags.workspace,
+                  "The device's usable box WxHxD in mm, about its origin (default: the Touch's 160x120x70)");
+  verb.add_option("--stiffness", flags.stiffness_N_per_mm,
+                  "Spring stiffness at the device, N/mm (default: the preset's, 0.5)")
+      ->check(CLI::Range(0.001f, 10.0f));
+  verb.add_option("--max-force", flags.max_force_N, "Force clamp, N (default: the preset's, 3.3, the Touch's peak)")
+      ->check(CLI::Range(0.01f, 100.0f));
+  if (cursor)
+    verb.add_option("--cursor-radius", flags.cursor_radius_mm, "The cursor ball's radius in device mm")
+        ->check(CLI::Range(0.1, 50.0));
+}
+
+Expected<DeviceBox> device_box_of(const DeviceFlags& flags) {
+  DeviceBox box;
+  if (flags.workspace.empty()) return box;
+  double v[3];
+  std::string_view rest = flags.workspace;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t x = i < 2 ? rest.find('x') : rest.size();
+    if (x == std::string_view::npos || !io_detail::parse_number(rest.substr(0, x), v[i]) || !(v[i] >= 10) ||
+        !(v[i] <= 2000))
+      return make_error("--workspace " + flags.workspace +
+                        ": expected WxHxD in mm, each from 10 to 2000 (e.g. 160x120x70)");
+    rest = i < 2 ? rest.substr(x + 1) : std::string_view{};
+  }
+  box.size_mm = Vec3d(v[0], v[1], v[2]);
+  return box;
+}
+
+ForceParams force_params(const std::string& preset, const DeviceFlags& flags) {
+  ForceParams p = preset_params(preset);
+  if (flags.stiffness_N_per_mm) p.stiffness_N_per_mm = *flags.stiffness_N_per_mm;
+  if (flags.max_force_N) p.max_force_N = *flags.max_force_N;
+  return p;
+}
+
 }  // namespace tangible::cli

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -16,6 +17,8 @@
 #include "tangible/core/expected.h"
 #include "tangible/haptics/force_model.h"
 #include "tangible/prep/haptic_model.h"
+#include "tangible/render/scene_frame.h"
+#include "tangible/scene/workspace.h"
 
 namespace tangible::cli {
 
@@ -42,6 +45,18 @@ inline constexpr const char* kPresetHelp =
     "god-object with force shading, friction and a ramp) or paper (Sec. 3.3-3.4 as published; can pop through)";
 inline const std::vector<std::string> kPresetNames{"god-object", "smooth", "paper"};
 ForceParams preset_params(const std::string& name);
+
+// The device's box and force on the verbs that map a device onto a view: --workspace WxHxD (mm),
+// --stiffness (N/mm), --max-force (N), and where a cursor is drawn --cursor-radius (mm).
+struct DeviceFlags {
+  std::string workspace;                    // empty: the Geomagic Touch's 160x120x70
+  std::optional<float> stiffness_N_per_mm;  // unset: the preset's
+  std::optional<float> max_force_N;         // unset: the preset's
+  double cursor_radius_mm = kCursorRadiusMm;
+};
+void add_device_flags(CLI::App& verb, DeviceFlags& flags, bool cursor);
+Expected<DeviceBox> device_box_of(const DeviceFlags& flags);
+ForceParams force_params(const std::string& preset, const DeviceFlags& flags);
 
 // `--size WxH`: whole numbers from `min_side` to 16384 (photos, frames, windows).
 Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side);

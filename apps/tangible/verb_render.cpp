@@ -170,6 +170,11 @@ Expected<RenderScene> open_render_scene(const RenderArgs& args) {
   SceneSessionOptions options;
   options.model_path = args.haptics_model;
   options.scene.image_dir = args.images;
+  DeviceFlags flags;
+  flags.workspace = args.workspace;
+  Expected<DeviceBox> box = device_box_of(flags);
+  if (!box) return box.error();
+  options.box = *box;
   Expected<SceneSession> session = SceneSession::open(args.scene, options);
   if (!session) return session.error();
   std::uint32_t view = session->first_view();
@@ -240,6 +245,7 @@ struct FramePlan {
   FrameStyle style;
   const WorkspaceMap* workspace = nullptr;
   double cursor_depth = 0;  // the cursor's depth in the view's camera frame
+  double cursor_radius_mm = kCursorRadiusMm;
 };
 
 // Where the cursor ended up in the frame, told apart so that no case passes silently.
@@ -254,7 +260,8 @@ std::string cursor_state(const PhotoView& view, const FramePlan& plan, float rad
 // One frame: the cursor and the whole trace, written to --out.
 Status draw_single_frame(PhotoView& photo_view, const FramePlan& plan, const RenderRequest& request,
                          const CursorPlacement& placement, const std::string& out, RenderSummary& summary) {
-  CursorDraw cursor = cursor_in_workspace(*plan.workspace, placement.world, placement.force, placement.contact);
+  CursorDraw cursor =
+      cursor_in_workspace(*plan.workspace, placement.world, placement.force, placement.contact, plan.cursor_radius_mm);
   cursor.visible = placement.shown;
   const std::vector<TraceMarker> markers = trace_markers(request.trace);
   const auto start = std::chrono::steady_clock::now();
@@ -295,8 +302,9 @@ Status draw_sequence(PhotoView& photo_view, const FramePlan& plan, const RenderR
   for (std::size_t f = 0; f < files.size(); ++f) {
     const std::span<const TraceRow> rows(request.trace.data(), counts[f]);
     const TraceRow& last = rows.back();
-    const CursorDraw cursor = cursor_in_workspace(*plan.workspace, {last.proxy[0], last.proxy[1], last.proxy[2]},
-                                                  {last.force[0], last.force[1], last.force[2]}, last.contact);
+    const CursorDraw cursor =
+        cursor_in_workspace(*plan.workspace, {last.proxy[0], last.proxy[1], last.proxy[2]},
+                            {last.force[0], last.force[1], last.force[2]}, last.contact, plan.cursor_radius_mm);
     if (Status s = photo_view.compose(plan.width, plan.height, cursor, trace_markers(rows), plan.style); !s) return s;
     if (Status s = write_png(files[f], photo_view.target().read_color(3)); !s) return s;
   }
@@ -400,6 +408,7 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
   plan.style.tint_tangible = args.tint;
   plan.workspace = &state->workspace;
   plan.cursor_depth = ViewCamera::of_photo(v).camera_from_world(cursor.world.cast<double>()).z();
+  plan.cursor_radius_mm = args.cursor_radius_mm;
   RenderSummary summary;
   summary.out = args.out;
   summary.width = plan.width;
@@ -433,6 +442,10 @@ void register_render(CLI::App& app, int& exit_code) {
   verb->add_option("--mesh", args->haptics_model, "Mesh or .tgc cache to use instead of the scene's mesh");
   verb->add_option("--images", args->images,
                    "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  verb->add_option("--workspace", args->workspace,
+                   "The device's usable box WxHxD in mm, which sizes the cursor (default: the Touch's 160x120x70)");
+  verb->add_option("--cursor-radius", args->cursor_radius_mm, "The cursor ball's radius in device mm")
+      ->check(CLI::Range(0.1, 50.0));
   verb->add_flag("--tint", args->tint, "Tint the tangible region (where the mesh has depth)");
   verb->add_option("--out", args->out, "Write the frame here (PNG); with --sequence a folder or f-%04d.png")
       ->required();

@@ -27,6 +27,16 @@ namespace {
 volatile sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
+// `tangible run`: what CLI11 parses into.
+struct RunArgs {
+  std::string input, device, trace, mesh, images, preset = "god-object";
+  std::optional<std::string> view, haptics;
+  DeviceFlags device_flags;
+  double seconds = 0;  // 0: until the device finishes (a sim script) or Ctrl-C
+  int cpu = -1;
+  bool no_realtime = false, json = false;
+};
+
 // What the loop drives: the model and the device mapping of one view, and for a scene which
 // view and which part of the mesh ("view" and "haptics" in the summary).
 struct RunTarget {
@@ -34,17 +44,23 @@ struct RunTarget {
   DeviceMapping mapping;
   std::optional<nlohmann::json> view;
   std::optional<HapticsExtent> haptics;
+  std::optional<SurfaceDepthMm> surface;  // a scene: where the view's surface lies in device mm
   std::vector<std::string> warnings;
 };
 
 // A scene folder: the view's workspace map (Fig. 3) gives the mapping, and the model is the
 // whole mesh or the view's part of it (Fig. 9b). The view is checked before the mesh is
 // prepared, so a bad --view fails at once.
-Expected<RunTarget> load_scene_target(const std::string& folder, const std::optional<std::string>& view,
-                                      HapticsExtent haptics, const std::string& mesh, const std::string& images) {
+Expected<RunTarget> load_scene_target(const RunArgs& args) {
+  const std::string& folder = args.input;
+  const std::optional<std::string>& view = args.view;
+  const HapticsExtent haptics = parse_haptics_extent(args.haptics.value_or("full")).value_or(HapticsExtent::kFull);
   SceneSessionOptions options;
-  options.scene.mesh_path = mesh;  // a mesh or its .tgc cache, in the scene's world frame
-  options.scene.image_dir = images;
+  options.scene.mesh_path = args.mesh;  // a mesh or its .tgc cache, in the scene's world frame
+  options.scene.image_dir = args.images;
+  Expected<DeviceBox> box = device_box_of(args.device_flags);
+  if (!box) return box.error();
+  options.box = *box;
   options.scene.require_images = false;  // the loop needs cameras, not pixels
   options.scene.load_points = false;
   options.haptics = haptics;
@@ -74,15 +90,16 @@ Expected<RunTarget> load_scene_target(const std::string& folder, const std::opti
   t.mapping = state->mapping;
   t.view = nlohmann::json{{"index", index}, {"id", v.id}, {"name", v.name}};
   t.haptics = haptics;
+  const HapticMesh::Arrays& a = session->model()->mesh.arrays();
+  t.surface = surface_depth_at_center(state->workspace, a.positions, a.faces, state->setup->faces);
   t.warnings = session->scene().warnings;
   t.warnings.insert(t.warnings.end(), session->warnings().begin(), session->warnings().end());
   return t;
 }
 
 // A scene folder (above); a mesh or a cache: device frame = world frame, 1 mm per mesh unit.
-Expected<RunTarget> load_run_target(const std::string& path, const std::optional<std::string>& view,
-                                    const std::optional<std::string>& haptics, const std::string& mesh,
-                                    const std::string& images) {
+Expected<RunTarget> load_run_target(const RunArgs& args) {
+  const std::string& path = args.input;
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     if (!is_scene_folder(path)) {
@@ -91,13 +108,14 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
                    "is a folder but not a scene (no MVE views/ folder, no COLMAP cameras.txt or cameras.bin); "
                    "pass a scene folder, a mesh or a .tgc cache"};
     }
-    return load_scene_target(path, view, parse_haptics_extent(haptics.value_or("full")).value_or(HapticsExtent::kFull),
-                             mesh, images);
+    return load_scene_target(args);
   }
-  if (view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
-  if (haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
-  if (!mesh.empty()) return Error{path, {}, "--mesh needs a scene folder; pass the mesh itself instead"};
-  if (!images.empty()) return Error{path, {}, "--images needs a scene folder; a mesh has no photos"};
+  if (args.view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
+  if (args.haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
+  if (!args.mesh.empty()) return Error{path, {}, "--mesh needs a scene folder; pass the mesh itself instead"};
+  if (!args.images.empty()) return Error{path, {}, "--images needs a scene folder; a mesh has no photos"};
+  if (!args.device_flags.workspace.empty())
+    return Error{path, {}, "--workspace needs a scene folder; on a mesh 1 mm is one mesh unit"};
   Expected<HapticModel> model = load_haptic_model(path, PrepOptions{});
   if (!model) return model.error();
   RunTarget t;
@@ -105,15 +123,6 @@ Expected<RunTarget> load_run_target(const std::string& path, const std::optional
   t.mapping = DeviceMapping::identity(1.0f);
   return t;
 }
-
-// `tangible run`: what CLI11 parses into.
-struct RunArgs {
-  std::string input, device, trace, mesh, images, preset = "god-object";
-  std::optional<std::string> view, haptics;
-  double seconds = 0;  // 0: until the device finishes (a sim script) or Ctrl-C
-  int cpu = -1;
-  bool no_realtime = false, json = false;
-};
 
 // What a run measured: the loop's timing and counts, the device's health, what was touched.
 struct RunSummary {
@@ -128,6 +137,9 @@ struct RunSummary {
   std::string trace;  // --trace, or empty
   std::optional<nlohmann::json> view;
   std::optional<HapticsExtent> haptics;
+  std::optional<SurfaceDepthMm> surface;
+  ForceParams force;
+  std::optional<Vec3d> workspace_mm;  // a scene: the device box the view was mapped onto
 };
 
 // The loop's timing, its counts and the trace writer's pop-throughs, once both have stopped.
@@ -155,6 +167,7 @@ RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const
   s.scheduling = loop.scheduling();
   s.view = target.view;
   s.haptics = target.haptics;
+  s.surface = target.surface;
   return s;
 }
 
@@ -224,7 +237,8 @@ Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const Run
   config.cpu = args.cpu;
   config.lock_memory = true;
   ServoLoop loop(device, config);
-  loop.publish(std::make_unique<ServoWorld>(target.model, target.mapping, preset_params(args.preset)));
+  loop.publish(
+      std::make_unique<ServoWorld>(target.model, target.mapping, force_params(args.preset, args.device_flags)));
   const PopThroughOracle oracle(target.model->mesh);  // judged in the trace writer's thread
   if (Status started = loop.start(); !started) return started.error();
   TraceWriterOptions trace_options;
@@ -252,6 +266,8 @@ Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const Run
   }
   RunSummary summary = summarize_run(loop, writer, device, target, seconds);
   summary.trace = args.trace;
+  summary.force = force_params(args.preset, args.device_flags);
+  if (target.view) summary.workspace_mm = device_box_of(args.device_flags)->size_mm;
   return summary;
 }
 
@@ -260,7 +276,7 @@ Expected<RunSummary> run_run(const RunArgs& args) {
   // The trace's folder is checked first: a session that cannot write its result does not start.
   if (!args.trace.empty())
     if (Status writable = check_output_path(args.trace, "--trace"); !writable) return writable.error();
-  Expected<RunTarget> target = load_run_target(args.input, args.view, args.haptics, args.mesh, args.images);
+  Expected<RunTarget> target = load_run_target(args);
   if (!target) return target.error();
   for (const std::string& w : target->warnings) std::cerr << "tangible: warning: " << w << "\n";
   Expected<std::unique_ptr<Device>> device =
@@ -305,6 +321,14 @@ void print_run_json(const RunSummary& s) {
   if (!s.trace.empty()) j["trace"] = s.trace;
   if (s.view) j["view"] = *s.view;
   if (s.haptics) j["haptics"] = to_string(*s.haptics);
+  j["stiffness_N_per_mm"] = s.force.stiffness_N_per_mm;
+  j["max_force_N"] = s.force.max_force_N;
+  if (s.workspace_mm) j["workspace_mm"] = {s.workspace_mm->x(), s.workspace_mm->y(), s.workspace_mm->z()};
+  if (s.surface && s.surface->vertices > 0)  // where the surface lies at the view's centre, device z in mm
+    j["surface_mm"] = {{"nearest", s.surface->nearest},
+                       {"median", s.surface->median},
+                       {"farthest", s.surface->farthest},
+                       {"vertices", s.surface->vertices}};
   print_json(j);
 }
 
@@ -326,6 +350,11 @@ void print_run(const RunSummary& s, bool json) {
                              s.network_protocol, ds.readings, ds.missed_ticks, ds.lost_packets, ds.late_packets,
                              ds.silent_episodes);
   }
+  if (s.surface && s.surface->vertices > 0)
+    std::cerr << fmt::format(
+        "  the surface at the view's centre lies at device z {:.1f} mm (nearest), {:.1f} (median), "
+        "{:.1f} (farthest)\n",
+        s.surface->nearest, s.surface->median, s.surface->farthest);
   if (!s.trace.empty()) std::cerr << "  wrote " << s.trace << "\n";
 }
 
@@ -351,6 +380,7 @@ void register_run(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--trace", args->trace, "Write TRACE.csv here (one row per tick)");
   verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
+  add_device_flags(*verb, args->device_flags, false);
   verb->add_option("--cpu", args->cpu, "Pin the servo thread to this CPU")->check(CLI::Range(0, 1023));
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");

@@ -26,6 +26,7 @@ double percentile(std::vector<double> values, double q) {
 struct ViewArgs {
   std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, images, output_dir = ".",
                            screenshot;
+  DeviceFlags device_flags;
   std::uint32_t width = 1280, height = 960;
   double seconds = 0, cycle_s = 0;
   bool no_realtime = false, no_vsync = false, json = false;
@@ -56,6 +57,9 @@ Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
   SceneSessionOptions options;
   options.haptics = *parse_haptics_extent(args.haptics);
   options.model_path = args.model;
+  Expected<DeviceBox> box = device_box_of(args.device_flags);
+  if (!box) return box.error();
+  options.box = *box;
   Expected<SceneSession> session = SceneSession::open(std::move(*scene), options);
   if (!session) return session.error();
   if (first == kInvalidId) first = session->first_view();
@@ -67,7 +71,8 @@ Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
   vo.window_width = args.width;
   vo.window_height = args.height;
   vo.first_view = first;
-  vo.force = preset_params(args.preset);
+  vo.force = force_params(args.preset, args.device_flags);
+  vo.cursor_radius_mm = args.device_flags.cursor_radius_mm;
   vo.realtime = !args.no_realtime;
   vo.vsync = !args.no_vsync;
   vo.output_dir = args.output_dir;
@@ -167,6 +172,7 @@ void register_view(CLI::App& app, int& exit_code) {
   verb->add_option("--mesh", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
   verb->add_option("--images", args->images,
                    "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  add_device_flags(*verb, args->device_flags, true);
   verb->add_option("--width", args->width, "Window width")->check(CLI::Range(64, 16384));
   verb->add_option("--height", args->height, "Window height")->check(CLI::Range(64, 16384));
   verb->add_option("--output-dir", args->output_dir, "Where screenshots (P, F12) and traces (R) go");

@@ -37,6 +37,8 @@ struct RenderArgs {
   std::string scene, view, proxy, trace, size, out, haptics_model, images;
   double zoom = 1;
   std::optional<std::int64_t> sequence;  // --sequence N: given, N frames
+  std::string workspace;                 // --workspace WxHxD (mm); empty: the Touch's
+  double cursor_radius_mm = 2.5;         // --cursor-radius (kCursorRadiusMm)
   bool tint = false, json = false;
 };
 

@@ -31,14 +31,15 @@ struct RunResult {
 };
 
 // Runs the tangible binary with `args` (shell-quoted by the caller), capturing both streams.
-RunResult run_tangible(const std::string& args, const test::TempDir& dir) {
+RunResult run_tangible(const std::string& args, const test::TempDir& dir, const std::string& environment = {}) {
   const std::string err_path = dir.file("stderr.txt");
   // The verbs that open OpenGL run without LSan's leak check under ASan: Mesa's driver leaves
   // small blocks in a library it unloads, which LSan cannot name (scripts/test does the same
   // for the tests labelled gl). Every other ASan check stays on.
   const bool opengl = args.rfind("render", 0) == 0 || args.rfind("make-sample", 0) == 0 || args.rfind("view", 0) == 0;
   const std::string command = std::string(opengl ? "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " : "") +
-                              TANGIBLE_CLI_PATH + " " + args + " 2>" + err_path;
+                              (environment.empty() ? "" : environment + " ") + TANGIBLE_CLI_PATH + " " + args + " 2>" +
+                              err_path;
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -407,6 +408,38 @@ TEST_F(Cli, MakeSampleProgressInALogHasNoCarriageReturn) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("photos: 6/6\n"), std::string::npos) << r.err;
+}
+
+// The stand-in DHD library (tests/devices/fake_dhd.cpp) presses its stylus in for about a second.
+TEST_F(Cli, RealThreadRunThroughTheDhdStandIn) {
+  const RunResult r = run_tangible("run " + mesh_path_ + " --device dhd --seconds 1 --json", dir_,
+                                   std::string("TANGIBLE_DHD_LIBRARY=") + TANGIBLE_FAKE_DHD_PATH);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["device"]["name"], "dhd");
+  EXPECT_GT(j["ticks"].get<double>(), 800);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+  const RunResult absent = run_tangible("run " + mesh_path_ + " --device dhd --seconds 1", dir_,
+                                        "TANGIBLE_DHD_LIBRARY=/nonexistent/libdhd.so");
+  EXPECT_EQ(absent.exit_code, 2);
+  EXPECT_NE(absent.err.find("dhd: "), std::string::npos) << absent.err;
+  EXPECT_NE(absent.err.find("Force Dimension SDK"), std::string::npos) << absent.err;
+}
+
+TEST_F(Cli, WorkspaceAndForceFlagsAreCheckedAndNeedAScene) {
+  test::write_text_file(dir_.file("t.csv"), "t_ms,x,y,z\n0,0,0,1.3\n100,0,0,1.3\n");
+  const RunResult bad =
+      run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --workspace 10x20", dir_);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--workspace needs a scene folder"), std::string::npos) << bad.err;
+  const RunResult force = run_tangible(
+      "run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --stiffness 0.25 --max-force 1.5 --json", dir_);
+  ASSERT_EQ(force.exit_code, 0) << force.err;
+  const auto j = nlohmann::json::parse(force.out);
+  EXPECT_FLOAT_EQ(j["stiffness_N_per_mm"].get<float>(), 0.25f);
+  EXPECT_FLOAT_EQ(j["max_force_N"].get<float>(), 1.5f);
+  EXPECT_EQ(
+      run_tangible("run " + mesh_path_ + " --device sim:" + dir_.file("t.csv") + " --stiffness 0", dir_).exit_code, 2);
 }
 
 TEST_F(Cli, RunOnAMeshRefusesSceneOptions) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../support/test_support.h"
 #include "tangible/io/image.h"
@@ -128,6 +129,34 @@ TEST_F(VerbFunctionsSample, RunRenderSaysWhetherTheCursorIsVisibleOccludedOffScr
     ASSERT_TRUE(r->cursor.has_value()) << c.state;
     EXPECT_EQ(r->cursor->state, c.state) << args.proxy;
   }
+}
+
+// `tangible run SCENE --json` says where the surface lies in device mm; a press scripted from
+// there (10 mm in front of the nearest point to 3 mm behind the median) touches it.
+TEST_F(VerbFunctionsSample, RealThreadRunReportsTheSurfaceInDeviceMmAndAPressFromThereTouchesIt) {
+  const auto run = [&](const std::string& script, const std::string& flags) {
+    test::write_text_file(dir_->file("script.csv"), script);
+    const std::string out = dir_->file("run.json");
+    const std::string command = std::string(TANGIBLE_CLI_PATH) + " run " + scene_ +
+                                " --device sim:" + dir_->file("script.csv") + " --json " + flags + " >" + out +
+                                " 2>/dev/null";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    return nlohmann::json::parse(test::read_text_file(out));
+  };
+  const nlohmann::json still = run("t_ms,dx_mm,dy_mm,dz_mm\n0,0,0,200\n50,0,0,200\n", "--workspace 200x150x100");
+  EXPECT_EQ(still["workspace_mm"], nlohmann::json::array({200.0, 150.0, 100.0}));
+  ASSERT_TRUE(still.contains("surface_mm")) << still.dump();
+  const double nearest = still["surface_mm"]["nearest"], median = still["surface_mm"]["median"],
+               farthest = still["surface_mm"]["farthest"];
+  EXPECT_GE(nearest, median);
+  EXPECT_GE(median, farthest);
+  EXPECT_GT(still["surface_mm"]["vertices"].get<int>(), 0);
+  EXPECT_EQ(still["contact_ticks"].get<int>(), 0);  // 200 mm out: in front of everything
+  const std::string press = "t_ms,dx_mm,dy_mm,dz_mm\n0,0,0," + std::to_string(nearest + 10) + "\n500,0,0," +
+                            std::to_string(median - 3) + "\n900,0,0," + std::to_string(median - 3) + "\n";
+  const nlohmann::json pressed = run(press, "--workspace 200x150x100");
+  EXPECT_GT(pressed["contact_ticks"].get<int>(), 100) << pressed.dump();
+  EXPECT_EQ(pressed["pop_throughs"].get<int>(), 0);
 }
 
 TEST_F(VerbFunctionsSample, RunRenderReturnsABadViewAsAnErrorAndWritesNothing) {

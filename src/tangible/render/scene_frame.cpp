@@ -3,12 +3,12 @@
 namespace tangible {
 
 CursorDraw cursor_in_workspace(const WorkspaceMap& map, const Vec3f& proxy_world, const Vec3f& force_world_N,
-                               bool contact) {
+                               bool contact, double radius_mm) {
   CursorDraw c;
   c.proxy_world = proxy_world;
   c.force_world_N = force_world_N;
   c.contact = contact;
-  c.radius_world = static_cast<float>(kCursorRadiusMm * map.world_units_per_mm());
+  c.radius_world = static_cast<float>(radius_mm * map.world_units_per_mm());
   c.line_world_per_N = static_cast<float>(kForceLineMmPerN * map.world_units_per_mm());
   return c;
 }

@@ -16,7 +16,7 @@ inline constexpr double kForceLineMmPerN = 4.0;
 inline constexpr double kTraceMarkerHz = 20.0;
 
 CursorDraw cursor_in_workspace(const WorkspaceMap& map, const Vec3f& proxy_world, const Vec3f& force_world_N,
-                               bool contact);
+                               bool contact, double radius_mm = kCursorRadiusMm);
 
 // One marker per 1 / hz of trace time (the first row, then each row at least 1 / hz later).
 std::vector<TraceMarker> trace_markers(std::span<const TraceRow> rows, double hz = kTraceMarkerHz);

@@ -1,7 +1,9 @@
 #include "tangible/scene/workspace.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <vector>
 
 namespace tangible {
 namespace {
@@ -30,6 +32,33 @@ bool visible_box_in_camera(const ViewCamera& camera, std::span<const float> posi
     }
   }
   return any;
+}
+
+SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const float> positions,
+                                       std::span<const std::uint32_t> faces, std::span<const FaceId> subset) {
+  const ViewCamera& camera = map.camera();
+  const double w = camera.intrinsics().width, h = camera.intrinsics().height;
+  std::vector<double> z;
+  std::vector<bool> seen(positions.size() / 3, false);
+  for (const FaceId f : subset)
+    for (std::uint32_t c = 0; c < 3; ++c) {
+      const std::size_t v = faces[3 * std::size_t{f} + c];
+      if (seen[v]) continue;
+      seen[v] = true;
+      const Vec3d p = camera.camera_from_world(Vec3d(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
+      if (!(p.z() > 0)) continue;
+      const Eigen::Vector2d px = camera.ideal_pixel_from_camera(p);
+      if (std::abs(px.x() - 0.5 * w) > 0.1 * w || std::abs(px.y() - 0.5 * h) > 0.1 * h) continue;
+      z.push_back(map.device_from_camera(p).z());
+    }
+  SurfaceDepthMm out;
+  if (z.empty()) return out;
+  std::sort(z.begin(), z.end());
+  out.vertices = static_cast<std::uint32_t>(z.size());
+  out.farthest = z.front();
+  out.nearest = z.back();
+  out.median = z[z.size() / 2];
+  return out;
 }
 
 WorkspaceMap WorkspaceMap::fit(const ViewCamera& camera, const Vec3d& visible_lo, const Vec3d& visible_hi,

@@ -60,9 +60,11 @@ struct Viewer::Impl {
   bool imgui_ready = false;
   std::unique_ptr<PhotoView> photo_view;
   ViewState state;
+  SurfaceDepthMm surface;  // where the view's surface lies in device mm (the panel)
   ViewerStatus status;
   FrameStyle style;
   ForceParams force;
+  double cursor_radius_mm = kCursorRadiusMm;
   std::vector<TraceMarker> markers;  // the recording's overlay, 20 Hz
   std::int64_t next_marker_ns = 0;
   double pending_switch_ms = -1;  // a view change whose depth pass is still to come
@@ -135,6 +137,8 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
   const Intrinsics& k = next->setup->camera.intrinsics();
   photo_view->set_zoom(zoom, pixel.value_or(Eigen::Vector2d(k.width / 2.0, k.height / 2.0)));
   state = std::move(*next);
+  const HapticMesh::Arrays& mesh = session.model()->mesh.arrays();
+  surface = surface_depth_at_center(state.workspace, mesh.positions, mesh.faces, state.setup->faces);
   status.view = view;
   status.zoom = zoom;
   const auto world_start = std::chrono::steady_clock::now();
@@ -152,6 +156,7 @@ Expected<std::unique_ptr<Viewer>> Viewer::open(SceneSession session, std::unique
   auto impl = std::make_unique<Impl>(std::move(session));
   impl->options = options;
   impl->force = options.force;
+  impl->cursor_radius_mm = options.cursor_radius_mm;
   impl->device = std::move(device);
   impl->mouse = dynamic_cast<MouseDevice*>(impl->device.get());
   glfwSetErrorCallback(on_glfw_error);
@@ -227,7 +232,8 @@ Status Viewer::frame() {
     m.next_marker_ns = s.time_ns + static_cast<std::int64_t>(1e9 / kTraceMarkerHz);
   }
   CursorDraw cursor = cursor_in_workspace(m.state.workspace, Vec3f(s.proxy[0], s.proxy[1], s.proxy[2]),
-                                          Vec3f(s.force_world_N[0], s.force_world_N[1], s.force_world_N[2]), s.contact);
+                                          Vec3f(s.force_world_N[0], s.force_world_N[1], s.force_world_N[2]), s.contact,
+                                          m.cursor_radius_mm);
   cursor.visible = m.status.cursor_shown && s.generation == m.loop->acknowledged_generation() && s.generation != 0;
   int width = 0, height = 0;
   glfwGetFramebufferSize(m.window, &width, &height);
@@ -273,6 +279,12 @@ void Viewer::Impl::draw_panel() {
   ImGui::Text("mesh %u faces, %u in view (haptics: %s)", session.model()->mesh.face_count(),
               static_cast<std::uint32_t>(state.setup->faces.size()), to_string(state.haptics));
   ImGui::Text("zoom %.2fx   scale %.3f mm per unit", status.zoom, state.workspace.mm_per_world_unit());
+  const Vec3d box = state.workspace.device_box().size_mm;
+  ImGui::Text("device box %.0f x %.0f x %.0f mm   stiffness %.2f N/mm   max %.1f N", box.x(), box.y(), box.z(),
+              static_cast<double>(force.stiffness_N_per_mm), static_cast<double>(force.max_force_N));
+  if (surface.vertices > 0)
+    ImGui::Text("surface at the centre: device z %.1f (nearest) %.1f (median) %.1f (farthest) mm", surface.nearest,
+                surface.median, surface.farthest);
   ImGui::Separator();
   ImGui::Text("haptic rate %.1f Hz   tick p99 %.1f us   max %.1f us", live.rate_hz,
               static_cast<double>(live.cost_p99_ns) / 1000.0, static_cast<double>(live.cost_max_ns) / 1000.0);

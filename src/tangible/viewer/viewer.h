@@ -22,6 +22,7 @@ struct ViewerOptions {
   bool vsync = true;
   std::uint32_t first_view = kInvalidId;  // kInvalidId: the walkthrough's first
   ForceParams force;                      // the god-object preset
+  double cursor_radius_mm = 2.5;          // the cursor ball, in device mm (kCursorRadiusMm)
   bool realtime = true;                   // ask for SCHED_FIFO for the servo thread
   std::string output_dir = ".";           // screenshots (P, F12) and traces (R) go here
   bool panel = true;
