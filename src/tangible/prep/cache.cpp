@@ -547,17 +547,7 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   model.mesh = HapticMesh(m.mesh, owner);
   model.grid = UniformGrid(m.grid, owner);
   model.surface_cells = SurfaceCells(m.cells, std::move(owner));
-  PrepReport& r = model.report;
-  r.grid.dims = m.grid.dims;
-  r.grid.cell_size = m.grid.cell_size;
-  r.grid.max_faces_per_cell = m.grid.max_faces_per_cell;
-  r.grid.nonempty_cells = m.grid.nonempty_cells;
-  r.grid.refined_cells = m.grid.refined_cells;
-  r.grid.leaf_cells = m.grid.leaf_cells;
-  r.grid.finest_cell_size = model.grid.finest_cell_size();
-  r.grid.bytes = model.grid.bytes();
-  r.surface_cells_bytes = model.surface_cells.bytes();
-  r.bytes_total = model.mesh.bytes() + r.grid.bytes + r.surface_cells_bytes;
+  set_derived_report(model);
   return model;
 }
 

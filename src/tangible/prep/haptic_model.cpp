@@ -37,6 +37,21 @@ class StepTimer {
 
 }  // namespace
 
+void set_derived_report(HapticModel& model) {
+  PrepReport& r = model.report;
+  const UniformGrid::Arrays& g = model.grid.arrays();
+  r.grid.dims = g.dims;
+  r.grid.cell_size = g.cell_size;
+  r.grid.max_faces_per_cell = g.max_faces_per_cell;
+  r.grid.nonempty_cells = g.nonempty_cells;
+  r.grid.refined_cells = g.refined_cells;
+  r.grid.leaf_cells = g.leaf_cells;
+  r.grid.finest_cell_size = model.grid.finest_cell_size();
+  r.grid.bytes = model.grid.bytes();
+  r.surface_cells_bytes = model.surface_cells.bytes();
+  r.bytes_total = model.mesh.bytes() + r.grid.bytes + r.surface_cells_bytes;
+}
+
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   HapticModel model;
   PrepReport& report = model.report;
@@ -82,21 +97,11 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   }
   timer.finish();
 
-  const auto& g = model.grid.arrays();
-  report.grid.dims = g.dims;
-  report.grid.cell_size = g.cell_size;
-  report.grid.max_faces_per_cell = g.max_faces_per_cell;
   report.grid.bound = options.grid.max_faces_per_cell;
   report.grid.bound_reached = grid_report.bound_reached;
   report.grid.sizes_tried = grid_report.iterations;
   report.grid.mean_faces_per_nonempty_cell = grid_report.mean_faces_per_nonempty_cell;
-  report.grid.nonempty_cells = g.nonempty_cells;
-  report.grid.refined_cells = g.refined_cells;
-  report.grid.leaf_cells = g.leaf_cells;
-  report.grid.finest_cell_size = model.grid.finest_cell_size();
-  report.grid.bytes = model.grid.bytes();
-  report.surface_cells_bytes = model.surface_cells.bytes();
-  report.bytes_total = model.mesh.bytes() + report.grid.bytes + report.surface_cells_bytes;
+  set_derived_report(model);
   return model;
 }
 

@@ -73,6 +73,10 @@ struct PrepOptions {
   std::function<void(const std::string& step)> on_step;
 };
 
+// The report's figures that follow from the model's arrays (grid sizes and counts, bytes), set
+// the same way after preprocessing and after loading a cache.
+void set_derived_report(HapticModel& model);
+
 // Clean, orient (if asked), build connectivity and normals, close small holes (and build the
 // connectivity again when it did), build the grid and the surface cells.
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options);
