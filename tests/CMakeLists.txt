@@ -43,7 +43,7 @@ endfunction()
 tangible_add_test(test_core core/test_file_io.cpp)
 
 # io tests (PLY, OBJ, the trajectory and trace CSVs)
-tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp io/test_csv.cpp)
+tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp io/test_csv.cpp io/test_exif.cpp)
 
 # mesh tests (weld, clean, topology, normals)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)

@@ -75,6 +75,7 @@ nlohmann::json scene_info_json(const Scene& scene) {
                      {"camera_model", to_string(k.model)},
                      {"distortion", k.distortion},
                      {"center", {c.x(), c.y(), c.z()}},
+                     {"exif_orientation", v.exif_orientation},
                      {"row", walk.row_of(i)}});
   }
   const Vec3d up = walk.up();
@@ -104,6 +105,12 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
         v["focal_px"][1].get<double>(), v["principal_point"][0].get<double>(), v["principal_point"][1].get<double>(),
         v["camera_model"].get<std::string>(), v["center"][0].get<double>(), v["center"][1].get<double>(),
         v["center"][2].get<double>(), v["image"].is_null() ? "  (no photo)" : "");
+    if (const int o = v["exif_orientation"].get<int>(); o != 1)
+      out << fmt::format("           EXIF orientation {} ({})\n", o,
+                         o == 6   ? "the stored photo is turned 90 degrees clockwise to look upright"
+                         : o == 8 ? "the stored photo is turned 90 degrees counter-clockwise to look upright"
+                         : o == 3 ? "the stored photo is turned 180 degrees to look upright"
+                                  : "mirrored");
   }
   for (const auto& v : info["unregistered"])
     out << fmt::format("  view {:>4} {:<16} unregistered (no camera)\n", v["id"].get<std::uint32_t>(),

@@ -67,6 +67,20 @@ TEST(SharedMveScene, LoadsAllViewsWithMveCalibration) {
   EXPECT_EQ(s.points.size(), 14221u);
 }
 
+// Each view's exif.blob: 19 of the 23 iPhone photos are portraits stored sideways (6), four
+// are landscapes (1), as the shared data's README lists them.
+TEST(SharedMveScene, ReadsEachViewsExifOrientation) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views/view_0000.mve/exif.blob");
+  const Scene& s = mve_scene();
+  std::uint32_t sideways = 0;
+  for (const View& v : s.views) {
+    const bool landscape = v.name == "IMG_1047" || v.name == "IMG_1049" || v.name == "IMG_1050" || v.name == "IMG_1051";
+    EXPECT_EQ(v.exif_orientation, landscape ? 1 : 6) << v.name;
+    sideways += v.exif_orientation == 6 ? 1 : 0;
+  }
+  EXPECT_EQ(sideways, 19u);
+}
+
 TEST(SharedMveScene, SparsePointsReprojectOntoTheirFeatures) {
   TANGIBLE_REQUIRE_SHARED("monstree/prebundle.sfm");
   const AlignmentReport r = compute_alignment(mve_scene());

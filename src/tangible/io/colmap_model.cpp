@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "tangible/core/file_io.h"
+#include "tangible/io/exif.h"
 #include "tangible/io/image_info.h"
 #include "tangible/io/line_reader.h"
 #include "tangible/io/scene_checks.h"
@@ -601,6 +602,7 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
                     std::to_string(view.camera.height);
         if (problem.empty()) {
           view.image_path = photo;
+          view.exif_orientation = read_photo_exif_orientation(photo);
         } else if (options.require_images) {
           scene.warnings.push_back(problem + " (view skipped)");
           continue;

@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "tangible/core/file_io.h"
+#include "tangible/io/exif.h"
 #include "tangible/io/image_info.h"
 #include "tangible/io/ini_file.h"
 #include "tangible/io/line_reader.h"
@@ -316,6 +317,16 @@ Expected<View> load_mve_view(const fs::path& dir, const SceneLoadOptions& option
   if (is_original && !view.image_path.empty()) view.camera = view.features_camera;  // a distorted photo
   view.camera_R_world = meta->rotation;
   view.camera_t_world = meta->translation;
+  // makescene keeps the photo's EXIF in exif.blob (the stored images ignore its orientation).
+  const fs::path exif = dir / "exif.blob";
+  std::error_code ec;
+  if (fs::exists(exif, ec)) {
+    Expected<std::uint8_t> orientation = read_mve_exif_orientation(exif.string());
+    if (orientation)
+      view.exif_orientation = *orientation;
+    else
+      warnings.push_back(orientation.error().message() + " (orientation taken as stored)");
+  }
   return view;
 }
 

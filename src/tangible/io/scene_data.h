@@ -57,6 +57,10 @@ struct View {
   Eigen::Matrix3d camera_R_world = Eigen::Matrix3d::Identity();
   Vec3d camera_t_world = Vec3d::Zero();
 
+  // The photo's EXIF orientation (io/exif.h; 1: upright as stored). Read and reported (info);
+  // the cameras and images keep the stored layout.
+  std::uint8_t exif_orientation = 1;
+
   Vec3d center() const { return -(camera_R_world.transpose() * camera_t_world); }
 };
 
