@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "../support/same_arrays.h"
 #include "tangible/mesh/build_haptic_mesh.h"
 #include "tangible/mesh/clean.h"
 #include "tangible/mesh/generate.h"
@@ -169,17 +170,7 @@ TEST(Preprocessing, IsIdenticalOnOneThreadAndOnAll) {
   EXPECT_EQ(one.old_face_from_new, many.old_face_from_new);
   const auto& x = one_mesh.arrays();
   const auto& y = many_mesh.arrays();
-  EXPECT_TRUE(same(x.vertex_normals, y.vertex_normals));
-  EXPECT_TRUE(same(x.face_normals, y.face_normals));
-  EXPECT_TRUE(same(x.face_edges, y.face_edges));
-  EXPECT_TRUE(same(x.edges, y.edges));
-  EXPECT_TRUE(same(x.edge_normals, y.edge_normals));
-  EXPECT_TRUE(same(x.edge_flags, y.edge_flags));
-  EXPECT_TRUE(same(x.vertex_face_offsets, y.vertex_face_offsets));
-  EXPECT_TRUE(same(x.vertex_faces, y.vertex_faces));
-  EXPECT_TRUE(same(x.edge_face_offsets, y.edge_face_offsets));
-  EXPECT_TRUE(same(x.edge_faces, y.edge_faces));
-  EXPECT_TRUE(same(x.face_neighbors, y.face_neighbors));
+  test::expect_same_mesh_arrays(x, y);
   EXPECT_EQ(x.median_edge_length, y.median_edge_length);
   EXPECT_EQ(one_report.components, many_report.components);
 }
@@ -196,14 +187,7 @@ TEST(BuildHapticMesh, TakingOverTheMeshGivesTheSameArrays) {
   const auto& y = moved.arrays();
   EXPECT_TRUE(same(y.positions, std::span<const float>(positions)));
   EXPECT_TRUE(same(y.faces, std::span<const std::uint32_t>(faces)));
-  EXPECT_TRUE(same(x.vertex_normals, y.vertex_normals));
-  EXPECT_TRUE(same(x.face_edges, y.face_edges));
-  EXPECT_TRUE(same(x.edges, y.edges));
-  EXPECT_TRUE(same(x.edge_normals, y.edge_normals));
-  EXPECT_TRUE(same(x.edge_flags, y.edge_flags));
-  EXPECT_TRUE(same(x.vertex_faces, y.vertex_faces));
-  EXPECT_TRUE(same(x.edge_faces, y.edge_faces));
-  EXPECT_TRUE(same(x.face_neighbors, y.face_neighbors));
+  test::expect_same_mesh_arrays(x, y);
   EXPECT_EQ(x.bbox_min, y.bbox_min);
   EXPECT_EQ(x.bbox_max, y.bbox_max);
   EXPECT_EQ(copied_report.edges, moved_report.edges);

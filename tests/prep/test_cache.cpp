@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/same_arrays.h"
 #include "../support/test_support.h"
 #include "tangible/mesh/generate.h"
 
@@ -39,15 +40,9 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
   // Every array, by the one list of them, byte for byte.
-  std::vector<std::pair<std::string, std::span<const std::byte>>> saved, reread;
-  for_each_model_array(model, [&](const char* name, auto s) { saved.emplace_back(name, std::as_bytes(s)); });
-  for_each_model_array(*loaded, [&](const char* name, auto s) { reread.emplace_back(name, std::as_bytes(s)); });
-  ASSERT_EQ(saved.size(), reread.size());
-  ASSERT_EQ(saved.size(), 17u);  // 13 mesh arrays, 3 grid arrays, the surface cells
-  for (std::size_t i = 0; i < saved.size(); ++i) {
-    EXPECT_EQ(saved[i].first, reread[i].first);
-    EXPECT_TRUE(same(saved[i].second, reread[i].second)) << saved[i].first;
-  }
+  const test::NamedBytes saved = test::named_bytes([&](auto f) { for_each_model_array(model, f); });
+  EXPECT_EQ(saved.size(), 17u);  // 13 mesh arrays, 3 grid arrays, the surface cells
+  test::expect_same_arrays(saved, test::named_bytes([&](auto f) { for_each_model_array(*loaded, f); }));
   // Every count of the report, by name.
   const auto counts = [](const PrepReport& r) {
     std::vector<std::pair<std::string, std::uint32_t>> out;
@@ -61,14 +56,11 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   EXPECT_EQ(a.bbox_min, b.bbox_min);
   EXPECT_EQ(a.median_edge_length, b.median_edge_length);
   EXPECT_EQ(a.max_vertex_valence, b.max_vertex_valence);
-  EXPECT_EQ(model.grid.arrays().cell_faces.size(), loaded->grid.arrays().cell_faces.size());
-  EXPECT_TRUE(same(model.grid.arrays().cell_faces, loaded->grid.arrays().cell_faces));
   EXPECT_EQ(model.grid.arrays().dims, loaded->grid.arrays().dims);
   EXPECT_EQ(model.grid.arrays().cell_size, loaded->grid.arrays().cell_size);
   EXPECT_EQ(model.report.clean.duplicate_vertices, loaded->report.clean.duplicate_vertices);
   EXPECT_EQ(model.report.topology.edges, loaded->report.topology.edges);
   EXPECT_EQ(model.report.bytes_total, loaded->report.bytes_total);
-  EXPECT_TRUE(same(model.grid.arrays().sub_offsets, loaded->grid.arrays().sub_offsets));
   // The loaded grid answers queries like the built one.
   GridLeaf leaf;
   ASSERT_TRUE(loaded->grid.leaf_of(loaded->mesh.position(0), leaf));
@@ -306,25 +298,10 @@ TEST(ParseCache, EqualsLoadCacheOfTheSameFile) {
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
   Expected<HapticModel> parsed = parse_cache(file_bytes(dir.file("m.tgc")), "m.tgc");
   ASSERT_TRUE(parsed.has_value()) << parsed.error().message();
-  const auto& a = loaded->mesh.arrays();
-  const auto& b = parsed->mesh.arrays();
-  EXPECT_TRUE(same(a.positions, b.positions));
-  EXPECT_TRUE(same(a.vertex_normals, b.vertex_normals));
-  EXPECT_TRUE(same(a.faces, b.faces));
-  EXPECT_TRUE(same(a.face_normals, b.face_normals));
-  EXPECT_TRUE(same(a.face_edges, b.face_edges));
-  EXPECT_TRUE(same(a.edges, b.edges));
-  EXPECT_TRUE(same(a.edge_normals, b.edge_normals));
-  EXPECT_TRUE(same(a.edge_flags, b.edge_flags));
-  EXPECT_TRUE(same(a.vertex_face_offsets, b.vertex_face_offsets));
-  EXPECT_TRUE(same(a.vertex_faces, b.vertex_faces));
-  EXPECT_TRUE(same(a.edge_face_offsets, b.edge_face_offsets));
-  EXPECT_TRUE(same(a.edge_faces, b.edge_faces));
-  EXPECT_TRUE(same(a.face_neighbors, b.face_neighbors));
-  EXPECT_EQ(a.bbox_max, b.bbox_max);
-  EXPECT_EQ(a.max_edge_valence, b.max_edge_valence);
-  EXPECT_TRUE(same(loaded->grid.arrays().cell_faces, parsed->grid.arrays().cell_faces));
-  EXPECT_EQ(loaded->grid.arrays().slots.size(), parsed->grid.arrays().slots.size());
+  test::expect_same_arrays(test::named_bytes([&](auto f) { for_each_model_array(*loaded, f); }),
+                           test::named_bytes([&](auto f) { for_each_model_array(*parsed, f); }));
+  EXPECT_EQ(loaded->mesh.arrays().bbox_max, parsed->mesh.arrays().bbox_max);
+  EXPECT_EQ(loaded->mesh.arrays().max_edge_valence, parsed->mesh.arrays().max_edge_valence);
   EXPECT_EQ(loaded->grid.arrays().dims, parsed->grid.arrays().dims);
   EXPECT_EQ(loaded->report.topology.boundary_edges, parsed->report.topology.boundary_edges);
   EXPECT_EQ(loaded->report.bytes_total, parsed->report.bytes_total);

@@ -38,4 +38,12 @@ class TempDir {
 void write_text_file(const std::string& path, const std::string& text);
 std::string read_text_file(const std::string& path);
 
+// A shell command's exit code (-1 when it did not exit normally), its stdout, and its stderr
+// (sent to `err_path`, then read back).
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+CommandResult run_command(const std::string& command, const std::string& err_path);
+
 }  // namespace tangible::test
