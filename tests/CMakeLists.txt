@@ -85,7 +85,7 @@ target_sources(test_cli PRIVATE cli/test_verb_functions.cpp)
 target_link_libraries(test_cli PRIVATE tangible_cli_verbs)
 
 # scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
-tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp)
+tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp scene/test_upright.cpp)
 
 # servo loop, force model, trace and device tests (the devices against stand-in SDK libraries)
 tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_replay.cpp
@@ -116,3 +116,7 @@ set_tests_properties(InstallConsumer.FindPackage PROPERTIES LABELS "slow" TIMEOU
 # `tangible run --device dhd` through the stand-in DHD library
 target_compile_definitions(test_cli PRIVATE TANGIBLE_FAKE_DHD_PATH="$<TARGET_FILE:tangible_fake_dhd>")
 add_dependencies(test_cli tangible_fake_dhd)
+# the device's own workspace and force in `tangible run`, through the stand-in HD and DHD libraries
+target_sources(test_cli PRIVATE devices/test_device_cli.cpp)
+target_compile_definitions(test_cli PRIVATE TANGIBLE_FAKE_HD_PATH="$<TARGET_FILE:tangible_fake_hd>")
+add_dependencies(test_cli tangible_fake_hd)

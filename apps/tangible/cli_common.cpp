@@ -2,10 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+
+#include <fmt/format.h>
 
 #include "tangible/io/text_scan.h"
 
@@ -145,11 +148,13 @@ ForceParams preset_params(const std::string& name) {
 
 void add_device_flags(CLI::App& verb, DeviceFlags& flags, bool cursor) {
   verb.add_option("--workspace", flags.workspace,
-                  "The device's usable box WxHxD in mm, about its origin (default: the Touch's 160x120x70)");
+                  "The device's usable box WxHxD in mm, about its origin (default: the device's own workspace, else "
+                  "160x120x70)");
   verb.add_option("--stiffness", flags.stiffness_N_per_mm,
                   "Spring stiffness at the device, N/mm (default: the preset's, 0.5)")
       ->check(CLI::Range(0.001f, 10.0f));
-  verb.add_option("--max-force", flags.max_force_N, "Force clamp, N (default: the preset's, 3.3, the Touch's peak)")
+  verb.add_option("--max-force", flags.max_force_N,
+                  "Force clamp, N (default: the preset's 3.3, or the device's nominal continuous force where smaller)")
       ->check(CLI::Range(0.01f, 100.0f));
   if (cursor)
     verb.add_option("--cursor-radius", flags.cursor_radius_mm, "The cursor ball's radius in device mm")
@@ -173,11 +178,50 @@ Expected<DeviceBox> device_box_of(const DeviceFlags& flags) {
   return box;
 }
 
-ForceParams force_params(const std::string& preset, const DeviceFlags& flags) {
+const char* to_string(WorkspaceSource source) {
+  switch (source) {
+    case WorkspaceSource::kFlag: return "flag";
+    case WorkspaceSource::kDevice: return "device";
+    case WorkspaceSource::kDefault: break;
+  }
+  return "default";
+}
+
+Expected<DeviceWorkspace> device_workspace_of(const DeviceFlags& flags, const DeviceLimits& limits) {
+  DeviceWorkspace out;
+  if (!flags.workspace.empty()) {
+    Expected<DeviceBox> box = device_box_of(flags);
+    if (!box) return box.error();
+    out.box = *box;
+    out.source = WorkspaceSource::kFlag;
+    return out;
+  }
+  const Vec3d lo = limits.workspace_min_mm.cast<double>(), hi = limits.workspace_max_mm.cast<double>();
+  if (limits.reports_workspace && lo.allFinite() && hi.allFinite() && (hi - lo).minCoeff() > 0) {
+    out.box.center_mm = 0.5 * (lo + hi);
+    out.box.size_mm = hi - lo;
+    out.source = WorkspaceSource::kDevice;
+  }
+  return out;
+}
+
+ForceParams force_params(const std::string& preset, const DeviceFlags& flags, const DeviceLimits* limits) {
   ForceParams p = preset_params(preset);
   if (flags.stiffness_N_per_mm) p.stiffness_N_per_mm = *flags.stiffness_N_per_mm;
-  if (flags.max_force_N) p.max_force_N = *flags.max_force_N;
+  if (flags.max_force_N) {
+    p.max_force_N = *flags.max_force_N;
+  } else if (limits != nullptr && std::isfinite(limits->max_force_N) && limits->max_force_N > 0) {
+    p.max_force_N = std::min(p.max_force_N, limits->max_force_N);
+  }
   return p;
+}
+
+std::string force_limit_warning(const DeviceFlags& flags, const DeviceLimits& limits) {
+  if (!flags.max_force_N || !std::isfinite(limits.max_force_N) || limits.max_force_N <= 0 ||
+      *flags.max_force_N <= limits.max_force_N)
+    return {};
+  return fmt::format("--max-force {:g} N is above the device's {:g} N; forces stay within {:g} N", *flags.max_force_N,
+                     limits.max_force_N, limits.max_force_N);
 }
 
 }  // namespace tangible::cli

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tangible/core/expected.h"
+#include "tangible/devices/device.h"
 #include "tangible/haptics/force_model.h"
 #include "tangible/prep/haptic_model.h"
 #include "tangible/render/scene_frame.h"
@@ -49,14 +50,36 @@ ForceParams preset_params(const std::string& name);
 // The device's box and force on the verbs that map a device onto a view: --workspace WxHxD (mm),
 // --stiffness (N/mm), --max-force (N), and where a cursor is drawn --cursor-radius (mm).
 struct DeviceFlags {
-  std::string workspace;                    // empty: the Geomagic Touch's 160x120x70
+  std::string workspace;                    // empty: the device's own workspace, else the Touch's 160x120x70
   std::optional<float> stiffness_N_per_mm;  // unset: the preset's
-  std::optional<float> max_force_N;         // unset: the preset's
+  std::optional<float> max_force_N;         // unset: the preset's, at most the device's max_force_N
   double cursor_radius_mm = kCursorRadiusMm;
 };
 void add_device_flags(CLI::App& verb, DeviceFlags& flags, bool cursor);
+// --workspace, or the Touch's 160x120x70 without it (a verb with no device).
 Expected<DeviceBox> device_box_of(const DeviceFlags& flags);
-ForceParams force_params(const std::string& preset, const DeviceFlags& flags);
+
+// Where a verb's device box came from: --workspace, the open device's own report
+// (DeviceLimits::reports_workspace), or the Touch's default.
+enum class WorkspaceSource { kFlag, kDevice, kDefault };
+const char* to_string(WorkspaceSource source);  // "flag", "device", "default"
+struct DeviceWorkspace {
+  DeviceBox box;
+  WorkspaceSource source = WorkspaceSource::kDefault;
+};
+// --workspace when given; else the box of `limits` (an open device's) where it reports one;
+// else the Touch's 160x120x70.
+Expected<DeviceWorkspace> device_workspace_of(const DeviceFlags& flags, const DeviceLimits& limits);
+
+// The preset's parameters with --stiffness and --max-force. Without --max-force, and given an
+// open device's `limits`, the clamp is the preset's or the device's max_force_N (OpenHaptics:
+// its nominal continuous force), whichever is smaller; the servo loop clamps to the device's
+// anyway.
+ForceParams force_params(const std::string& preset, const DeviceFlags& flags, const DeviceLimits* limits = nullptr);
+
+// A warning when --max-force asks for more than the device's nominal continuous force (the
+// servo loop still holds every force to the device's limit); empty otherwise.
+std::string force_limit_warning(const DeviceFlags& flags, const DeviceLimits& limits);
 
 // `--size WxH`: whole numbers from `min_side` to 16384 (photos, frames, windows).
 Expected<std::pair<std::uint32_t, std::uint32_t>> parse_frame_size(const std::string& text, std::uint32_t min_side);

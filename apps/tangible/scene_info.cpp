@@ -76,6 +76,7 @@ nlohmann::json scene_info_json(const Scene& scene) {
                      {"distortion", k.distortion},
                      {"center", {c.x(), c.y(), c.z()}},
                      {"exif_orientation", v.exif_orientation},
+                     {"upright_turns", v.upright_turns},
                      {"row", walk.row_of(i)}});
   }
   const Vec3d up = walk.up();
@@ -105,12 +106,15 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
         v["focal_px"][1].get<double>(), v["principal_point"][0].get<double>(), v["principal_point"][1].get<double>(),
         v["camera_model"].get<std::string>(), v["center"][0].get<double>(), v["center"][1].get<double>(),
         v["center"][2].get<double>(), v["image"].is_null() ? "  (no photo)" : "");
-    if (const int o = v["exif_orientation"].get<int>(); o != 1)
-      out << fmt::format("           EXIF orientation {} ({})\n", o,
-                         o == 6   ? "the stored photo is turned 90 degrees clockwise to look upright"
-                         : o == 8 ? "the stored photo is turned 90 degrees counter-clockwise to look upright"
-                         : o == 3 ? "the stored photo is turned 180 degrees to look upright"
-                                  : "mirrored");
+    if (const int o = v["exif_orientation"].get<int>(); o != 1) {
+      const int turns = v["upright_turns"].get<int>();
+      out << fmt::format("           EXIF orientation {}: {}\n", o,
+                         turns == 1                             ? "shown turned 90 degrees clockwise (upright)"
+                         : turns == 2                           ? "shown turned 180 degrees (upright)"
+                         : turns == 3                           ? "shown turned 90 degrees counter-clockwise (upright)"
+                         : o == 2 || o == 4 || o == 5 || o == 7 ? "mirrored, shown as stored"
+                                                                : "shown as stored (--no-upright)");
+    }
   }
   for (const auto& v : info["unregistered"])
     out << fmt::format("  view {:>4} {:<16} unregistered (no camera)\n", v["id"].get<std::uint32_t>(),
@@ -124,6 +128,11 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
     out << fmt::format("  mesh: {} ({} vertices, {} faces)\n", mesh["path"].get<std::string>(),
                        mesh.value("vertices", std::uint64_t{0}), mesh.value("faces", std::uint64_t{0}));
   for (const auto& w : info["warnings"]) out << "  warning: " << w.get<std::string>() << "\n";
+}
+
+void add_no_upright_flag(CLI::App& verb, bool& no_upright) {
+  verb.add_flag("--no-upright", no_upright,
+                "Keep each photo and its camera as stored, not turned upright by the photo's EXIF orientation");
 }
 
 Expected<Scene> load_scene_with_image_size(const std::string& folder, const std::string& image_size,

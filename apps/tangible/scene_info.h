@@ -5,6 +5,7 @@
 #include <ostream>
 #include <string>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "tangible/core/expected.h"
@@ -14,7 +15,8 @@
 namespace tangible::cli {
 
 // Keys: folder, format, views [{id, name, image, width, height, focal_px [fx, fy],
-// principal_point [cx, cy], camera_model, distortion [k1 k2 p1 p2], center [x y z], row}],
+// principal_point [cx, cy], camera_model, distortion [k1 k2 p1 p2], center [x y z],
+// exif_orientation, upright_turns (quarter turns clockwise the view is shown with), row}],
 // unregistered [{id, name}], rows, up [x y z], mesh {path, vertices, faces} (null without a
 // mesh; "error" instead of the counts when its header cannot be read), points, observations,
 // warnings. Reads only the mesh's header (PLY) to count it.
@@ -27,5 +29,8 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out);
 // is absent; a malformed one is an error like any bad input.
 Expected<Scene> load_scene_with_image_size(const std::string& folder, const std::string& image_size,
                                            SceneLoadOptions options);
+
+// --no-upright, the same in every verb that loads a scene: sets `no_upright`.
+void add_no_upright_flag(CLI::App& verb, bool& no_upright);
 
 }  // namespace tangible::cli

@@ -25,7 +25,7 @@ inline constexpr double kUsableReferenceSide = 2000.0;
 struct CheckAlignmentArgs {
   std::string scene, image_size;
   std::uint32_t worst = 5;
-  bool json = false;
+  bool no_upright = false, json = false;
 };
 
 // The reprojection errors, the worst views and the verdict, with the thresholds it used.
@@ -57,6 +57,7 @@ Expected<CheckAlignmentSummary> run_check_alignment(const CheckAlignmentArgs& ar
   SceneLoadOptions options;
   options.require_images = false;
   options.find_mesh = false;
+  options.upright = !args.no_upright;
   Expected<Scene> scene = load_scene_with_image_size(args.scene, args.image_size, options);
   if (!scene) return scene.error();
   for (const std::string& w : scene->warnings) std::cerr << "tangible: warning: " << w << "\n";
@@ -152,6 +153,7 @@ void register_check_alignment(CLI::App& app, int& exit_code) {
   verb->add_option("--image-size", args->image_size,
                    "WxH of the photos, for MVE views whose photo is absent (errors are in pixels of that size)");
   verb->add_option("--worst", args->worst, "How many worst views to list")->check(CLI::Range(0u, 1000u));
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_check_alignment(*args),

@@ -79,6 +79,7 @@ Expected<InfoSummary> run_info(const InfoArgs& args) {
     options.require_images = false;
     options.note_missing_photos = true;  // info is where a user learns where the photos were looked for
     options.image_dir = args.images;
+    options.upright = !args.no_upright;
     Expected<Scene> scene = load_scene(args.input, options);
     if (!scene) return scene.error();
     return InfoSummary{true, scene_info_json(*scene)};
@@ -97,6 +98,7 @@ void register_info(CLI::App& app, int& exit_code) {
   verb->add_option("FILE", args->input, "Scene folder, mesh or cache")->required();
   verb->add_option("--images", args->images,
                    "COLMAP: the folder of the photos (default: images/ in or above the model)");
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_info(*args), [&args](const InfoSummary& s) { print_info(s, args->json); });

@@ -62,7 +62,7 @@ Expected<std::vector<Vec3d>> read_points_csv(const std::string& path) {
 
 struct ProjectArgs {
   std::string scene, view, points, out, image_size;
-  bool undistorted = false, json = false;
+  bool undistorted = false, no_upright = false, json = false;
 };
 
 // The projected rows (as CSV, and as JSON rows where --json prints them) and their view.
@@ -113,6 +113,7 @@ Expected<ProjectSummary> run_project(const ProjectArgs& args) {
   options.require_images = false;
   options.find_mesh = false;
   options.load_points = false;
+  options.upright = !args.no_upright;
   Expected<Scene> scene = load_scene_with_image_size(args.scene, args.image_size, options);
   if (!scene) return scene.error();
   Expected<std::uint32_t> index = find_registered_view(*scene, args);
@@ -175,6 +176,7 @@ void register_project(CLI::App& app, int& exit_code) {
       "--undistorted", args->undistorted,
       "Pixels of the undistorted photo (as shown) instead of the photo file, for lens models with distortion");
   verb->add_option("--image-size", args->image_size, "WxH to calibrate MVE views whose photo is absent");
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--json", args->json,
                  "Print a summary as one JSON object on stdout (with the rows when there is no --out)");
   verb->callback([args, &exit_code] {

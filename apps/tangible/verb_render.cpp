@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "scene_info.h"
 #include "tangible/io/csv.h"
 #include "tangible/io/image.h"
 #include "tangible/io/text_scan.h"
@@ -22,6 +23,7 @@
 #include "tangible/render/scene_frame.h"
 #include "tangible/scene/scene.h"
 #include "tangible/scene/scene_session.h"
+#include "tangible/scene/upright.h"
 #include "verbs.h"
 
 namespace tangible::cli {
@@ -170,6 +172,7 @@ Expected<RenderScene> open_render_scene(const RenderArgs& args) {
   SceneSessionOptions options;
   options.model_path = args.haptics_model;
   options.scene.image_dir = args.images;
+  options.scene.upright = !args.no_upright;
   DeviceFlags flags;
   flags.workspace = args.workspace;
   Expected<DeviceBox> box = device_box_of(flags);
@@ -184,7 +187,7 @@ Expected<RenderScene> open_render_scene(const RenderArgs& args) {
   }
   const View& v = session->scene().views[view];
   if (v.image_path.empty()) return Error{args.scene, {}, "view " + args.view + " has no photo to draw"};
-  Expected<Image> photo = read_image(v.image_path);
+  Expected<Image> photo = read_view_photo(v);
   if (!photo) return photo.error();
   return RenderScene{std::move(*session), view, std::move(*photo)};
 }
@@ -449,6 +452,7 @@ void register_render(CLI::App& app, int& exit_code) {
   verb->add_flag("--tint", args->tint, "Tint the tangible region (where the mesh has depth)");
   verb->add_option("--out", args->out, "Write the frame here (PNG); with --sequence a folder or f-%04d.png")
       ->required();
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--json", args->json, "Print what was drawn as one JSON object on stdout");
   verb->get_option("--proxy")->excludes(verb->get_option("--trace"));
   verb->get_option("--sequence")->needs(verb->get_option("--trace"));

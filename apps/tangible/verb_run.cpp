@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "device_spec.h"
+#include "scene_info.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "tangible/haptics/servo_loop.h"
 #include "tangible/haptics/trace_writer.h"
@@ -34,7 +35,7 @@ struct RunArgs {
   DeviceFlags device_flags;
   double seconds = 0;  // 0: until the device finishes (a sim script) or Ctrl-C
   int cpu = -1;
-  bool no_realtime = false, json = false;
+  bool no_realtime = false, no_upright = false, json = false;
 };
 
 // What the loop drives: the model and the device mapping of one view, and for a scene which
@@ -46,7 +47,22 @@ struct RunTarget {
   std::optional<HapticsExtent> haptics;
   std::optional<SurfaceDepthMm> surface;  // a scene: where the view's surface lies in device mm
   std::vector<std::string> warnings;
+  // A scene: its session and view, kept so that the view can be fitted again to the device's
+  // own workspace once the device is open (fit_to_device), and where the box came from.
+  std::shared_ptr<SceneSession> session;
+  std::uint32_t view_index = kInvalidId;
+  WorkspaceSource workspace_source = WorkspaceSource::kDefault;
 };
+
+// The target's view on its session's box: the model, the mapping, where the surface lies.
+Status map_view(RunTarget& t) {
+  Expected<ViewState> state = t.session->select_view(t.view_index);
+  if (!state) return state.error();
+  t.model = state->model;
+  t.mapping = state->mapping;
+  t.surface = surface_depth_at_center(state->workspace, state->setup->center_points);
+  return {};
+}
 
 // A scene folder: the view's workspace map (Fig. 3) gives the mapping, and the model is the
 // whole mesh or the view's part of it (Fig. 9b). The view is checked before the mesh is
@@ -58,6 +74,7 @@ Expected<RunTarget> load_scene_target(const RunArgs& args) {
   SceneSessionOptions options;
   options.scene.mesh_path = args.mesh;  // a mesh or its .tgc cache, in the scene's world frame
   options.scene.image_dir = args.images;
+  options.scene.upright = !args.no_upright;
   Expected<DeviceBox> box = device_box_of(args.device_flags);
   if (!box) return box.error();
   options.box = *box;
@@ -82,19 +99,30 @@ Expected<RunTarget> load_scene_target(const RunArgs& args) {
   Expected<SceneSession> session = SceneSession::open(std::move(*scene), options);
   if (!session) return session.error();
   if (index == kInvalidId) index = session->first_view();
-  Expected<ViewState> state = session->select_view(index);
-  if (!state) return state.error();
-  const View& v = session->scene().views[index];
   RunTarget t;
-  t.model = state->model;
-  t.mapping = state->mapping;
+  t.session = std::make_shared<SceneSession>(std::move(*session));
+  t.view_index = index;
+  t.workspace_source = args.device_flags.workspace.empty() ? WorkspaceSource::kDefault : WorkspaceSource::kFlag;
+  if (Status mapped = map_view(t); !mapped) return mapped.error();
+  const View& v = t.session->scene().views[index];
   t.view = nlohmann::json{{"index", index}, {"id", v.id}, {"name", v.name}};
   t.haptics = haptics;
-  const HapticMesh::Arrays& a = session->model()->mesh.arrays();
-  t.surface = surface_depth_at_center(state->workspace, a.positions, a.faces, state->setup->faces);
-  t.warnings = session->scene().warnings;
-  t.warnings.insert(t.warnings.end(), session->warnings().begin(), session->warnings().end());
+  t.warnings = t.session->scene().warnings;
+  t.warnings.insert(t.warnings.end(), t.session->warnings().begin(), t.session->warnings().end());
   return t;
+}
+
+// The device is open: without --workspace, a scene's view is fitted again to the device's own
+// workspace where it reports one. (The devices that report one take no mapping of their own, so
+// make_device did not depend on the box the view was first fitted to.)
+Status fit_to_device(RunTarget& t, const RunArgs& args, const DeviceLimits& limits) {
+  if (!t.session) return {};
+  Expected<DeviceWorkspace> workspace = device_workspace_of(args.device_flags, limits);
+  if (!workspace) return workspace.error();
+  t.workspace_source = workspace->source;
+  if (workspace->source != WorkspaceSource::kDevice) return {};
+  t.session->set_box(workspace->box);
+  return map_view(t);
 }
 
 // A scene folder (above); a mesh or a cache: device frame = world frame, 1 mm per mesh unit.
@@ -139,7 +167,9 @@ struct RunSummary {
   std::optional<HapticsExtent> haptics;
   std::optional<SurfaceDepthMm> surface;
   ForceParams force;
-  std::optional<Vec3d> workspace_mm;  // a scene: the device box the view was mapped onto
+  std::optional<DeviceBox> workspace;  // a scene: the device box the view was mapped onto
+  WorkspaceSource workspace_source = WorkspaceSource::kDefault;
+  ClockReport clock;
 };
 
 // The loop's timing, its counts and the trace writer's pop-throughs, once both have stopped.
@@ -165,6 +195,7 @@ RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const
   s.warm_skips = timing.warm_skips;
   s.warm_overruns = timing.warm_overruns;
   s.scheduling = loop.scheduling();
+  s.clock = loop.clock();
   s.view = target.view;
   s.haptics = target.haptics;
   s.surface = target.surface;
@@ -229,16 +260,17 @@ class InterruptCatcher {
   struct sigaction previous_term_ {};
 };
 
-// Starts the loop on `device` with the target's model, waits for the end (above), stops the
-// loop and the trace writer; fails where a network device never sent a state.
+// Starts the loop on the open `device` with the target's model, waits for the end (above),
+// stops the loop and the trace writer; fails where a network device never sent a state.
 Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const RunArgs& args) {
   ServoConfig config;
   config.realtime = !args.no_realtime;
   config.cpu = args.cpu;
   config.lock_memory = true;
   ServoLoop loop(device, config);
-  loop.publish(
-      std::make_unique<ServoWorld>(target.model, target.mapping, force_params(args.preset, args.device_flags)));
+  const DeviceLimits limits = device.limits();
+  const ForceParams force = force_params(args.preset, args.device_flags, &limits);
+  loop.publish(std::make_unique<ServoWorld>(target.model, target.mapping, force));
   const PopThroughOracle oracle(target.model->mesh);  // judged in the trace writer's thread
   if (Status started = loop.start(); !started) return started.error();
   TraceWriterOptions trace_options;
@@ -266,8 +298,9 @@ Expected<RunSummary> run_loop(Device& device, const RunTarget& target, const Run
   }
   RunSummary summary = summarize_run(loop, writer, device, target, seconds);
   summary.trace = args.trace;
-  summary.force = force_params(args.preset, args.device_flags);
-  if (target.view) summary.workspace_mm = device_box_of(args.device_flags)->size_mm;
+  summary.force = force;
+  if (target.session) summary.workspace = target.session->box();
+  summary.workspace_source = target.workspace_source;
   return summary;
 }
 
@@ -282,6 +315,12 @@ Expected<RunSummary> run_run(const RunArgs& args) {
   Expected<std::unique_ptr<Device>> device =
       make_device(args.device, target->mapping, DeviceUse::kHeadless, !args.trace.empty());
   if (!device) return device.error();
+  // Open before the world is built: the device's workspace and force shape it (the loop's
+  // start() then finds it open).
+  if (Status opened = (*device)->open(); !opened) return opened.error();
+  if (Status fitted = fit_to_device(*target, args, (*device)->limits()); !fitted) return fitted.error();
+  if (const std::string w = force_limit_warning(args.device_flags, (*device)->limits()); !w.empty())
+    std::cerr << "tangible: warning: " << w << "\n";
   return run_loop(**device, *target, args);
 }
 
@@ -307,6 +346,8 @@ void print_run_json(const RunSummary& s) {
       {"skipped_deadlines", s.skipped_deadlines},
       {"seconds", s.seconds},
       {"realtime", s.scheduling.realtime ? "SCHED_FIFO" : "normal"},
+      {"clock", s.clock.device_clock ? "device" : "loop"},
+      {"clock_timeouts", s.clock.timeouts},
       {"pinned", s.scheduling.pinned},
       {"memory_locked", s.scheduling.memory_locked},
       {"device",
@@ -323,7 +364,13 @@ void print_run_json(const RunSummary& s) {
   if (s.haptics) j["haptics"] = to_string(*s.haptics);
   j["stiffness_N_per_mm"] = s.force.stiffness_N_per_mm;
   j["max_force_N"] = s.force.max_force_N;
-  if (s.workspace_mm) j["workspace_mm"] = {s.workspace_mm->x(), s.workspace_mm->y(), s.workspace_mm->z()};
+  if (s.workspace) {
+    const Vec3d& size = s.workspace->size_mm;
+    const Vec3d& center = s.workspace->center_mm;
+    j["workspace_mm"] = {size.x(), size.y(), size.z()};
+    j["workspace_center_mm"] = {center.x(), center.y(), center.z()};
+    j["workspace_source"] = to_string(s.workspace_source);
+  }
   if (s.surface && s.surface->vertices > 0)  // where the surface lies at the view's centre, device z in mm
     j["surface_mm"] = {{"nearest", s.surface->nearest},
                        {"median", s.surface->median},
@@ -349,6 +396,13 @@ void print_run(const RunSummary& s, bool json) {
     std::cerr << fmt::format("  {}: {} states, {} ticks without one, {} lost, {} late, {} silent episodes\n",
                              s.network_protocol, ds.readings, ds.missed_ticks, ds.lost_packets, ds.late_packets,
                              ds.silent_episodes);
+  }
+  if (s.workspace) {
+    const Vec3d& size = s.workspace->size_mm;
+    std::cerr << fmt::format("  device box {:.0f} x {:.0f} x {:.0f} mm ({})\n", size.x(), size.y(), size.z(),
+                             s.workspace_source == WorkspaceSource::kFlag     ? "--workspace"
+                             : s.workspace_source == WorkspaceSource::kDevice ? "the device's own workspace"
+                                                                              : "the Touch's, by default");
   }
   if (s.surface && s.surface->vertices > 0)
     std::cerr << fmt::format(
@@ -383,6 +437,7 @@ void register_run(CLI::App& app, int& exit_code) {
   add_device_flags(*verb, args->device_flags, false);
   verb->add_option("--cpu", args->cpu, "Pin the servo thread to this CPU")->check(CLI::Range(0, 1023));
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_run(*args), [&args](const RunSummary& s) { print_run(s, args->json); });

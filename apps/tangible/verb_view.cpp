@@ -9,6 +9,7 @@
 
 #include "cli_common.h"
 #include "device_spec.h"
+#include "scene_info.h"
 #include "tangible/scene/scene.h"
 #include "tangible/scene/scene_session.h"
 #include "tangible/viewer/viewer.h"
@@ -29,7 +30,7 @@ struct ViewArgs {
   DeviceFlags device_flags;
   std::uint32_t width = 1280, height = 960;
   double seconds = 0, cycle_s = 0;
-  bool no_realtime = false, no_vsync = false, json = false;
+  bool no_realtime = false, no_vsync = false, no_upright = false, json = false;
 };
 
 // What the session measured, read when the window closed.
@@ -47,6 +48,7 @@ struct ViewSummary {
 Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
   SceneLoadOptions scene_options;
   scene_options.image_dir = args.images;
+  scene_options.upright = !args.no_upright;
   Expected<Scene> scene = load_scene(args.scene, scene_options);
   if (!scene) return scene.error();
   std::uint32_t first = kInvalidId;
@@ -67,12 +69,24 @@ Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
   if (!state) return state.error();
   Expected<std::unique_ptr<Device>> device = make_device(args.device, state->mapping, DeviceUse::kWindow);
   if (!device) return device.error();
+  // Opened before the viewer starts its loop (which then finds it open): without --workspace
+  // the views are fitted to the device's own workspace where it reports one (the devices that
+  // do take no mapping, so make_device did not depend on the first box), and the force clamp
+  // follows its nominal force.
+  if (Status opened = (*device)->open(); !opened) return opened.error();
+  const DeviceLimits limits = (*device)->limits();
+  Expected<DeviceWorkspace> workspace = device_workspace_of(args.device_flags, limits);
+  if (!workspace) return workspace.error();
+  if (workspace->source == WorkspaceSource::kDevice) session->set_box(workspace->box);
   ViewerOptions vo;
   vo.window_width = args.width;
   vo.window_height = args.height;
   vo.first_view = first;
-  vo.force = force_params(args.preset, args.device_flags);
+  vo.force = force_params(args.preset, args.device_flags, &limits);
+  if (const std::string w = force_limit_warning(args.device_flags, limits); !w.empty())
+    std::cerr << "tangible: warning: " << w << "\n";
   vo.cursor_radius_mm = args.device_flags.cursor_radius_mm;
+  vo.box_source = to_string(workspace->source);
   vo.realtime = !args.no_realtime;
   vo.vsync = !args.no_vsync;
   vo.output_dir = args.output_dir;
@@ -181,6 +195,7 @@ void register_view(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 1e6));
   verb->add_option("--screenshot", args->screenshot, "Save the last frame here (PNG) when closing");
   verb->add_flag("--no-realtime", args->no_realtime, "Do not ask for SCHED_FIFO");
+  add_no_upright_flag(*verb, args->no_upright);
   verb->add_flag("--no-vsync", args->no_vsync, "Draw as fast as possible (for measuring frame time)");
   verb->add_flag("--json", args->json, "Print a summary as one JSON object on stdout when closing");
   verb->callback([args, &exit_code] {

@@ -20,7 +20,7 @@ namespace tangible::cli {
 struct InfoArgs {
   std::string input;   // a scene folder, a mesh or a .tgc cache
   std::string images;  // --images: a COLMAP model's photo folder
-  bool json = false;
+  bool no_upright = false, json = false;
 };
 
 // What `info` prints: for a scene, scene_info_json's keys; for a mesh or a cache, file, kind
@@ -39,7 +39,7 @@ struct RenderArgs {
   std::optional<std::int64_t> sequence;  // --sequence N: given, N frames
   std::string workspace;                 // --workspace WxHxD (mm); empty: the Touch's
   double cursor_radius_mm = 2.5;         // --cursor-radius (kCursorRadiusMm)
-  bool tint = false, json = false;
+  bool tint = false, no_upright = false, json = false;
 };
 
 // The cursor of a single frame, where --proxy or --trace placed one.

@@ -25,31 +25,17 @@
 namespace tangible {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
+using RunResult = test::CommandResult;
 
 // Runs the tangible binary with `args` (shell-quoted by the caller), capturing both streams.
 RunResult run_tangible(const std::string& args, const test::TempDir& dir, const std::string& environment = {}) {
-  const std::string err_path = dir.file("stderr.txt");
   // The verbs that open OpenGL run without LSan's leak check under ASan: Mesa's driver leaves
   // small blocks in a library it unloads, which LSan cannot name (scripts/test does the same
   // for the tests labelled gl). Every other ASan check stays on.
   const bool opengl = args.rfind("render", 0) == 0 || args.rfind("make-sample", 0) == 0 || args.rfind("view", 0) == 0;
   const std::string command = std::string(opengl ? "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " : "") +
-                              (environment.empty() ? "" : environment + " ") + TANGIBLE_CLI_PATH + " " + args + " 2>" +
-                              err_path;
-  RunResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer{};
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::read_text_file(err_path);
-  return r;
+                              (environment.empty() ? "" : environment + " ") + TANGIBLE_CLI_PATH + " " + args;
+  return test::run_command(command, dir.file("stderr.txt"));
 }
 
 class Cli : public ::testing::Test {
@@ -192,6 +178,17 @@ TEST(CliScene, CheckAlignmentOnTheRealMveSceneIsSubPixel) {
   ASSERT_EQ(j["views"].size(), 23u);
   for (const char* key : {"id", "name", "points", "median_px", "p95_px"})
     EXPECT_TRUE(j["views"][0].contains(key)) << key;
+
+  // The views turned upright (the default) and as stored give the same figures.
+  const RunResult stored =
+      run_tangible("check-alignment " + (test::shared_data() / "monstree").string() + " --no-upright --json", dir);
+  ASSERT_EQ(stored.exit_code, 0) << stored.err;
+  const auto s = nlohmann::json::parse(stored.out);
+  for (const char* key : {"mean_px", "median_px", "p95_px", "max_px"})
+    EXPECT_NEAR(s[key].get<double>(), j[key].get<double>(), 1e-9) << key;
+  EXPECT_EQ(s["points"], j["points"]);
+  for (std::size_t v = 0; v < j["views"].size(); ++v)
+    EXPECT_NEAR(s["views"][v]["median_px"].get<double>(), j["views"][v]["median_px"].get<double>(), 1e-9) << v;
 }
 
 TEST(CliScene, CheckAlignmentOnTheColmapModelMatchesColmapsOwnError) {
@@ -212,6 +209,17 @@ TEST(CliScene, InfoListsTheViewsOfAScene) {
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("views"));
   EXPECT_EQ(j["views"].size(), 23u);
+  std::uint32_t turned = 0;
+  for (const auto& v : j["views"]) {
+    EXPECT_EQ(v["upright_turns"].get<int>(), v["exif_orientation"].get<int>() == 6 ? 1 : 0) << v["name"];
+    turned += v["upright_turns"].get<int>() == 1 && v["width"].get<int>() == 1512 ? 1 : 0;
+  }
+  EXPECT_EQ(turned, 19u);
+  const RunResult text = run_tangible("info " + (test::shared_data() / "monstree").string(), dir);
+  EXPECT_NE(text.out.find("EXIF orientation 6: shown turned 90 degrees clockwise (upright)"), std::string::npos)
+      << text.out;
+  const RunResult stored = run_tangible("info " + (test::shared_data() / "monstree").string() + " --no-upright", dir);
+  EXPECT_NE(stored.out.find("EXIF orientation 6: shown as stored (--no-upright)"), std::string::npos) << stored.out;
 }
 
 TEST(CliScene, ProjectWritesPixelsAndRejectsBadPoints) {

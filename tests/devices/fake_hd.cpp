@@ -11,12 +11,15 @@
 //   first); warm motors push HD_WARM_MOTORS at the end of every frame that carries a force;
 // - calibration: HD_CALIBRATION_NEEDS_UPDATE becomes OK on hdUpdateCalibration;
 //   HD_CALIBRATION_NEEDS_MANUAL_INPUT stays until the test puts the stylus in the inkwell;
-// - the life-cycle calls are logged in order (hdInitDevice ... hdDisableDevice).
+// - the life-cycle calls are logged in order (hdInitDevice ... hdDisableDevice);
+// - the usable workspace is -100,-50,-40 .. 100,50,40 mm, or the six numbers (min xyz, max xyz)
+//   in $TANGIBLE_FAKE_HD_WORKSPACE, so that a test can give a tangible it runs another box.
 // The control functions (fake_hd_*) are for the test, which finds them with dlsym.
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <string>
@@ -134,7 +137,12 @@ void hdGetDoublev(unsigned int what, double* out) {
     check("hdGetDoublev(HD_CURRENT_POSITION)", true);
     for (int i = 0; i < 3; ++i) out[i] = g_position[i].load();
   } else if (what == 0x2551) {  // HD_USABLE_WORKSPACE_DIMENSIONS: min xyz, max xyz
-    const double w[6] = {-100, -50, -40, 100, 50, 40};
+    double w[6] = {-100, -50, -40, 100, 50, 40};
+    if (const char* env = std::getenv("TANGIBLE_FAKE_HD_WORKSPACE"); env != nullptr && *env != '\0') {
+      double v[6];
+      if (std::sscanf(env, "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]) == 6)
+        std::memcpy(w, v, sizeof w);
+    }
     for (int i = 0; i < 6; ++i) out[i] = w[i];
   } else if (what == 0x2603) {  // HD_NOMINAL_MAX_FORCE
     *out = 2.5;

@@ -87,6 +87,7 @@ TEST_F(DhdFake, ReadsMillimetresAndSendsNewtonsInTangiblesFrame) {
   const DeviceLimits limits = device.limits();
   EXPECT_EQ(limits.workspace_min_mm, Vec3f(-75, -75, -75));
   EXPECT_EQ(limits.workspace_max_mm, Vec3f(75, 75, 75));
+  EXPECT_TRUE(limits.reports_workspace);  // the device type's
   EXPECT_FLOAT_EQ(limits.max_force_N, 12.0f);
   EXPECT_FLOAT_EQ(limits.max_stiffness_N_per_mm, 5.0f);
   EXPECT_TRUE(fake_.force_enabled());
@@ -212,12 +213,8 @@ TEST_F(DhdFake, ALostLinkFailsTheDeviceAndSaysWhy) {
 // servo loop's real thread: forces go out every tick and push back out of the sheet in contact.
 TEST_F(DhdFake, RealThreadServoLoopPressesIntoASheet) {
   DhdDevice device(options_);
-  ServoConfig c;
-  c.start_ramp_ms = 20;
-  c.realtime = false;
-  ServoLoop loop(device, c);
-  loop.publish(
-      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  ServoLoop loop(device, test::sheet_run_config());
+  loop.publish(test::sheet_world());
   ASSERT_TRUE(loop.start());
   std::this_thread::sleep_for(std::chrono::milliseconds(900));  // 3.2 mm into the sheet by now
   const double pushing_out = fake_.force(0);                    // DHD x: toward the user, tangible +z

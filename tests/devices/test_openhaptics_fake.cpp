@@ -4,6 +4,7 @@
 // Every test also checks that the fake saw no frame call from the wrong thread or outside a
 // frame. Most step the fake's scheduler one tick at a time (manual mode), for exact counts.
 #include <dlfcn.h>
+#include <stdlib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -127,6 +128,7 @@ TEST_F(OpenHapticsFake, ExchangesPositionAndForceThroughTheHdScheduler) {
   EXPECT_FLOAT_EQ(limits.max_stiffness_N_per_mm, 0.8f);
   EXPECT_EQ(limits.workspace_min_mm, Vec3f(-100, -50, -40));
   EXPECT_EQ(limits.workspace_max_mm, Vec3f(100, 50, 40));
+  EXPECT_TRUE(limits.reports_workspace);
 
   DeviceState s;
   for (int i = 0; i < 200 && !s.valid; ++i) {
@@ -147,6 +149,20 @@ TEST_F(OpenHapticsFake, ExchangesPositionAndForceThroughTheHdScheduler) {
   EXPECT_EQ(device.condition(), "");
   device.close();
   EXPECT_DOUBLE_EQ(fake_.force(2), 0.0);  // zero force on close
+}
+
+TEST_F(OpenHapticsFake, TheEnvironmentNamesTheLibrary) {
+  ASSERT_EQ(unsetenv("TANGIBLE_HD_LIBRARY"), 0);
+  EXPECT_EQ(OpenHapticsDevice().library_path(), "libHD.so");
+  ASSERT_EQ(setenv("TANGIBLE_HD_LIBRARY", TANGIBLE_FAKE_HD_PATH, 1), 0);
+  OpenHapticsDevice device;  // no library in the options
+  EXPECT_EQ(device.library_path(), TANGIBLE_FAKE_HD_PATH);
+  EXPECT_FALSE(device.is_open());
+  EXPECT_TRUE(device.open());
+  EXPECT_TRUE(device.is_open());
+  device.close();
+  EXPECT_FALSE(device.is_open());
+  ASSERT_EQ(unsetenv("TANGIBLE_HD_LIBRARY"), 0);
 }
 
 TEST_F(OpenHapticsFake, AMissingDeviceIsAClearError) {
@@ -364,6 +380,39 @@ TEST_F(OpenHapticsFake, AStalledSchedulerIsReportedSilent) {
   device.close();
 }
 
+// Reads that find no new reading (HD's scheduler has stalled) hold the force kStaleHoldTicks
+// reads, then fade it on the servo side; fresh readings ramp it back.
+TEST_F(OpenHapticsFake, ReadsWithoutANewReadingFadeTheForceOnTheServoSide) {
+  fake_.set_manual(1);
+  OpenHapticsDevice device(options_);
+  ASSERT_TRUE(device.open());
+  DeviceState s;
+  const auto servo_tick = [&](int stale_reads) -> double {  // one fresh read, `stale_reads` more, a write, a frame
+    device.read(s);
+    EXPECT_TRUE(s.fresh);
+    for (int i = 0; i < stale_reads; ++i) {
+      device.read(s);
+      EXPECT_FALSE(s.fresh);
+    }
+    DeviceCommand c;
+    c.force_N = Vec3f(0, 0, 0.8f);
+    device.write(c);
+    EXPECT_EQ(fake_.step(1), 0);
+    return fake_.force(2);
+  };
+  ASSERT_EQ(fake_.step(1), 0);  // a first reading
+  for (std::uint32_t i = 0; i < OpenHapticsDevice::kResumeTicks + 2; ++i) servo_tick(0);
+  ASSERT_NEAR(fake_.force(2), 0.8, 1e-6);
+  const int hold = static_cast<int>(OpenHapticsDevice::kStaleHoldTicks);
+  const double step = 1.0 / OpenHapticsDevice::kStaleFadeTicks;
+  EXPECT_NEAR(servo_tick(hold), 0.8, 1e-6);                       // held
+  EXPECT_NEAR(servo_tick(hold + 2), 0.8 * (1 - 2 * step), 1e-6);  // fading
+  EXPECT_NEAR(servo_tick(0), 0.8 * (1 - step), 1e-6);             // and back, a step a tick
+  EXPECT_NEAR(servo_tick(0), 0.8, 1e-6);
+  EXPECT_EQ(servo_tick(hold + static_cast<int>(OpenHapticsDevice::kStaleFadeTicks)), 0.0);  // faded out
+  device.close();
+}
+
 // The order of the HD examples, with a zero force sent before the scheduler stops; libHD
 // stays loaded after the device is gone.
 TEST_F(OpenHapticsFake, ShutsDownInTheHdOrderAndKeepsLibHdLoaded) {
@@ -424,13 +473,10 @@ TEST_F(OpenHapticsFake, RealThreadWaitsOnTheDeviceClock) {
 TEST_F(OpenHapticsFake, RealThreadServoLoopRendersThroughTheHdScheduler) {
   fake_.set_position(0.0, 0.0, 2.0);
   OpenHapticsDevice device(options_);
-  ServoConfig c;
-  c.start_ramp_ms = 20;
-  c.realtime = false;
-  ServoLoop loop(device, c);
-  loop.publish(
-      std::make_unique<ServoWorld>(test::shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper()));
+  ServoLoop loop(device, test::sheet_run_config());
+  loop.publish(test::sheet_world());
   ASSERT_TRUE(loop.start());
+  EXPECT_TRUE(loop.clock().device_clock);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   fake_.set_position(0.0, 0.0, -1.0);
   double max_z = 0.0;
@@ -452,6 +498,125 @@ TEST_F(OpenHapticsFake, RealThreadServoLoopRendersThroughTheHdScheduler) {
   EXPECT_LE(max_z, device.limits().max_force_N + 1e-5);
   EXPECT_GT(device.stats().readings, 50u);
   EXPECT_EQ(device.hd_errors(), 0u);
+  EXPECT_EQ(fake_.log(),
+            "hdInitDevice,hdEnable,hdScheduleAsynchronous,hdStartScheduler,hdStopScheduler,hdUnschedule,"
+            "hdDisableDevice");
+}
+
+// One clock: about a second of the real servo loop on the fake's scheduler. Every servo tick
+// follows a callback and serves its reading (none twice); while the scheduler is stalled the
+// loop still ticks, at the timeout rate, and the force it leaves for HD fades, so the first
+// frame after the stall carries none. Nothing allocates on any thread meanwhile.
+TEST_F(OpenHapticsFake, RealThreadServoTicksFollowTheHdCallback) {
+  fake_.set_position(0.0, 0.0, 2.0);
+  OpenHapticsDevice device(options_);
+  const ServoConfig c = test::sheet_run_config();
+  ServoLoop loop(device, c);
+  loop.publish(test::sheet_world());
+  ASSERT_TRUE(loop.start());
+  ASSERT_TRUE(loop.clock().device_clock);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  fake_.set_position(0.0, 0.0, -1.0);                           // 1 mm into the sheet: a force every tick from here
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // through the start ramp
+
+  test::CountAllocations counting(test::CountAllocations::Scope::kAllThreads);
+  const std::uint64_t ticks_0 = loop.ticks(), callbacks_0 = device.device_ticks();
+  const std::uint64_t timeouts_0 = loop.clock().timeouts;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const std::uint64_t ticks_1 = loop.ticks(), callbacks_1 = device.device_ticks();
+  const std::uint64_t timeouts_1 = loop.clock().timeouts;
+  const double pushing_before_stall = fake_.force(2);
+
+  fake_.set_stalled(1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // a callback under way ends
+  const int stalled_at_frame = fake_.frames();
+  const std::uint64_t ticks_2 = loop.ticks();
+  const auto stall_start = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  const std::uint64_t ticks_3 = loop.ticks();
+  const double stall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stall_start).count();
+  const int frames_in_stall = fake_.frames() - stalled_at_frame;
+  fake_.set_stalled(0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const double pushing_after_stall = fake_.force(2);
+  const test::AllocationCounts counted = counting.stop();
+  loop.stop();
+
+  RecordProperty("callbacks", std::to_string(callbacks_1 - callbacks_0));
+  RecordProperty("servo_ticks", std::to_string(ticks_1 - ticks_0));
+  RecordProperty("stall_ticks", std::to_string(ticks_3 - ticks_2));
+  RecordProperty("stall_ms", std::to_string(stall_ms));
+  // Steady: one servo tick per callback, give or take the few a busy machine makes it miss.
+  const double callbacks = static_cast<double>(callbacks_1 - callbacks_0);
+  const double ticks = static_cast<double>(ticks_1 - ticks_0);
+  EXPECT_GT(callbacks, 500);  // the fake's ~1 ms clock
+  EXPECT_NEAR(ticks, callbacks, 5 + 0.01 * callbacks);
+  EXPECT_LE(timeouts_1 - timeouts_0, 5u);
+  // Every tick read once: a fresh reading, or none after a timeout; never one already served.
+  const DeviceStats stats = device.stats();
+  EXPECT_EQ(stats.readings + stats.missed_ticks, loop.ticks());
+  EXPECT_NEAR(static_cast<double>(stats.missed_ticks), static_cast<double>(loop.clock().timeouts), 3);
+  EXPECT_GT(pushing_before_stall, 0.1);
+
+  // Stalled: ticks at the timeout rate (fewer where the thread wakes late), and no frames.
+  const double timeout_ms = c.device_clock_timeout_periods * 1000.0 / c.rate_hz;
+  const double stall_ticks = static_cast<double>(ticks_3 - ticks_2);
+  EXPECT_EQ(frames_in_stall, 0);
+  EXPECT_LE(stall_ticks, stall_ms / timeout_ms + 2);
+  EXPECT_GE(stall_ticks, stall_ms / timeout_ms / 3);
+  EXPECT_GE(static_cast<double>(loop.clock().timeouts - timeouts_1), stall_ticks - 2);
+  EXPECT_GE(static_cast<double>(loop.timing().late_1ms), stall_ticks - 2);  // each came two periods late
+  // The force had faded by the end of the stall: the first frame after it is zero, and
+  // fresh readings bring the force back.
+  EXPECT_EQ(fake_.force_at(stalled_at_frame, 2), 0.0);
+  EXPECT_GT(pushing_after_stall, 0.1);
+
+  EXPECT_EQ(counted.news, 0u);
+  EXPECT_EQ(counted.deletes, 0u);
+  EXPECT_FALSE(device.failed());
+  EXPECT_EQ(fake_.force(2), 0.0);  // zero on stop
+}
+
+// A device fault ends HD's callback, and every wait then returns at once: the loop still
+// ticks only at the timeout rate (it sleeps the rest), until it is stopped.
+TEST_F(OpenHapticsFake, RealThreadAFailedDeviceIsTickedAtTheTimeoutRate) {
+  OpenHapticsDevice device(options_);
+  ServoConfig c;
+  c.realtime = false;
+  ServoLoop loop(device, c);
+  ASSERT_TRUE(loop.start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  fake_.push_error(kDeviceFault, 0);
+  for (int i = 0; i < 200 && !device.failed(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(device.failed());
+  const std::uint64_t ticks_0 = loop.ticks();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(90));
+  const std::uint64_t ticks = loop.ticks() - ticks_0;
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  loop.stop();
+  const double timeout_ms = c.device_clock_timeout_periods * 1000.0 / c.rate_hz;
+  EXPECT_LE(static_cast<double>(ticks), ms / timeout_ms + 2);
+  EXPECT_GE(static_cast<double>(ticks), ms / timeout_ms / 3);
+}
+
+// Without the device clock the loop keeps its own (the poll of the earlier path). A device
+// opened before start() (to read its limits) is not opened again, and stop() closes it.
+TEST_F(OpenHapticsFake, RealThreadServoLoopCanKeepItsOwnClock) {
+  OpenHapticsDevice device(options_);
+  ASSERT_TRUE(device.open());
+  ServoConfig c;
+  c.realtime = false;
+  c.follow_device_clock = false;
+  ServoLoop loop(device, c);
+  ASSERT_TRUE(loop.start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  loop.stop();
+  EXPECT_FALSE(loop.clock().device_clock);
+  EXPECT_EQ(loop.clock().timeouts, 0u);
+  EXPECT_GT(loop.ticks(), 30u);
+  EXPECT_FALSE(device.is_open());
   EXPECT_EQ(fake_.log(),
             "hdInitDevice,hdEnable,hdScheduleAsynchronous,hdStartScheduler,hdStopScheduler,hdUnschedule,"
             "hdDisableDevice");

@@ -38,6 +38,17 @@ std::shared_ptr<const HapticModel> shared_sheet_model(std::uint32_t n, float hal
   return std::make_shared<const HapticModel>(make_sheet_model(n, half, z));
 }
 
+ServoConfig sheet_run_config() {
+  ServoConfig c;
+  c.start_ramp_ms = 20;
+  c.realtime = false;
+  return c;
+}
+
+std::unique_ptr<ServoWorld> sheet_world() {
+  return std::make_unique<ServoWorld>(shared_sheet_model(), DeviceMapping::identity(), ForceParams::paper());
+}
+
 std::shared_ptr<const HapticModel> shared_sphere_model(std::uint32_t subdivisions) {
   return std::make_shared<const HapticModel>(preprocess(make_noisy_sphere(subdivisions, 0.01f, 7), PrepOptions{}));
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tangible/devices/device.h"
+#include "tangible/haptics/servo_loop.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::test {
@@ -14,6 +15,10 @@ namespace tangible::test {
 // Square sheet [-half, half]^2 at height z, n x n squares of two triangles, front +z, preprocessed.
 HapticModel make_sheet_model(std::uint32_t n, float half, float z);
 std::shared_ptr<const HapticModel> shared_sheet_model(std::uint32_t n = 8, float half = 50.0f, float z = 0.0f);
+// The config of the short real-thread runs over the shared sheet: a 20 ms start ramp, no
+// SCHED_FIFO; and the world they publish: the sheet, the identity mapping, the paper's force.
+ServoConfig sheet_run_config();
+std::unique_ptr<ServoWorld> sheet_world();
 // A noisy sphere of radius 1 (20 * 4^s faces), preprocessed.
 std::shared_ptr<const HapticModel> shared_sphere_model(std::uint32_t subdivisions);
 

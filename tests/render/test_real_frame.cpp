@@ -1,11 +1,14 @@
 // The composition on the real MVE reconstruction: a cursor just behind the trunk's surface is
 // hidden, one just in front of it shows where view 0's projection puts it.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "../support/test_support.h"
 #include "render_fixtures.h"
 #include "tangible/io/image.h"
 #include "tangible/scene/scene_session.h"
+#include "tangible/scene/upright.h"
 
 namespace tangible::test {
 namespace {
@@ -18,7 +21,7 @@ TEST(RealFrame, CursorBehindTheTrunkIsHiddenAndInFrontShows) {
   const std::uint32_t view = session->first_view();
   Expected<ViewState> state = session->select_view(view);
   ASSERT_TRUE(state) << state.error().message();
-  Expected<Image> photo = read_image(session->scene().views[view].image_path);
+  Expected<Image> photo = read_view_photo(session->scene().views[view]);
   ASSERT_TRUE(photo) << photo.error().message();
   Expected<PhotoView> pv = PhotoView::create();
   ASSERT_TRUE(pv);
@@ -28,12 +31,13 @@ TEST(RealFrame, CursorBehindTheTrunkIsHiddenAndInFrontShows) {
   ASSERT_TRUE(pv->set_view(*photo, setup.camera, setup.depth, setup.faces));
   CursorDraw none;
   none.visible = false;
-  const std::uint32_t w = 504, h = 378;  // a quarter of the photo's pixels
+  // A quarter of the photo's sides (portrait where the photo is turned upright).
+  const std::uint32_t w = setup.camera.intrinsics().width / 4, h = setup.camera.intrinsics().height / 4;
   ASSERT_TRUE(pv->compose(w, h, none, {}));
   const Image base = pv->target().read_color(3);
 
   // The surface under a frame pixel on the trunk, from the depth pass.
-  const Eigen::Vector2d frame_px(260.5, 250.5);
+  const Eigen::Vector2d frame_px(std::floor(w * 0.3) + 0.5, std::floor(h * 0.2) + 0.5);  // on the trunk
   const std::optional<double> z = pv->mesh_depth_at(frame_px);
   ASSERT_TRUE(z);
   const Eigen::Vector2d photo_px =

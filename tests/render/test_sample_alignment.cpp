@@ -11,6 +11,7 @@
 #include "tangible/render/photo_view.h"
 #include "tangible/sample/make_sample.h"
 #include "tangible/scene/scene.h"
+#include "tangible/scene/upright.h"
 
 namespace tangible::test {
 namespace {
@@ -81,7 +82,7 @@ TEST(SampleAlignment, PhotosLineUpWithTheMeshThroughTheCamerasReadBack) {
   tint.tint_tangible = true;
   for (const View& v : scene->views) {
     const ViewCamera camera = ViewCamera::of_photo(v);
-    Expected<Image> photo = read_image(v.image_path);
+    Expected<Image> photo = read_view_photo(v);
     ASSERT_TRUE(photo) << photo.error().message();
     // The photo again, through the camera as read back from meta.ini: the same pixels.
     Expected<Image> again = renderer->render(camera, depth_of(camera));

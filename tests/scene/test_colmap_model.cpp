@@ -212,7 +212,9 @@ TEST(ColmapScene, BuildsViewsByIdWithObservations) {
   EXPECT_TRUE(warned);
 }
 
-TEST(ColmapScene, SkipsViewsWhosePhotoIsMissingOrHasTheWrongSize) {
+// A photo of the camera's shape at another size (smaller copies of the photos the model was
+// made from) gets the camera scaled to it; one of another shape is skipped, saying why.
+TEST(ColmapScene, ScalesTheCameraToASmallerCopyAndSkipsAPhotoOfAnotherShape) {
   test::TempDir dir;
   const ColmapModel m = parse_text_model();
   fs::create_directories(dir.path() / "sparse");
@@ -224,10 +226,27 @@ TEST(ColmapScene, SkipsViewsWhosePhotoIsMissingOrHasTheWrongSize) {
   ASSERT_EQ(s->views.size(), 1u);
   EXPECT_EQ(s->views[0].id, 7u);
   EXPECT_EQ(s->views[0].image_path, (dir.path() / "images" / "b.jpg").string());
+  const Intrinsics full = s->views[0].camera;
+
   test::write_text_file((dir.path() / "images" / "b.jpg").string(), test::png_header(320, 240));
   s = load_scene(dir.path().string());
+  ASSERT_TRUE(s) << s.error().message();
+  const Intrinsics& half = s->views[0].camera;
+  EXPECT_EQ(half.width, 320u);
+  EXPECT_EQ(half.height, 240u);
+  EXPECT_DOUBLE_EQ(half.fx, full.fx / 2);
+  EXPECT_DOUBLE_EQ(half.cy, full.cy / 2);
+  EXPECT_EQ(half.distortion, full.distortion);
+  EXPECT_EQ(s->views[0].features_camera.width, 640u) << "observations stay in the model's pixels";
+  bool said = false;
+  for (const std::string& w : s->warnings) said |= contains(w, "the camera is scaled to the photo");
+  EXPECT_TRUE(said);
+
+  test::write_text_file((dir.path() / "images" / "b.jpg").string(), test::png_header(320, 200));
+  s = load_scene(dir.path().string());
   ASSERT_FALSE(s);
-  EXPECT_TRUE(contains(s.error().message(), "the photo is 320x240 but its camera is 640x480")) << s.error().message();
+  EXPECT_TRUE(contains(s.error().message(), "the photo is 320x200 but its camera is 640x480, another shape"))
+      << s.error().message();
 }
 
 // A COLMAP workspace (sparse/0/, images/, dense/0/): each diagnostic names every place it

@@ -29,6 +29,19 @@ const Scene& mve_scene() {
   return scene;
 }
 
+// As stored (MVE's own layout, before the views are turned upright): the calibration and the
+// image sizes that MVE's files give.
+const Scene& stored_mve_scene() {
+  static const Scene scene = [] {
+    SceneLoadOptions options;
+    options.upright = false;
+    Expected<Scene> s = load_scene(monstree(), options);
+    if (!s) ADD_FAILURE() << s.error().message();
+    return s ? std::move(*s) : Scene{};
+  }();
+  return scene;
+}
+
 struct MeshAndGrid {
   TriangleMesh mesh;
   UniformGrid grid;
@@ -50,7 +63,7 @@ const MeshAndGrid& mesh_and_grid() {
 
 TEST(SharedMveScene, LoadsAllViewsWithMveCalibration) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
-  const Scene& s = mve_scene();
+  const Scene& s = stored_mve_scene();
   ASSERT_EQ(s.views.size(), 23u);
   EXPECT_EQ(s.registered_view_count(), 23u);
   EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
@@ -184,25 +197,28 @@ std::vector<SeenPoint> seen_in_view(const Scene& s, std::uint32_t view) {
 
 TEST(SharedMveScene, UpIsAnImageAxisOfEveryCamera) {
   TANGIBLE_REQUIRE_SHARED("monstree/views");
-  const Scene& s = mve_scene();
-  const Vec3d up = estimate_up(s);
-  // Every camera has an image axis close to up; README: 4 photos have EXIF "Horizontal", the
-  // other 19 are stored turned by 90 degrees. Where y is the axis, up is -y (image y is down).
-  int upright = 0;
-  for (const View& v : s.views) {
-    const Vec3d x = v.camera_R_world.row(0).transpose(), y = v.camera_R_world.row(1).transpose();
-    EXPECT_GT(std::max(std::abs(x.dot(up)), std::abs(y.dot(up))), 0.8) << v.name;
-    if (std::abs(y.dot(up)) > std::abs(x.dot(up))) {
-      ++upright;
-      EXPECT_GT(-y.dot(up), 0.8) << v.name;
+  // Every camera has an image axis close to up. README: 4 photos have EXIF "Horizontal", the
+  // other 19 are stored turned by 90 degrees. Where y is the axis, up is -y (image y is down);
+  // turned upright (the default), it is for all 23.
+  for (const bool upright : {false, true}) {
+    const Scene& s = upright ? mve_scene() : stored_mve_scene();
+    const Vec3d up = estimate_up(s);
+    int y_up = 0;
+    for (const View& v : s.views) {
+      const Vec3d x = v.camera_R_world.row(0).transpose(), y = v.camera_R_world.row(1).transpose();
+      EXPECT_GT(std::max(std::abs(x.dot(up)), std::abs(y.dot(up))), 0.8) << v.name;
+      if (std::abs(y.dot(up)) > std::abs(x.dot(up))) {
+        ++y_up;
+        EXPECT_GT(-y.dot(up), 0.8) << v.name;
+      }
     }
+    EXPECT_EQ(y_up, upright ? 23 : 4);
   }
-  EXPECT_EQ(upright, 4);
 }
 
 TEST(SharedMveScene, MeshDepthIsDefinedWhereThePhotoShowsTheObject) {
   TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
-  const Scene& s = mve_scene();
+  const Scene& s = stored_mve_scene();
   const std::uint32_t view = 5;
   const ViewCamera cam = ViewCamera::of_photo(s.views[view]);
   const int w = 252, h = 189;  // 2016x1512 / 8
@@ -249,7 +265,7 @@ TEST(SharedMveScene, ViewSubsetEqualsBruteForce) {
 
 TEST(SharedMveScene, WorkspaceTakesAMeshPointToThePixelThatShowsIt) {
   TANGIBLE_REQUIRE_SHARED("monstree/surface-L3-clean.ply");
-  const Scene& s = mve_scene();
+  const Scene& s = stored_mve_scene();
   const MeshAndGrid& m = mesh_and_grid();
   const std::uint32_t view = 5;
   Expected<ViewSetup> setup = setup_view(s.views[view], m.mesh.positions, m.mesh.faces, m.grid);

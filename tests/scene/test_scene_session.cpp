@@ -298,8 +298,27 @@ TEST(SharedSceneSession, PressAlongDeviceZAtTheBoxCentreMeetsTheSurface) {
       first = hit.t;
   }
   ASSERT_LT(first, 1.0) << "the press misses the mesh";
-  std::cout << "[ session  ] view 0: surface at device z = " << 35 - 70 * first << " mm\n";
+  const double press_z = 35 - 70 * first;
+  std::cout << "[ session  ] view 0: surface at device z = " << press_z << " mm\n";
   EXPECT_GT(first, 0.0);
+
+  // The surface at the centre that run --json and the viewer report brackets where the press
+  // met it. The points are found once per view (setup_view); a switch only maps them.
+  const HapticMesh::Arrays& a = v.model->mesh.arrays();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Vec3d> points = points_at_image_center(v.setup->camera, a.positions, a.faces, v.setup->faces);
+  const auto t1 = std::chrono::steady_clock::now();
+  const SurfaceDepthMm surface = surface_depth_at_center(v.workspace, v.setup->center_points);
+  const auto t2 = std::chrono::steady_clock::now();
+  EXPECT_EQ(points, v.setup->center_points);
+  ASSERT_GT(surface.vertices, 100u);
+  EXPECT_LE(surface.farthest, surface.median);
+  EXPECT_LE(surface.median, surface.nearest);
+  EXPECT_GE(press_z, surface.farthest - 1.0);
+  EXPECT_LE(press_z, surface.nearest + 1.0);
+  std::cout << "[ session  ] view 0: " << surface.vertices << " points at the centre of " << v.setup->faces.size()
+            << " faces: found in " << std::chrono::duration<double, std::milli>(t1 - t0).count() << " ms, mapped in "
+            << std::chrono::duration<double, std::milli>(t2 - t1).count() << " ms\n";
 }
 
 TEST(SharedSceneSession, BadViewOrZoomIsAnError) {

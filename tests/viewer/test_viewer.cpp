@@ -15,6 +15,7 @@
 #include "tangible/io/csv.h"
 #include "tangible/io/image.h"
 #include "tangible/render/scene_frame.h"
+#include "tangible/scene/upright.h"
 #include "tangible/viewer/viewer.h"
 
 namespace tangible::test {
@@ -33,7 +34,10 @@ class ViewerTest : public ::testing::Test {
  protected:
   // The viewer on monstree's first view, the sim device held still at `device_mm`.
   void open(const Vec3f& device_mm) {
-    Expected<SceneSession> session = SceneSession::open((shared_data() / "monstree").string());
+    // The photos as stored (landscape): the window is half their size, with no letterbox.
+    SceneSessionOptions session_options;
+    session_options.scene.upright = false;
+    Expected<SceneSession> session = SceneSession::open((shared_data() / "monstree").string(), session_options);
     ASSERT_TRUE(session) << session.error().message();
     SimDeviceOptions sim;
     sim.script = make_press_script(device_mm, device_mm, 1, 600'000);
@@ -166,7 +170,7 @@ TEST_F(ViewerTest, ScreenshotIsThePhotoWhereNoCursorIs) {
   open({0, 0, 45});
   const Image frame = frame_with_cursor(false, "photo.png");
   const View& v = viewer_->session().scene().views[viewer_->status().view];
-  Expected<Image> photo = read_image(v.image_path);
+  Expected<Image> photo = read_view_photo(v);
   ASSERT_TRUE(photo);
   ASSERT_EQ(photo->width, 2 * kWidth);
   // At half size each frame pixel is the mean of a 2 x 2 block of the photo (mipmap level 1).

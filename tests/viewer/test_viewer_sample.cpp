@@ -17,6 +17,7 @@
 #include "tangible/render/mesh_photo.h"
 #include "tangible/render/scene_frame.h"
 #include "tangible/sample/make_sample.h"
+#include "tangible/scene/upright.h"
 #include "tangible/viewer/viewer.h"
 
 namespace tangible::test {
@@ -200,7 +201,7 @@ TEST_F(SampleViewerTest, CursorBehindTheSculptureLeavesThePhotoUnchanged) {
 TEST_F(SampleViewerTest, ScreenshotIsThePhotoWhereNoCursorIs) {
   open({0, 0, 34});
   const Image frame = shot(false, "photo.png");
-  Expected<Image> photo = read_image(viewer_->session().scene().views[viewer_->status().view].image_path);
+  Expected<Image> photo = read_view_photo(viewer_->session().scene().views[viewer_->status().view]);
   ASSERT_TRUE(photo);
   double total = 0;
   int worst = 0;

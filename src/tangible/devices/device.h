@@ -16,6 +16,10 @@ struct DeviceLimits {
   Vec3f workspace_max_mm = Vec3f(80.0f, 60.0f, 35.0f);
   float max_force_N = 3.3f;             // peak force the device may be sent
   float max_stiffness_N_per_mm = 1.0f;  // stiffest spring it renders stably
+  // True when the box above is the device's own (OpenHaptics' usable workspace, a Force
+  // Dimension type's); false when it is only this default (sim, udp, mouse), which the verbs
+  // then leave to --workspace or the Touch's box.
+  bool reports_workspace = false;
   // The Geomagic Touch (the paper's device): 160 x 120 x 70 mm, 3.3 N peak, about 1 N/mm.
   static DeviceLimits geomagic_touch() { return {}; }
 };
@@ -59,10 +63,26 @@ class Device {
   virtual Status open() = 0;
   // Sends zero force and releases the device. Safe to call twice, or without open().
   virtual void close() noexcept = 0;
+  // Between a successful open() and close(). The servo loop's start() opens only a device
+  // that is not open, so a caller may open it first to read its limits(). A device that does
+  // not tell says false and is opened by start() as before.
+  virtual bool is_open() const noexcept { return false; }
   virtual DeviceLimits limits() const = 0;
 
   virtual void read(DeviceState& out) noexcept = 0;
   virtual void write(const DeviceCommand& command) noexcept = 0;
+
+  // One clock. A device whose SDK runs its own servo thread (OpenHaptics' scheduler) says so
+  // here, and the servo loop then ticks on that clock: wait_for_reading() blocks the servo
+  // thread until the device has a reading newer than the last read() gave, at most
+  // timeout_ns; true when there is one, false on timeout or once the device has failed or is
+  // closed. Servo thread; no allocation, no lock. A device without its own clock (the
+  // default) is polled on the loop's clock and never waited on.
+  virtual bool has_own_clock() const noexcept { return false; }
+  virtual bool wait_for_reading(std::int64_t timeout_ns) noexcept {
+    (void)timeout_ns;
+    return false;
+  }
 
   virtual DeviceStats stats() const noexcept { return {}; }
 

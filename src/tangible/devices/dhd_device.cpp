@@ -144,6 +144,7 @@ Status DhdDevice::open() {
   limits_ = DeviceLimits{};
   limits_.workspace_min_mm = Vec3f::Constant(-spec.radius_mm);
   limits_.workspace_max_mm = Vec3f::Constant(spec.radius_mm);
+  limits_.reports_workspace = true;
   limits_.max_force_N = spec.max_force_N;
   if (api->dhdGetMaxForce != nullptr) {  // negative: the SDK sets no limit of its own
     const double sdk_limit = api->dhdGetMaxForce(id_);

@@ -23,7 +23,7 @@ struct DhdOptions {
 // the user, y to the right, z up; tangible's device frame has x right, y up, z toward the user
 // (DeviceBox), so positions and forces are turned by that axis permutation (a rotation), and
 // metres become millimetres. Limits: the workspace and the force and stiffness of the device
-// type (dhdGetSystemType; the values CHAI3D uses for each), the force lowered to the SDK's own
+// type (dhdGetSystemType; the values CHAI3D uses for each; reports_workspace), the force lowered to the SDK's own
 // limit where one is set (dhdGetMaxForce). After kFailAfterErrors calls in a row that fail
 // (a lost USB link), the device counts as failed: readings turn invalid, no force is sent,
 // stats().silent is set and condition() names the SDK's error. close() sends zero force,
@@ -39,6 +39,7 @@ class DhdDevice final : public Device {
   std::string name() const override { return "dhd"; }
   Status open() override;
   void close() noexcept override;
+  bool is_open() const noexcept override { return open_; }
   DeviceLimits limits() const override { return limits_; }
   void read(DeviceState& out) noexcept override;
   void write(const DeviceCommand& command) noexcept override;

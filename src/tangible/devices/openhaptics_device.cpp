@@ -12,6 +12,7 @@
 #include <chrono>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 #include <type_traits>
 
@@ -158,15 +159,22 @@ OpenHapticsDevice::OpenHapticsDevice(OpenHapticsOptions options) : options_(std:
 
 OpenHapticsDevice::~OpenHapticsDevice() { close(); }
 
+std::string OpenHapticsDevice::library_path() const {
+  if (!options_.library.empty()) return options_.library;
+  const char* env = std::getenv("TANGIBLE_HD_LIBRARY");
+  return env != nullptr && *env != '\0' ? env : "libHD.so";
+}
+
 Status OpenHapticsDevice::open() {
   close();
   const std::string who = "openhaptics";
+  const std::string path = library_path();
   // Kept loaded for the life of the process (RTLD_NODELETE, and never dlclose'd): libHD starts
   // threads and registers handlers that must not outlive its code.
-  if (library_ == nullptr) library_ = dlopen(options_.library.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+  if (library_ == nullptr) library_ = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (library_ == nullptr) {
     const char* why = dlerror();
-    return make_error(who + ": cannot load " + options_.library + " (" + (why ? why : "not found") +
+    return make_error(who + ": cannot load " + path + " (" + (why ? why : "not found") +
                       "): install the OpenHaptics runtime for the Geomagic Touch, or bridge the device over UDP "
                       "(--device udp:PORT, docs/udp-protocol.md)");
   }
@@ -196,7 +204,7 @@ Status OpenHapticsDevice::open() {
   resolve(api->hdStopScheduler, "hdStopScheduler");
   resolve(api->hdScheduleAsynchronous, "hdScheduleAsynchronous");
   resolve(api->hdUnschedule, "hdUnschedule");
-  if (!missing.empty()) return make_error(who + ": " + options_.library + " lacks the HD API functions " + missing);
+  if (!missing.empty()) return make_error(who + ": " + path + " lacks the HD API functions " + missing);
 
   api_ = std::move(api);  // before the scheduler can call back into us
   const Api& hd = *api_;
@@ -223,6 +231,7 @@ Status OpenHapticsDevice::open() {
   if (workspace[3] > workspace[0] && workspace[4] > workspace[1] && workspace[5] > workspace[2]) {
     limits_.workspace_min_mm = Vec3d(workspace[0], workspace[1], workspace[2]).cast<float>();
     limits_.workspace_max_mm = Vec3d(workspace[3], workspace[4], workspace[5]).cast<float>();
+    limits_.reports_workspace = true;
   }
   // The clamp holds to what the motors sustain: a contact lasts seconds, the peak force only
   // a moment (held longer, the Touch warms its motors and HD_WARM_MOTORS cuts the force).
@@ -246,6 +255,7 @@ Status OpenHapticsDevice::open() {
   last_reading_ = Reading{};
   last_count_ = 0;
   reads_without_fresh_ = 0;
+  servo_gain_ = 1.0f;
   last_command_ = Command{};
   stale_ = udp::FadeGate(kStaleHoldTicks, kStaleFadeTicks);
   hold_ticks_ = 0;
@@ -417,7 +427,15 @@ void OpenHapticsDevice::read(DeviceState& out) noexcept {
 }
 
 void OpenHapticsDevice::write(const DeviceCommand& command) noexcept {
-  force_.publish(Command{{command.force_N.x(), command.force_N.y(), command.force_N.z()}, ++command_sequence_});
+  const float step = 1.0f / static_cast<float>(kStaleFadeTicks);
+  if (reads_without_fresh_ > kStaleHoldTicks) {
+    const float faded = 1.0f - static_cast<float>(reads_without_fresh_ - kStaleHoldTicks) * step;
+    servo_gain_ = std::clamp(faded, 0.0f, servo_gain_);
+  } else {
+    servo_gain_ = std::min(1.0f, servo_gain_ + step);
+  }
+  const Vec3f f = command.force_N * servo_gain_;
+  force_.publish(Command{{f.x(), f.y(), f.z()}, ++command_sequence_});
 }
 
 bool OpenHapticsDevice::wait_for_reading(std::int64_t timeout_ns) noexcept {

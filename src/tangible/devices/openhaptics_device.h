@@ -15,8 +15,9 @@
 namespace tangible {
 
 struct OpenHapticsOptions {
-  std::string library = "libHD.so";  // dlopen name or path
-  std::string device_name;           // empty: HD_DEFAULT_DEVICE
+  // dlopen name or path; empty: $TANGIBLE_HD_LIBRARY where set, else "libHD.so".
+  std::string library;
+  std::string device_name;  // empty: HD_DEFAULT_DEVICE
 };
 
 // The HD scheduler owns the device's servo thread: an asynchronous scheduler callback (HD's
@@ -31,19 +32,23 @@ struct OpenHapticsOptions {
 //   either); HD_CALIBRATION_NEEDS_MANUAL_INPUT is reported by condition() (the inkwell);
 // - a force not renewed by write() for kStaleHoldTicks device ticks fades to zero over
 //   kStaleFadeTicks (the UDP path's hold-then-fade rule: a stalled servo loop stops pushing);
+// - on the servo side the same rule the other way: after kStaleHoldTicks read()s that found no
+//   new reading (a stalled scheduler), write() fades the force over kStaleFadeTicks, and ramps
+//   it back as fresh readings return, so a scheduler that resumes is not sent a force computed
+//   at a position many milliseconds old;
 // - a force error (HD_WARM_MOTORS, exceeded force, impulse or velocity) zeroes the force for
 //   kForceErrorHoldTicks after the last one; it then ramps back over kResumeTicks;
 // - a device fault or scheduler error (hduIsSchedulerError: a lost USB link, a timer error)
 //   sends one zero-force frame and ends the callback (HD_CALLBACK_DONE): read() then gives
 //   invalid readings, failed() is true, stats().silent is set and condition() says why.
 //
-// One clock: wait_for_reading() lets the servo thread sleep until the callback publishes the
-// next reading (a futex the callback wakes), so a loop that waits on it ticks on HD's clock
-// instead of beating against it. Limits come from the device: the usable workspace, the
-// nominal continuous force (what the motors sustain; the peak is shorter-lived) and the
-// nominal stiffness. libHD is never unloaded (RTLD_NODELETE, no dlclose): its threads and
-// exit handlers must not outlive its code. open() gives a clear Error when libHD.so or a
-// symbol is missing, or when hdInitDevice or the scheduler fails.
+// One clock: has_own_clock() is true, and wait_for_reading() lets the servo thread sleep until
+// the callback publishes the next reading (a futex the callback wakes), so the servo loop ticks
+// on HD's clock instead of beating against it. Limits come from the device: the usable
+// workspace (HD_USABLE_WORKSPACE_DIMENSIONS; reports_workspace), the nominal continuous force
+// (what the motors sustain; the peak is shorter-lived) and the nominal stiffness. libHD is never unloaded
+// (RTLD_NODELETE, no dlclose): its threads and exit handlers must not outlive its code. open() gives a clear Error when
+// libHD.so or a symbol is missing, or when hdInitDevice or the scheduler fails.
 class OpenHapticsDevice final : public Device {
  public:
   static constexpr std::uint32_t kStaleHoldTicks = 2;
@@ -58,15 +63,19 @@ class OpenHapticsDevice final : public Device {
   std::string name() const override { return "openhaptics"; }
   Status open() override;
   void close() noexcept override;
+  bool is_open() const noexcept override { return api_ != nullptr; }
   DeviceLimits limits() const override { return limits_; }
   void read(DeviceState& out) noexcept override;
   void write(const DeviceCommand& command) noexcept override;
   DeviceStats stats() const noexcept override;
 
+  bool has_own_clock() const noexcept override { return true; }
   // Servo thread: waits until the HD callback has published a reading newer than the last
   // read() returned, at most timeout_ns. True when there is one; false on timeout, when the
   // device has failed or is closed. No lock, no allocation (a futex wait on Linux).
-  bool wait_for_reading(std::int64_t timeout_ns) noexcept;
+  bool wait_for_reading(std::int64_t timeout_ns) noexcept override;
+  // The library path open() uses (the option, the environment variable, or the default).
+  std::string library_path() const;
   // Any thread: the callback has ended on a device fault or scheduler error.
   bool failed() const noexcept override { return failed_.load(std::memory_order_acquire); }
   // Control thread: empty while forces flow; otherwise what the user should know or do
@@ -121,6 +130,7 @@ class OpenHapticsDevice final : public Device {
   std::uint64_t last_count_ = 0;
   std::uint64_t command_sequence_ = 0;
   std::uint32_t reads_without_fresh_ = 0;
+  float servo_gain_ = 1.0f;  // the servo side's hold-then-fade after reads without a new reading
 
   // Shared.
   std::atomic<std::uint32_t> tick_word_{0};  // the futex: bumped by every callback tick

@@ -65,6 +65,7 @@ class SimDevice final : public Device {
   std::string name() const override { return "sim"; }
   Status open() override;
   void close() noexcept override { open_ = false; }
+  bool is_open() const noexcept override { return open_; }
   DeviceLimits limits() const override { return options_.limits; }
   void read(DeviceState& out) noexcept override;
   void write(const DeviceCommand& command) noexcept override;

@@ -35,6 +35,7 @@ class UdpDevice final : public Device {
   std::string name() const override { return "udp:" + std::to_string(options_.port); }
   Status open() override;
   void close() noexcept override;
+  bool is_open() const noexcept override { return fd_ >= 0; }
   DeviceLimits limits() const override { return options_.limits; }
   void read(DeviceState& out) noexcept override;
   void write(const DeviceCommand& command) noexcept override;

@@ -133,11 +133,15 @@ void ServoLoop::prepare(const DeviceLimits& limits) {
 
 Status ServoLoop::start() {
   if (running()) return {};
-  Status opened = device_.open();
-  if (!opened) return opened;
+  if (!device_.is_open()) {  // else the caller opened it to read its limits first
+    Status opened = device_.open();
+    if (!opened) return opened;
+  }
   device_open_ = true;
   prepare(device_.limits());
   memory_locked_ = config_.lock_memory && mlockall(MCL_CURRENT) == 0;  // silently without, as reported
+  device_clock_.store(config_.follow_device_clock && device_.has_own_clock());
+  device_clock_timeouts_.store(0);
   stop_requested_.store(false);
   running_.store(true, std::memory_order_release);
   thread_ = std::thread([this] { run(); });
@@ -276,6 +280,24 @@ void ServoLoop::warm_detector(std::int64_t deadline_ns) noexcept {
   if (t1 > deadline_ns) ++timing_.warm_overruns;
 }
 
+// Until the device's next reading, at most device_clock_timeout_periods after the last tick.
+// Where the reading is not there by spin_ns before it is due, the warm-up runs then. A device
+// that has failed or closed answers at once: the rest of the timeout is slept, not spun.
+void ServoLoop::wait_for_device(std::int64_t deadline_ns) noexcept {
+  const std::int64_t give_up =
+      deadline_ns + static_cast<std::int64_t>(std::max(1, config_.device_clock_timeout_periods) - 1) * period_ns_;
+  const std::int64_t warm_at = deadline_ns - config_.spin_ns;
+  std::int64_t now = monotonic_ns();
+  if (config_.warm_detector && now < warm_at) {
+    if (device_.wait_for_reading(warm_at - now)) return;
+    warm_detector(deadline_ns);
+    now = monotonic_ns();
+  }
+  if (device_.wait_for_reading(std::max<std::int64_t>(0, give_up - now))) return;
+  device_clock_timeouts_.fetch_add(1, std::memory_order_relaxed);
+  sleep_until_deadline(give_up, 0);
+}
+
 void ServoLoop::run() noexcept {
   // SCHED_FIFO when the process may use it; otherwise stay as we are, and say so.
   if (config_.realtime) {
@@ -298,6 +320,7 @@ void ServoLoop::run() noexcept {
   use_least_timer_slack();
   sched_started_.store(true);
 
+  const bool device_clock = device_clock_.load();
   const std::int64_t start = monotonic_ns();
   std::int64_t deadline = start;
   first_tick_ns_ = start;
@@ -307,9 +330,13 @@ void ServoLoop::run() noexcept {
   std::int64_t window_start = start;
   window_cost_.clear();
   while (!stop_requested_.load(std::memory_order_acquire)) {
-    sleep_until_deadline(deadline - config_.spin_ns, 0);
-    warm_detector(deadline);
-    sleep_until_deadline(deadline, config_.spin_ns);  // the rest of the spin
+    if (device_clock) {
+      wait_for_device(deadline);
+    } else {
+      sleep_until_deadline(deadline - config_.spin_ns, 0);
+      warm_detector(deadline);
+      sleep_until_deadline(deadline, config_.spin_ns);  // the rest of the spin
+    }
     const std::int64_t wake = monotonic_ns();
     tick_time_ns_ = wake - start;
     device_.read(in);
@@ -333,11 +360,17 @@ void ServoLoop::run() noexcept {
       window_cost_.clear();
       window_start = wake;
     }
-    deadline += period_ns_;
-    if (end > deadline + period_ns_) {  // a whole period behind: give those deadlines up
-      const std::int64_t behind = (end - deadline) / period_ns_;
-      timing_.skipped_deadlines += static_cast<std::uint64_t>(behind);
-      deadline += behind * period_ns_;
+    if (device_clock) {  // the device's next reading is due a period after this one
+      const std::int64_t unserved = (wake - deadline) / period_ns_;  // whole device periods without a tick
+      if (unserved > 0) timing_.skipped_deadlines += static_cast<std::uint64_t>(unserved);
+      deadline = wake + period_ns_;
+    } else {
+      deadline += period_ns_;
+      if (end > deadline + period_ns_) {  // a whole period behind: give those deadlines up
+        const std::int64_t behind = (end - deadline) / period_ns_;
+        timing_.skipped_deadlines += static_cast<std::uint64_t>(behind);
+        deadline += behind * period_ns_;
+      }
     }
   }
   device_.write(DeviceCommand{});  // zero force before anything else on stop
@@ -352,6 +385,10 @@ double ServoLoop::measured_rate_hz() const noexcept {
 
 SchedulingReport ServoLoop::scheduling() const noexcept {
   return {sched_started_.load(), sched_realtime_.load(), sched_pinned_.load(), memory_locked_, sched_priority_.load()};
+}
+
+ClockReport ServoLoop::clock() const noexcept {
+  return {device_clock_.load(), device_clock_timeouts_.load(std::memory_order_relaxed)};
 }
 
 SafetyStats ServoLoop::safety() const noexcept {

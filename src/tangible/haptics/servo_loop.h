@@ -68,8 +68,8 @@ struct TraceSample {
 };
 
 struct ServoConfig {
-  double rate_hz = 1000.0;
-  bool realtime = true;  // ask for SCHED_FIFO; falls back silently (see scheduling())
+  double rate_hz = 1000.0;  // on a device with its own clock: the rate that clock is expected to keep
+  bool realtime = true;     // ask for SCHED_FIFO; falls back silently (see scheduling())
   int realtime_priority = 80;
   int cpu = -1;                    // pin the servo thread to this CPU; -1: no pinning
   std::int64_t spin_ns = 100'000;  // sleep until this long before a deadline, then spin
@@ -86,6 +86,14 @@ struct ServoConfig {
   std::size_t trace_capacity = 1u << 16;  // samples (65 s at 1 kHz)
   bool trace = true;                      // push a TraceSample every tick
   bool lock_memory = false;               // mlockall(MCL_CURRENT) at start(): no page is evicted meanwhile
+  // One clock: on a device with its own (Device::has_own_clock: OpenHaptics' scheduler) each
+  // tick waits for the device's next reading instead of sleeping to the loop's deadline, and
+  // ticks anyway after device_clock_timeout_periods periods without one, so that a stalled
+  // device still gets ticks (its stale-force fade runs; stop() stays prompt). The warm-up runs
+  // in that wait, from spin_ns before the reading is due, when the reading has not come first.
+  // false: the loop's own clock for every device.
+  bool follow_device_clock = true;
+  int device_clock_timeout_periods = 3;
 };
 
 // How the servo thread got scheduled.
@@ -108,6 +116,13 @@ struct LiveTiming {
   std::uint64_t late_1ms = 0;
 };
 
+// Which clock the servo thread ticks on, and how often the device's clock failed it (readable
+// from any thread while the loop runs).
+struct ClockReport {
+  bool device_clock = false;   // ticks follow the device's readings (ServoConfig::follow_device_clock)
+  std::uint64_t timeouts = 0;  // device clock: ticks that ran because no reading came in time
+};
+
 // Counters of the safety stage (servo thread writes, any thread reads).
 struct SafetyStats {
   std::uint64_t invalid_forces = 0;  // NaN or Inf replaced by zero
@@ -117,8 +132,16 @@ struct SafetyStats {
 
 // Threads: the owner (one control thread) calls publish/start/stop; the servo thread runs
 // tick(); readers poll state(); one consumer drains trace(). Life cycle: publish a world,
-// start() (opens the device, prepare(), launches the thread), ..., stop() (zero force first,
-// then join, then close the device). Tests may instead call prepare() and tick() directly.
+// start() (opens the device unless it is open already, prepare(), launches the thread), ...,
+// stop() (zero force first, then join, then close the device). Tests may instead call
+// prepare() and tick() directly.
+// Timing (TickTiming): on the loop's own clock a tick's deadline is the fixed 1 / rate_hz grid
+// from the start, and "late" is how long after its deadline the tick woke. On a device clock
+// the deadline is one period after the previous tick woke, when the device's next reading is
+// due: "late" is then how much longer than one period the gap between two ticks was (the
+// device's own jitter plus the servo thread's wake-up), a timeout tick is late by
+// device_clock_timeout_periods - 1 periods, and skipped_deadlines counts the whole periods in
+// such gaps (device periods no tick served).
 // Safety, applied to every device after the force is mapped back: NaN/Inf => zero; the
 // world's stiffness scaled down to the device's max_stiffness; a linear ramp over
 // start_ramp_ms after start and over max(contact_ramp_ms, force_params.ramp_ms) when a contact
@@ -143,7 +166,7 @@ class ServoLoop {
 
   // Sizes everything the tick touches for a device with these limits (normal thread).
   void prepare(const DeviceLimits& limits);
-  // Opens the device, prepares, launches the servo thread.
+  // Opens the device (unless Device::is_open), prepares, launches the servo thread.
   Status start();
   // Zero force first, then join, then close the device. Idempotent.
   void stop();
@@ -167,13 +190,15 @@ class ServoLoop {
   double measured_rate_hz() const noexcept;
   SchedulingReport scheduling() const noexcept;
   SafetyStats safety() const noexcept;
+  ClockReport clock() const noexcept;
   const ServoConfig& config() const noexcept { return config_; }
   Device& device() noexcept { return device_; }
 
  private:
   void run() noexcept;
   void adopt_pending() noexcept;
-  void warm_detector(std::int64_t deadline_ns) noexcept;  // ServoConfig::warm_detector, in the spin
+  void warm_detector(std::int64_t deadline_ns) noexcept;    // ServoConfig::warm_detector, in the spin
+  void wait_for_device(std::int64_t deadline_ns) noexcept;  // ServoConfig::follow_device_clock
   Vec3f make_safe(Vec3f force_device, bool contact) noexcept;
 
   Device& device_;
@@ -217,6 +242,8 @@ class ServoLoop {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> running_{false};
   std::atomic<bool> sched_started_{false}, sched_realtime_{false}, sched_pinned_{false};
+  std::atomic<bool> device_clock_{false};
+  std::atomic<std::uint64_t> device_clock_timeouts_{0};
   bool memory_locked_ = false;
   std::atomic<int> sched_priority_{0};
 };

@@ -524,6 +524,32 @@ std::vector<fs::path> workspace_folders(const std::string& folder) {
   return out;
 }
 
+std::string size_text(std::uint32_t width, std::uint32_t height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+// A photo resized from its camera's image as a whole (a COLMAP model made from full-size
+// photos, shown with smaller copies): both sides scale by one factor, to the pixel.
+bool is_scaled_copy(std::uint32_t width, std::uint32_t height, const Intrinsics& camera) {
+  if (width == 0 || height == 0 || camera.width == 0 || camera.height == 0) return false;
+  const double s = static_cast<double>(width) / camera.width;
+  return std::abs(s * camera.height - height) <= 1.0;
+}
+
+// The calibration of the same camera for an image of width x height: continuous pixel
+// coordinates scale with the image, lens distortion (on normalised coordinates) does not.
+Intrinsics scaled_to(const Intrinsics& camera, std::uint32_t width, std::uint32_t height) {
+  const double sx = static_cast<double>(width) / camera.width, sy = static_cast<double>(height) / camera.height;
+  Intrinsics out = camera;
+  out.width = width;
+  out.height = height;
+  out.fx *= sx;
+  out.cx *= sx;
+  out.fy *= sy;
+  out.cy *= sy;
+  return out;
+}
+
 struct ImageDir {
   std::string dir;                    // empty: none found
   std::vector<std::string> searched;  // every candidate looked at
@@ -566,6 +592,10 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
   std::stable_sort(images.begin(), images.end(),
                    [](const ColmapImage* a, const ColmapImage* b) { return a->id < b->id; });
 
+  struct {
+    std::uint32_t count = 0;
+    std::string example;
+  } scaled;  // photos smaller or larger than their camera, scaled to it
   std::unordered_map<std::uint32_t, std::uint32_t> view_of_image;  // image id -> view index
   std::unordered_map<std::uint32_t, const ColmapImage*> image_of_id;
   for (const ColmapImage* image : images) {
@@ -594,12 +624,17 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
       if (fs::is_regular_file(photo, ec)) {
         Expected<ImageInfo> info = read_image_info(photo);
         std::string problem;
-        if (!info)
+        if (!info) {
           problem = info.error().message();
-        else if (info->width != view.camera.width || info->height != view.camera.height)
-          problem = photo + ": the photo is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
-                    " but its camera is " + std::to_string(view.camera.width) + "x" +
-                    std::to_string(view.camera.height);
+        } else if (info->width != view.camera.width || info->height != view.camera.height) {
+          if (is_scaled_copy(info->width, info->height, view.camera)) {
+            view.camera = scaled_to(view.camera, info->width, info->height);
+            if (scaled.count++ == 0) scaled.example = photo + " is " + size_text(info->width, info->height);
+          } else {
+            problem = photo + ": the photo is " + size_text(info->width, info->height) + " but its camera is " +
+                      size_text(view.camera.width, view.camera.height) + ", another shape";
+          }
+        }
         if (problem.empty()) {
           view.image_path = photo;
           view.exif_orientation = read_photo_exif_orientation(photo);
@@ -620,6 +655,10 @@ Expected<Scene> colmap_to_scene(const ColmapModel& model, const std::string& fol
     view_of_image.emplace(image->id, static_cast<std::uint32_t>(scene.views.size()));
     scene.views.push_back(std::move(view));
   }
+  if (scaled.count > 0)
+    scene.warnings.push_back(folder + ": " + std::to_string(scaled.count) + " photo" + (scaled.count == 1 ? "" : "s") +
+                             " of another size than the camera, the same shape (" + scaled.example +
+                             "): the camera is scaled to the photo, lens distortion kept");
   if (scene.views.empty()) {
     std::string reason = "no usable view";
     if (!scene.warnings.empty()) reason += " (first problem: " + scene.warnings.back() + ")";

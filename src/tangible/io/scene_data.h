@@ -57,9 +57,11 @@ struct View {
   Eigen::Matrix3d camera_R_world = Eigen::Matrix3d::Identity();
   Vec3d camera_t_world = Vec3d::Zero();
 
-  // The photo's EXIF orientation (io/exif.h; 1: upright as stored). Read and reported (info);
-  // the cameras and images keep the stored layout.
+  // The photo's EXIF orientation (io/exif.h; 1: upright as stored).
   std::uint8_t exif_orientation = 1;
+  // Quarter turns clockwise by which the stored photo, both cameras, the pose and the
+  // observations were turned to show the photo upright (scene/upright.h; 0: as stored).
+  std::uint8_t upright_turns = 0;
 
   Vec3d center() const { return -(camera_R_world.transpose() * camera_t_world); }
 };
@@ -110,6 +112,7 @@ struct SceneLoadOptions {
   std::uint32_t fallback_width = 0, fallback_height = 0;
   bool load_points = true;  // the sparse points and their observations
   bool find_mesh = true;    // false: no mesh search (check-alignment needs no mesh)
+  bool upright = true;      // turn each view upright by its EXIF orientation (--no-upright: false)
 };
 
 }  // namespace tangible

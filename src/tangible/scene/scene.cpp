@@ -6,6 +6,7 @@
 #include "tangible/io/colmap_model.h"
 #include "tangible/io/mve_scene.h"
 #include "tangible/io/text_scan.h"
+#include "tangible/scene/upright.h"
 
 namespace tangible {
 namespace fs = std::filesystem;
@@ -32,7 +33,10 @@ Expected<Scene> load_scene(const std::string& folder, const SceneLoadOptions& op
                  {},
                  "not a scene folder: expected an MVE scene (with views/) or a COLMAP model "
                  "(with cameras.txt or cameras.bin)"};
-  return *format == SceneFormat::kMve ? load_mve_scene(folder, options) : load_colmap_scene(model_folder, options);
+  Expected<Scene> scene =
+      *format == SceneFormat::kMve ? load_mve_scene(folder, options) : load_colmap_scene(model_folder, options);
+  if (scene && options.upright) make_upright(*scene);
+  return scene;
 }
 
 std::uint32_t find_view(const Scene& scene, const std::string& id_or_name) {

@@ -15,7 +15,8 @@ namespace tangible {
 std::optional<SceneFormat> detect_scene_format(const std::string& folder, std::string* model_folder = nullptr);
 inline bool is_scene_folder(const std::string& folder) { return detect_scene_format(folder).has_value(); }
 
-// Loads the scene in `folder` (see load_mve_scene and load_colmap_scene for the rules).
+// Loads the scene in `folder` (see load_mve_scene and load_colmap_scene for the rules), each
+// view turned upright by its EXIF orientation unless options.upright is false (scene/upright.h).
 Expected<Scene> load_scene(const std::string& folder, const SceneLoadOptions& options = {});
 
 // The index in scene.views of the view with this id, else of the one with this name; kInvalidId

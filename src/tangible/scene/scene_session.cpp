@@ -170,6 +170,12 @@ Expected<SceneSession> SceneSession::open(Scene scene, const SceneSessionOptions
   return s;
 }
 
+void SceneSession::set_box(const DeviceBox& box) {
+  const std::lock_guard<std::mutex> lock(cache_->mutex);
+  options_.box = box;
+  for (Cache::Entry& entry : cache_->entries) entry = Cache::Entry{};
+}
+
 Expected<ViewState> SceneSession::select_view(std::uint32_t view_index, double zoom,
                                               std::optional<Eigen::Vector2d> zoom_pixel) {
   if (view_index >= scene_.views.size()) {

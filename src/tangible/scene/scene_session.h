@@ -88,6 +88,11 @@ class SceneSession {
   const std::vector<std::string>& warnings() const { return warnings_; }
   HapticsExtent haptics() const { return options_.haptics; }
   void set_haptics(HapticsExtent extent) { options_.haptics = extent; }
+  // The device box the views are fitted to. set_box() replaces it (the verbs learn the
+  // device's own workspace once it is open) and drops the views already set up, so the next
+  // select_view() fits the new box.
+  const DeviceBox& box() const { return options_.box; }
+  void set_box(const DeviceBox& box);
 
   // setup_view for the view (cached), its map zoomed by `zoom` (> 0) about `zoom_pixel` (an
   // ideal pixel; default the image centre), the device mapping, and the model to touch

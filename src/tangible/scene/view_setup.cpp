@@ -23,6 +23,7 @@ Expected<ViewSetup> setup_view(const View& view, std::span<const float> position
     lo = hi = Vec3d(0, 0, 0.5 * (s.depth.z_near + s.depth.z_far));
   }
   s.workspace = WorkspaceMap::fit(s.camera, lo, hi, box);
+  s.center_points = points_at_image_center(s.camera, positions, faces, s.faces);
   return s;
 }
 

@@ -19,12 +19,13 @@
 namespace tangible {
 
 struct ViewSetup {
-  ViewCamera camera;           // the view's photo camera
-  std::vector<FaceId> faces;   // faces in the frustum, sorted
-  DepthRange depth;            // fitted to `faces`
-  Eigen::Matrix4d modelview;   // eq. 2
-  Eigen::Matrix4d projection;  // eq. 3-6, y flipped for OpenGL (opengl_projection_matrix)
-  WorkspaceMap workspace;      // Fig. 3, zoom 1
+  ViewCamera camera;                 // the view's photo camera
+  std::vector<FaceId> faces;         // faces in the frustum, sorted
+  DepthRange depth;                  // fitted to `faces`
+  Eigen::Matrix4d modelview;         // eq. 2
+  Eigen::Matrix4d projection;        // eq. 3-6, y flipped for OpenGL (opengl_projection_matrix)
+  WorkspaceMap workspace;            // Fig. 3, zoom 1
+  std::vector<Vec3d> center_points;  // points_at_image_center of `faces` (surface_depth_at_center)
   ViewSubsetStats stats;
 };
 

@@ -34,11 +34,10 @@ bool visible_box_in_camera(const ViewCamera& camera, std::span<const float> posi
   return any;
 }
 
-SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const float> positions,
-                                       std::span<const std::uint32_t> faces, std::span<const FaceId> subset) {
-  const ViewCamera& camera = map.camera();
+std::vector<Vec3d> points_at_image_center(const ViewCamera& camera, std::span<const float> positions,
+                                          std::span<const std::uint32_t> faces, std::span<const FaceId> subset) {
   const double w = camera.intrinsics().width, h = camera.intrinsics().height;
-  std::vector<double> z;
+  std::vector<Vec3d> out;
   std::vector<bool> seen(positions.size() / 3, false);
   for (const FaceId f : subset)
     for (std::uint32_t c = 0; c < 3; ++c) {
@@ -49,14 +48,22 @@ SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const 
       if (!(p.z() > 0)) continue;
       const Eigen::Vector2d px = camera.ideal_pixel_from_camera(p);
       if (std::abs(px.x() - 0.5 * w) > 0.1 * w || std::abs(px.y() - 0.5 * h) > 0.1 * h) continue;
-      z.push_back(map.device_from_camera(p).z());
+      out.push_back(p);
     }
+  return out;
+}
+
+SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const Vec3d> center_points) {
+  std::vector<double> z;
+  z.reserve(center_points.size());
+  for (const Vec3d& p : center_points) z.push_back(map.device_from_camera(p).z());
   SurfaceDepthMm out;
   if (z.empty()) return out;
-  std::sort(z.begin(), z.end());
   out.vertices = static_cast<std::uint32_t>(z.size());
-  out.farthest = z.front();
-  out.nearest = z.back();
+  const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
+  out.farthest = *lo;
+  out.nearest = *hi;
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
   out.median = z[z.size() / 2];
   return out;
 }

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -28,16 +29,20 @@ bool visible_box_in_camera(const ViewCamera& camera, std::span<const float> posi
 
 class WorkspaceMap;
 
+// The vertices of `subset` in front of the camera whose ideal pixel lies in the middle fifth
+// of the image on both axes, in camera coordinates (once per view: ViewSetup::center_points).
+std::vector<Vec3d> points_at_image_center(const ViewCamera& camera, std::span<const float> positions,
+                                          std::span<const std::uint32_t> faces, std::span<const FaceId> subset);
+
 // Where the visible surface lies along device z (mm, toward the user) at the centre of the
-// view: over the vertices of `subset` whose ideal pixel lies in the middle fifth of the image
-// on both axes, the nearest (largest z), the median and the farthest (smallest z). A device
-// script or a user's hand starts in free space above `nearest`.
+// view: over the points at the image centre (above), the nearest (largest z), the median and
+// the farthest (smallest z). A device script or a user's hand starts in free space above
+// `nearest`.
 struct SurfaceDepthMm {
   double nearest = 0, median = 0, farthest = 0;
   std::uint32_t vertices = 0;  // how many vertices the figures are over; 0: none at the centre
 };
-SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const float> positions,
-                                       std::span<const std::uint32_t> faces, std::span<const FaceId> subset);
+SurfaceDepthMm surface_depth_at_center(const WorkspaceMap& map, std::span<const Vec3d> center_points);
 
 // device -> camera: p_camera = c + s * D * (p_device - device_center), D = diag(1, -1, -1)
 // (device x -> image right, device y -> image up, device z -> toward the viewer), s world

@@ -20,6 +20,7 @@
 #include "tangible/io/image.h"
 #include "tangible/render/photo_view.h"
 #include "tangible/render/scene_frame.h"
+#include "tangible/scene/upright.h"
 
 namespace tangible {
 
@@ -124,7 +125,7 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
     const View& v = session.scene().views[view];
     if (v.image_path.empty()) return Error{session.scene().folder, {}, "view " + v.name + " has no photo"};
     const auto decode_start = std::chrono::steady_clock::now();
-    Expected<Image> photo = read_image(v.image_path);
+    Expected<Image> photo = read_view_photo(v);
     if (!photo) return photo.error();
     status.decode_ms = elapsed_ms(decode_start);
     const auto upload_start = std::chrono::steady_clock::now();
@@ -137,8 +138,7 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
   const Intrinsics& k = next->setup->camera.intrinsics();
   photo_view->set_zoom(zoom, pixel.value_or(Eigen::Vector2d(k.width / 2.0, k.height / 2.0)));
   state = std::move(*next);
-  const HapticMesh::Arrays& mesh = session.model()->mesh.arrays();
-  surface = surface_depth_at_center(state.workspace, mesh.positions, mesh.faces, state.setup->faces);
+  surface = surface_depth_at_center(state.workspace, state.setup->center_points);
   status.view = view;
   status.zoom = zoom;
   const auto world_start = std::chrono::steady_clock::now();
@@ -280,8 +280,9 @@ void Viewer::Impl::draw_panel() {
               static_cast<std::uint32_t>(state.setup->faces.size()), to_string(state.haptics));
   ImGui::Text("zoom %.2fx   scale %.3f mm per unit", status.zoom, state.workspace.mm_per_world_unit());
   const Vec3d box = state.workspace.device_box().size_mm;
-  ImGui::Text("device box %.0f x %.0f x %.0f mm   stiffness %.2f N/mm   max %.1f N", box.x(), box.y(), box.z(),
-              static_cast<double>(force.stiffness_N_per_mm), static_cast<double>(force.max_force_N));
+  ImGui::Text("device box %.0f x %.0f x %.0f mm (%s)   stiffness %.2f N/mm   max %.1f N", box.x(), box.y(), box.z(),
+              options.box_source.c_str(), static_cast<double>(force.stiffness_N_per_mm),
+              static_cast<double>(force.max_force_N));
   if (surface.vertices > 0)
     ImGui::Text("surface at the centre: device z %.1f (nearest) %.1f (median) %.1f (farthest) mm", surface.nearest,
                 surface.median, surface.farthest);

@@ -23,6 +23,7 @@ struct ViewerOptions {
   std::uint32_t first_view = kInvalidId;  // kInvalidId: the walkthrough's first
   ForceParams force;                      // the god-object preset
   double cursor_radius_mm = 2.5;          // the cursor ball, in device mm (kCursorRadiusMm)
+  std::string box_source = "default";     // where the device box came from ("flag", "device", "default"), for the panel
   bool realtime = true;                   // ask for SCHED_FIFO for the servo thread
   std::string output_dir = ".";           // screenshots (P, F12) and traces (R) go here
   bool panel = true;
