@@ -12,6 +12,7 @@
 #include "tangible/io/colmap_model.h"
 #include "tangible/io/csv.h"
 #include "tangible/io/mesh_file.h"
+#include "tangible/io/mvei.h"
 #include "tangible/mesh/generate.h"
 #include "tangible/prep/cache.h"
 #include "tangible/prep/haptic_model.h"
@@ -165,6 +166,13 @@ int main(int argc, char** argv) {
   udp::encode(force, packet);
   ok &= put(out / "fuzz_udp_packet", "force.bin",
             std::string(reinterpret_cast<const char*>(packet.data()), packet.size()));
+
+  // MVEI: a 3x2 float depth map (header as MVE writes it), one pixel without depth.
+  std::string mvei = "\x89MVE_IMAGE\n";
+  for (const std::int32_t v : {3, 2, 1, static_cast<std::int32_t>(MveiType::kFloat)})
+    mvei.append(reinterpret_cast<const char*>(&v), sizeof v);
+  for (const float d : {1.5f, 2.0f, 0.0f, 2.5f, 3.0f, 3.25f}) mvei.append(reinterpret_cast<const char*>(&d), sizeof d);
+  ok &= put(out / "fuzz_mvei", "depth.mvei", mvei);
 
   // Cache of the preprocessed small sphere (save_cache).
   const fs::path cache_tmp = out / "sphere.tgc.tmp";

@@ -44,6 +44,7 @@ tangible_add_test(test_core core/test_file_io.cpp)
 
 # io tests (PLY, OBJ, the trajectory and trace CSVs)
 tangible_add_test(test_io io/test_ply.cpp io/test_obj.cpp io/test_csv.cpp io/test_exif.cpp)
+target_sources(test_io PRIVATE io/test_mvei.cpp)
 
 # mesh tests (weld, clean, topology, normals)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
@@ -86,6 +87,7 @@ target_link_libraries(test_cli PRIVATE tangible_cli_verbs)
 
 # scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp scene/test_upright.cpp)
+target_sources(test_scene PRIVATE scene/test_relief.cpp)
 
 # servo loop, force model, trace and device tests (the devices against stand-in SDK libraries)
 tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_replay.cpp

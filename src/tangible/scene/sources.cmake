@@ -9,3 +9,4 @@ target_sources(tangible_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/walkthrough.cpp
   ${CMAKE_CURRENT_LIST_DIR}/alignment.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scene_session.cpp)
+target_sources(tangible_core PRIVATE ${CMAKE_CURRENT_LIST_DIR}/relief.cpp)
