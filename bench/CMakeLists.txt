@@ -11,6 +11,7 @@ add_executable(tangible-bench
   main.cpp
   bench_inputs.cpp
   bench_prep.cpp
+  bench_relief.cpp
   bench_collide.cpp
   bench_latency.cpp
   bench_servo.cpp
@@ -30,6 +31,9 @@ if(TANGIBLE_BUILD_TESTS)
   if(EXISTS "${TANGIBLE_SHARED_DATA_FOR_BENCH}/monstree/surface-L3-clean.ply")
     add_test(NAME bench_prep_smoke COMMAND tangible-bench prep --sizes 0.5 --repetitions 1
       --work-dir ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+    # Every view's relief on the shared scene, without the slow parts (a few seconds).
+    add_test(NAME bench_relief_smoke COMMAND tangible-bench relief --no-full-size --no-preprocess)
+    set_tests_properties(bench_relief_smoke PROPERTIES LABELS "slow")
   else()
     message(STATUS "bench_prep_smoke skipped: ${TANGIBLE_SHARED_DATA_FOR_BENCH} is absent")
   endif()

@@ -7,6 +7,7 @@
 #include "bench_collide.h"
 #include "bench_latency.h"
 #include "bench_prep.h"
+#include "bench_relief.h"
 #include "bench_servo.h"
 #include "bench_stress.h"
 
@@ -131,6 +132,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::uint64_t{2000}, std::uint64_t{50'000'000}));
   stress_cmd->add_option("--presets", stress.presets, "Presets to run: god-object, smooth, paper")->delimiter(',');
   stress_cmd->callback([&] { exit_code = run_stress_benchmark(stress); });
+
+  ReliefBenchOptions relief;
+  relief.scene = (std::filesystem::path(TANGIBLE_SHARED_DATA) / "monstree").string();
+  CLI::App* relief_cmd = app.add_subcommand(
+      "relief",
+      "Each view's relief: tangible fraction, build time at the depth map's and the photo's size, preprocess");
+  relief_cmd->option_defaults()->always_capture_default();
+  relief_cmd->add_option("--scene", relief.scene, "MVE scene (with depth maps) or COLMAP model");
+  relief_cmd->add_flag("!--no-full-size", relief.full_size, "Skip the build at the photo's own size");
+  relief_cmd->add_flag("!--no-preprocess", relief.preprocess, "Skip preprocessing each relief as a haptic model");
+  relief_cmd->callback([&] { exit_code = run_relief_benchmark(relief); });
 
   std::string a, b;
   CLI::App* c1 = app.add_subcommand("child-prep")->group("");
