@@ -5,6 +5,7 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <random>
 #include <set>
 #include <span>
 
@@ -178,6 +179,27 @@ TEST(UniformGridBuild, MembershipMatchesBruteForceWithVerticesOnCellBoundaries) 
   const UniformGrid grid = build_grid(mesh, options);
   ASSERT_EQ(grid.origin(), first.origin()) << "the added faces must not move the box";
   ASSERT_EQ(grid.dims(), first.dims());
+  EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
+}
+
+// Long thin triangles (a relief's occlusion walls, a raw reconstruction's slivers) span boxes of
+// thousands of cells but cross few of them: their cells are found by clipping, and must be the
+// same as the exact test over the whole box would find.
+TEST(UniformGridBuild, MembershipMatchesBruteForceForLongThinTriangles) {
+  TriangleMesh mesh;
+  add_unit_box_anchors(mesh);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f), thin(-0.004f, 0.004f);
+  for (int i = 0; i < 300; ++i) {
+    const Vec3f a(unit(rng), unit(rng), unit(rng)), b(unit(rng), unit(rng), unit(rng));
+    const Vec3f c = (i % 2 == 0) ? Vec3f(a + Vec3f(thin(rng), thin(rng), thin(rng)))       // a sliver
+                                 : Vec3f(0.5f * (a + b) + Vec3f(0, 0, 0.3f * unit(rng)));  // a wall
+    add_triangle(mesh, a, b, c);
+  }
+  GridBuildOptions options;
+  options.cell_size = 1.0f / 32;
+  const UniformGrid grid = build_grid(mesh, options);
+  EXPECT_GE(grid.dims()[0], 16u);  // a wall across the box spans hundreds of cells of its box
   EXPECT_EQ(grid_membership(grid), brute_force_membership(grid, mesh));
 }
 

@@ -137,8 +137,43 @@ void cell_range(const Lattice& lattice, int axis, double lo, double hi, std::uin
   while (last > bottom && lattice.boundary(axis, last) > hi) --last;
 }
 
+// A convex polygon: a triangle clipped by at most four axis-aligned planes.
+struct ClipPolygon {
+  std::array<Vec3d, 8> corner;
+  int count = 0;
+};
+
+// The part of `in` on the side of the plane p[axis] = bound where sign * (p[axis] - bound) >= 0
+// (Sutherland-Hodgman); points made on the plane get exactly `bound` on that axis.
+void clip_half_space(const ClipPolygon& in, int axis, double bound, double sign, ClipPolygon& out) {
+  out.count = 0;
+  for (int i = 0; i < in.count; ++i) {
+    const Vec3d& s = in.corner[i];
+    const Vec3d& e = in.corner[(i + 1) % in.count];
+    const double ds = sign * (s[axis] - bound), de = sign * (e[axis] - bound);
+    if (ds >= 0) out.corner[out.count++] = s;
+    if ((ds >= 0) != (de >= 0)) {
+      Vec3d q = s + (ds / (ds - de)) * (e - s);
+      q[axis] = bound;
+      out.corner[out.count++] = q;
+    }
+  }
+}
+
+// The part of `in` within lo <= p[axis] <= hi.
+void clip_to_slab(const ClipPolygon& in, int axis, double lo, double hi, ClipPolygon& out) {
+  ClipPolygon above;
+  clip_half_space(in, axis, lo, 1, above);
+  clip_half_space(above, axis, hi, -1, out);
+}
+
+// A triangle whose box spans more cells than this has its candidate cells found by clipping it
+// to each slab and column of cells, so the cells it is tested against grow with the cells it
+// crosses, not with its box's volume (a long thin wall crosses few of its box's cells).
+constexpr std::uint64_t kSlabCandidateCells = 64;
+
 // Calls emit(x, y, z) (lattice indices) for every cell of the lattice's range whose closed box
-// the closed triangle a, b, c overlaps.
+// the closed triangle a, b, c overlaps, in increasing z, then y, then x.
 template <typename Emit>
 void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec3d& b, const Vec3d& c, Emit&& emit) {
   const Vec3d lo = a.cwiseMin(b).cwiseMin(c);
@@ -167,25 +202,65 @@ void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec
   };
   Vec3d cell_lo;
   Vec3d cell_hi;
+  // The exact test of cell (x, y, z), whose z and y bounds are already in cell_lo / cell_hi.
+  const auto test_row = [&](std::uint64_t x0, std::uint64_t x1, std::uint64_t y, std::uint64_t z) {
+    for (std::uint64_t x = x0; x <= x1; ++x) {
+      cell_lo.x() = lattice.boundary(0, x);
+      cell_hi.x() = lattice.boundary(0, x + 1);
+      if (inside(a, cell_lo, cell_hi) || inside(b, cell_lo, cell_hi) || inside(c, cell_lo, cell_hi)) {
+        emit(x, y, z);
+        continue;
+      }
+      if (!made) {
+        new (&triangle.test) TriangleBoxTest(a, b, c);
+        made = true;
+      }
+      if (triangle.test.overlaps(cell_lo, cell_hi)) emit(x, y, z);
+    }
+  };
+  const std::uint64_t box_cells = (last[0] - first[0] + 1) * (last[1] - first[1] + 1) * (last[2] - first[2] + 1);
+  if (box_cells <= kSlabCandidateCells) {
+    for (std::uint64_t z = first[2]; z <= last[2]; ++z) {
+      cell_lo.z() = lattice.boundary(2, z);
+      cell_hi.z() = lattice.boundary(2, z + 1);
+      for (std::uint64_t y = first[1]; y <= last[1]; ++y) {
+        cell_lo.y() = lattice.boundary(1, y);
+        cell_hi.y() = lattice.boundary(1, y + 1);
+        test_row(first[0], last[0], y, z);
+      }
+    }
+    return;
+  }
+  // Candidates by clipping: the triangle's part in each z slab, that part's in each y column;
+  // the slabs are widened by a margin far above the clipping's rounding, so no overlapping cell
+  // is left out, and every candidate still gets the exact test above: the cells emitted are
+  // the same as the loop over the whole box would emit, in the same order.
+  const double margin = 1e-6 * lattice.size;
+  ClipPolygon tri;
+  tri.corner[0] = a, tri.corner[1] = b, tri.corner[2] = c;
+  tri.count = 3;
+  ClipPolygon slab, column;
   for (std::uint64_t z = first[2]; z <= last[2]; ++z) {
     cell_lo.z() = lattice.boundary(2, z);
     cell_hi.z() = lattice.boundary(2, z + 1);
-    for (std::uint64_t y = first[1]; y <= last[1]; ++y) {
+    clip_to_slab(tri, 2, cell_lo.z() - margin, cell_hi.z() + margin, slab);
+    if (slab.count == 0) continue;
+    double y_lo = slab.corner[0].y(), y_hi = y_lo;
+    for (int i = 1; i < slab.count; ++i)
+      y_lo = std::min(y_lo, slab.corner[i].y()), y_hi = std::max(y_hi, slab.corner[i].y());
+    std::uint64_t y0, y1;
+    cell_range(lattice, 1, std::max(y_lo - margin, lo.y()), std::min(y_hi + margin, hi.y()), y0, y1);
+    for (std::uint64_t y = std::max(y0, first[1]); y <= std::min(y1, last[1]); ++y) {
       cell_lo.y() = lattice.boundary(1, y);
       cell_hi.y() = lattice.boundary(1, y + 1);
-      for (std::uint64_t x = first[0]; x <= last[0]; ++x) {
-        cell_lo.x() = lattice.boundary(0, x);
-        cell_hi.x() = lattice.boundary(0, x + 1);
-        if (inside(a, cell_lo, cell_hi) || inside(b, cell_lo, cell_hi) || inside(c, cell_lo, cell_hi)) {
-          emit(x, y, z);
-          continue;
-        }
-        if (!made) {
-          new (&triangle.test) TriangleBoxTest(a, b, c);
-          made = true;
-        }
-        if (triangle.test.overlaps(cell_lo, cell_hi)) emit(x, y, z);
-      }
+      clip_to_slab(slab, 1, cell_lo.y() - margin, cell_hi.y() + margin, column);
+      if (column.count == 0) continue;
+      double x_lo = column.corner[0].x(), x_hi = x_lo;
+      for (int i = 1; i < column.count; ++i)
+        x_lo = std::min(x_lo, column.corner[i].x()), x_hi = std::max(x_hi, column.corner[i].x());
+      std::uint64_t x0, x1;
+      cell_range(lattice, 0, std::max(x_lo - margin, lo.x()), std::min(x_hi + margin, hi.x()), x0, x1);
+      test_row(std::max(x0, first[0]), std::min(x1, last[0]), y, z);
     }
   }
 }
