@@ -87,7 +87,7 @@ target_link_libraries(test_cli PRIVATE tangible_cli_verbs)
 
 # scene tests (MVE and COLMAP readers, camera models, eq. 2-6, clipping, workspaces, walkthrough)
 tangible_add_test(test_scene scene/test_mve_scene.cpp scene/test_colmap_model.cpp scene/test_camera.cpp scene/test_view_subset.cpp scene/test_workspace.cpp scene/test_walkthrough.cpp scene/test_real_scene.cpp scene/test_scene_session.cpp scene/test_upright.cpp)
-target_sources(test_scene PRIVATE scene/test_relief.cpp)
+target_sources(test_scene PRIVATE scene/test_relief.cpp scene/test_view_relief.cpp)
 
 # servo loop, force model, trace and device tests (the devices against stand-in SDK libraries)
 tangible_add_test(test_haptics haptics/haptics_fixtures.cpp haptics/test_state_channel.cpp haptics/test_tick_timing.cpp haptics/test_servo_loop.cpp haptics/test_servo_alloc.cpp haptics/test_replay.cpp

@@ -15,10 +15,13 @@
 #include <gtest/gtest.h>
 
 #include "../support/test_support.h"
+#include "tangible/collision/god_object.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "tangible/collision/ray_triangle.h"
 #include "tangible/io/mesh_file.h"
 #include "tangible/scene/scene.h"
+#include "tangible/scene/scene_session.h"
+#include "tangible/scene/view_relief.h"
 #include "tangible/scene/view_setup.h"
 #include "tangible/spatial/uniform_grid.h"
 
@@ -543,6 +546,196 @@ TEST(SharedRelief, EveryViewIsTangibleWithDepthWhereItShouldBe) {
   std::printf("[ relief   ] view 0 at the photo's full %s: build %.1f ms\n", full_size.c_str(), full_ms);
   EXPECT_GT(mesh_strikes, 10000u);
   EXPECT_GT(depth_strikes, 100u);  // dmrecon's depth where meshclean dropped the surface
+}
+
+// The first face of a haptic model that p0 -> p1 meets (either side, or with `front_only` only
+// those it enters from the front, as the god-object's first contact), as a segment parameter,
+// or +inf; `front` says whether it faces p0. Through the model's own grid.
+double first_hit(const HapticModel& model, const Vec3f& p0, const Vec3f& p1, bool* front, bool front_only = false) {
+  const SegmentQuery q = make_segment_query(p0, p1);
+  const HapticMesh& mesh = model.mesh;
+  double best = std::numeric_limits<double>::infinity();
+  model.grid.walk_segment(p0, p1, [&](const GridLeaf&, std::span<const FaceId> faces, float, float t_exit) {
+    for (const FaceId f : faces) {
+      SegmentHit hit;
+      if (intersect_segment_triangle(q, mesh.position(mesh.face_vertex(f, 0)), mesh.position(mesh.face_vertex(f, 1)),
+                                     mesh.position(mesh.face_vertex(f, 2)), hit) &&
+          (hit.front || !front_only) && hit.t < best) {
+        best = hit.t;
+        *front = hit.front;
+      }
+    }
+    return !(best <= t_exit);
+  });
+  return best;
+}
+double first_front_hit(const HapticModel& model, const Vec3f& p0, const Vec3f& p1) {
+  bool front = false;
+  return first_hit(model, p0, p1, &front, true);
+}
+
+// The HIPs of a touch across a row of the relief's grid: from 6 edges in front of the surface
+// at pixel x0 pressed to 1.5 edges behind it, slid along the row to x1 that deep below the
+// surface (the mesh's depth where the mesh covers a pixel, the relief's elsewhere), slid back
+// and drawn out, at `step` world units per tick.
+std::vector<Vec3f> touch_across(const Relief& r, std::uint32_t y, std::uint32_t x0, std::uint32_t x1, double edge,
+                                double step) {
+  const auto surface = [&](double x) {
+    const std::size_t i = r.index(static_cast<std::uint32_t>(std::lround(std::clamp(x, 0.0, r.width - 1.0))), y);
+    return r.source[i] == ReliefSource::kMesh ? static_cast<double>(r.mesh_depth[i]) : static_cast<double>(r.depth[i]);
+  };
+  const auto at = [&](double x, double z) -> Vec3f {
+    return r.camera.world_from_camera(r.camera.camera_from_ideal_pixel({x + 0.5, y + 0.5}, z)).cast<float>();
+  };
+  std::vector<Vec3f> corners = {at(x0, surface(x0) - 6 * edge)};
+  const int n = 4 * static_cast<int>(std::max(x0, x1) - std::min(x0, x1));
+  for (int pass = 0; pass < 2; ++pass)
+    for (int k = 0; k <= n; ++k) {
+      const double x =
+          pass == 0 ? x0 + (static_cast<double>(x1) - x0) * k / n : x1 + (static_cast<double>(x0) - x1) * k / n;
+      corners.push_back(at(x, surface(x) + 1.5 * edge));
+    }
+  corners.push_back(at(x0, surface(x0) - 6 * edge));
+  std::vector<Vec3f> hips = {corners.front()};
+  for (std::size_t c = 1; c < corners.size(); ++c) {
+    const Vec3f from = corners[c - 1], to = corners[c];
+    const int steps = std::max(1, static_cast<int>(std::ceil((to - from).norm() / step)));
+    for (int k = 1; k <= steps; ++k)
+      hips.push_back(from + (to - from) * (static_cast<float>(k) / static_cast<float>(steps)));
+  }
+  return hips;
+}
+
+TEST(SharedRelief, TheViewModelIsTouchedWhereThePhotoShowsIt) {
+  TANGIBLE_REQUIRE_SHARED("monstree/views/view_0000.mve/depth-L2.mvei");
+  SceneSessionOptions options;
+  options.scene.load_points = false;
+  options.haptics = HapticsExtent::kView;
+  options.relief = ReliefMode::kFill;
+  Expected<SceneSession> session = SceneSession::open(monstree(), options);
+  ASSERT_TRUE(session) << session.error().message();
+  const HapticModel& full = *session->model();
+  std::uint32_t mesh_strikes = 0, mesh_wrong = 0, mesh_behind_back = 0, kept_strikes = 0, pressed_strikes = 0,
+                depth_wrong = 0;
+  std::uint32_t ticks = 0, passes = 0, on_mesh = 0, on_relief = 0;
+  for (const std::uint32_t index : {0u, 12u, 20u, 22u}) {
+    const View& view = session->scene().views[index];
+    Expected<ViewState> state = session->select_view(index);
+    ASSERT_TRUE(state) << state.error().message();
+    ASSERT_NE(state->relief, nullptr);
+    const Relief& relief = *state->relief;
+    const HapticModel& model = *state->model;
+    const ReliefReach reach = relief_reach(relief, state->setup->workspace);
+    char folder[32];
+    std::snprintf(folder, sizeof folder, "view_%04u.mve", view.id);
+    const TestDepth td =
+        read_depth_independently(monstree() + "/views/" + folder + "/depth-L2.mvei", view.upright_turns);
+    ASSERT_EQ(td.w, relief.width);
+    ASSERT_EQ(td.h, relief.height);
+
+    // Strikes from the camera through every 8th pixel centre of the grid.
+    const Vec3d eye = relief.camera.center();
+    const auto ray_end = [&](double x, double y) -> Vec3d {
+      return relief.camera.world_from_camera(
+          relief.camera.camera_from_ideal_pixel({x + 0.5, y + 0.5}, 2 * reach.max_depth));
+    };
+    std::uint32_t strikes = 0, hits = 0;
+    for (std::uint32_t y = 4; y < td.h; y += 8)
+      for (std::uint32_t x = 4; x < td.w; x += 8) {
+        ++strikes;
+        const Vec3d end = ray_end(x, y);
+        const Vec3f p0 = eye.cast<float>(), p1 = end.cast<float>();
+        const double t = first_front_hit(model, p0, p1);
+        hits += std::isfinite(t) ? 1 : 0;
+        bool mesh_front = false;
+        const double t_mesh = first_hit(full, p0, p1, &mesh_front);
+        if (std::isfinite(t_mesh)) {
+          // The mesh is what is touched where it faces the camera, at its own depth; where its
+          // nearest face is turned away (a thin or flipped part), the relief lies that face's
+          // offset behind it.
+          ++mesh_strikes;
+          const double offset_t = relief.offset / (2 * reach.max_depth);
+          const bool right =
+              mesh_front ? std::abs(t - t_mesh) <= 1e-6 : t >= t_mesh - 1e-6 && t <= t_mesh + 1.01 * offset_t + 1e-6;
+          mesh_behind_back += mesh_front ? 0 : 1;
+          if (!right) {
+            ++mesh_wrong;
+            ADD_FAILURE() << view.name << " pixel " << x << "," << y << ": contact at t " << t << ", the mesh at "
+                          << t_mesh << (mesh_front ? "" : " (turned away)");
+          }
+          continue;
+        }
+        const float d = td.d[std::size_t{y} * td.w + x];
+        if (!(d > 0)) continue;
+        bool beside_mesh = false;  // the relief is kept behind the mesh there: not judged
+        for (int dy = -1; dy <= 1 && !beside_mesh; ++dy)
+          for (int dx = -1; dx <= 1 && !beside_mesh; ++dx)
+            beside_mesh = std::isfinite(first_hit(full, p0, ray_end(x + dx, y + dy).cast<float>(), &mesh_front)) ||
+                          relief.source[relief.index(x + dx, y + dy)] == ReliefSource::kMesh;
+        if (beside_mesh) continue;
+        const double distance = t * (end - eye).norm();
+        const double ray_per_z = (end - eye).norm() / (2 * reach.max_depth);
+        const double z_map = d / ray_per_z, z = distance / ray_per_z;
+        if (z_map <= reach.keep_depth) {
+          ++kept_strikes;  // within reach: at the depth map's depth
+          if (!(std::abs(distance - d) <= 0.02 * d)) {
+            ++depth_wrong;
+            ADD_FAILURE() << view.name << " pixel " << x << "," << y << ": contact at " << distance << ", depth " << d;
+          }
+        } else {
+          ++pressed_strikes;  // beyond: pressed into the back of the box, behind what is within reach
+          if (!(z > reach.keep_depth && z <= reach.max_depth * (1 + 1e-6))) {
+            ++depth_wrong;
+            ADD_FAILURE() << view.name << " pixel " << x << "," << y << ": contact at z " << z << ", reach "
+                          << reach.keep_depth << " - " << reach.max_depth;
+          }
+        }
+      }
+    EXPECT_GE(static_cast<double>(hits), 0.99 * strikes) << view.name;
+
+    // Touches across the join, from the mesh onto the relief and back, judged by the oracle.
+    const double edge = model.mesh.median_edge_length();
+    const PopThroughOracle oracle(model.mesh);
+    const std::vector<FaceId>& full_face_of = *state->full_face_of_model_face;
+    std::uint32_t view_passes = 0, touches = 0;
+    for (std::uint32_t y = 20; y + 20 < relief.height && touches < 6; y += 23)
+      for (std::uint32_t x = 10; x + 10 < relief.width && touches < 6; ++x) {
+        const bool here = relief.source[relief.index(x, y)] == ReliefSource::kMesh;
+        if (!here || relief.source[relief.index(x + 1, y)] == ReliefSource::kMesh) continue;  // mesh, then not
+        ++touches;
+        for (const double speed : {0.05, 0.5, 5.0}) {
+          const std::vector<Vec3f> hips = touch_across(relief, y, x - 8, x + 9, edge, speed * edge);
+          GodObject proxy(model.mesh, model.grid);
+          proxy.reset(hips.front());
+          Vec3f last = proxy.proxy();
+          for (std::size_t k = 1; k < hips.size(); ++k) {
+            const ContactReport r = proxy.detect(hips[k]);
+            ++ticks;
+            if (r.contact && r.primitive.kind == PrimitiveKind::kFace)
+              ++(full_face_of[r.primitive.id] == kInvalidId ? on_relief : on_mesh);
+            const PopThroughCheck c = oracle.check_path(last, hips[k], r.contact, r.proxy);
+            if (c.verdict != PopThrough::kNone && view_passes++ == 0)
+              ADD_FAILURE() << view.name << " row " << y << " at " << x << ", " << speed << " edges per tick, tick "
+                            << k << ": " << to_string(c.verdict) << " face " << c.face;
+            last = r.proxy;
+          }
+        }
+      }
+    passes += view_passes;
+    std::printf("[ relief   ] %s: %u of %u strikes in contact; %u touches across the join; reach %.3f - %.3f\n",
+                view.name.c_str(), hits, strikes, touches, reach.keep_depth, reach.max_depth);
+  }
+  std::printf(
+      "[ relief   ] strikes on the mesh: %u (of them on a face turned away: %u; off: %u); on the depth map "
+      "only: %u within reach, %u pressed (off: %u)\n",
+      mesh_strikes, mesh_behind_back, mesh_wrong, kept_strikes, pressed_strikes, depth_wrong);
+  std::printf("[ relief   ] across the join: %u ticks, %u in contact on the mesh, %u on the relief, %u pop-throughs\n",
+              ticks, on_mesh, on_relief, passes);
+  EXPECT_GT(mesh_strikes, 1000u);
+  EXPECT_GT(kept_strikes + pressed_strikes, 50u);
+  EXPECT_EQ(passes, 0u);
+  EXPECT_GT(on_mesh, ticks / 20);  // both sides of the join are touched
+  EXPECT_GT(on_relief, ticks / 20);
 }
 
 }  // namespace

@@ -583,4 +583,6 @@ Expected<HapticModel> parse_cache(std::span<const std::byte> bytes, const std::s
   return model_from_bytes(owned, std::move(copy), path);
 }
 
+std::uint64_t cache_checksum(std::span<const std::byte> bytes) { return checksum(bytes.data(), bytes.size()); }
+
 }  // namespace tangible

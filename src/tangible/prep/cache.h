@@ -41,4 +41,7 @@ Expected<HapticModel> parse_cache(std::span<const std::byte> bytes, const std::s
 // True when the file starts with the cache magic.
 bool is_cache_file(const std::string& path);
 
+// The checksum the cache's sections carry, for files written beside a cache.
+std::uint64_t cache_checksum(std::span<const std::byte> bytes);
+
 }  // namespace tangible

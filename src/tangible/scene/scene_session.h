@@ -16,6 +16,8 @@
 #include "tangible/haptics/device_mapping.h"
 #include "tangible/io/scene_data.h"
 #include "tangible/prep/haptic_model.h"
+#include "tangible/scene/relief.h"
+#include "tangible/scene/view_relief.h"
 #include "tangible/scene/view_setup.h"
 #include "tangible/scene/walkthrough.h"
 #include "tangible/scene/workspace.h"
@@ -41,6 +43,9 @@ struct SceneSessionOptions {
   WalkthroughOptions walkthrough;
   DeviceBox box;  // the device's usable box (default: the Geomagic Touch's)
   HapticsExtent haptics = HapticsExtent::kFull;
+  // kView: the relief each view's model adds behind its faces (view_relief.h); kFull keeps
+  // the mesh alone.
+  ReliefMode relief = ReliefMode::kOff;
   // A mesh or .tgc cache to touch instead of the scene's mesh (same world frame). Empty: the
   // scene's mesh, or the cache beside it (same name, extension .tgc) when that is a cache
   // file no older than the mesh (a cache that fails to load is skipped with a warning).
@@ -59,12 +64,24 @@ struct ViewState {
   // from setup->faces alone.
   std::shared_ptr<const HapticModel> model;
   // kView: for each face of `model`, its face in the full model (so traces and highlights
-  // can be told in either); empty for kFull, where the ids are the same.
+  // can be told in either), kInvalidId for a face of the relief; empty for kFull, where the
+  // ids are the same.
   std::shared_ptr<const std::vector<FaceId>> full_face_of_model_face;
+  // kView with a relief: the relief (pressed into the device's reach), the faces of `model` that
+  // are no face of the full model (the relief's, and those that closed small holes) over
+  // `model`'s vertices in world coordinates (what the depth pass draws besides the view's
+  // faces), and how many of `model`'s faces those are; null and 0 otherwise.
+  std::shared_ptr<const Relief> relief;
+  std::shared_ptr<const TriangleMesh> relief_mesh;
+  std::uint32_t relief_faces = 0;
+  // kView with a relief: where the model came from: "loaded PATH" (the per-view cache beside
+  // the scene, view_model_cache.h), "built and wrote PATH", or why it was built and not cached.
+  std::string relief_cache;
 };
 
-// select_view() may run on several threads at once (a per-view cache under a mutex: building
-// a view's model takes a while the first time); nothing else may run beside it.
+// select_view() may run on several threads at once (a per-view cache, each view under its own
+// mutex: building a view's model takes a while the first time, and two views build in
+// parallel); set_box() may not run beside it.
 class SceneSession {
  public:
   // load_scene, then the mesh through load_haptic_model (see model_path above), then the
@@ -86,6 +103,7 @@ class SceneSession {
   const std::string& model_path() const { return model_path_; }
   // Things that did not stop the open (a stale or broken cache), "PATH: reason".
   const std::vector<std::string>& warnings() const { return warnings_; }
+  const SceneSessionOptions& options() const { return options_; }
   HapticsExtent haptics() const { return options_.haptics; }
   void set_haptics(HapticsExtent extent) { options_.haptics = extent; }
   // The device box the views are fitted to. set_box() replaces it (the verbs learn the
@@ -96,10 +114,14 @@ class SceneSession {
 
   // setup_view for the view (cached), its map zoomed by `zoom` (> 0) about `zoom_pixel` (an
   // ideal pixel; default the image centre), the device mapping, and the model to touch
-  // (kView: built from the view's faces by the usual preprocessing, once per view). An error
-  // for an unknown or unregistered view, a view that shows no mesh, or a bad zoom.
+  // (kView: built from the view's faces and its relief by the usual preprocessing, once per
+  // view). An error for an unknown or unregistered view, a view that shows no mesh, a relief
+  // that cannot be built (its depth map unreadable), or a bad zoom.
   Expected<ViewState> select_view(std::uint32_t view_index, double zoom = 1,
                                   std::optional<Eigen::Vector2d> zoom_pixel = std::nullopt);
+  // Whether select_view(view_index) would find everything built (its setup, and for kView its
+  // model); false for an index out of range.
+  bool view_ready(std::uint32_t view_index) const;
 
  private:
   struct Cache;
@@ -114,9 +136,10 @@ class SceneSession {
 };
 
 // The HapticModel of a subset of a model's faces (ids into model.mesh): those faces and the
-// vertices they use, through preprocess(). `full_face_of` receives, per face of the result,
-// its face in `model`.
+// vertices they use, and the faces of `extra` (a mesh in the same frame, e.g. a relief), through
+// preprocess(). `full_face_of` receives, per face of the result, its face in `model`, or
+// kInvalidId for a face of `extra`.
 HapticModel submodel_of_faces(const HapticModel& model, std::span<const FaceId> faces, const PrepOptions& options,
-                              std::vector<FaceId>* full_face_of = nullptr);
+                              std::vector<FaceId>* full_face_of = nullptr, const TriangleMesh* extra = nullptr);
 
 }  // namespace tangible

@@ -8,5 +8,8 @@ target_sources(tangible_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/view_setup.cpp
   ${CMAKE_CURRENT_LIST_DIR}/walkthrough.cpp
   ${CMAKE_CURRENT_LIST_DIR}/alignment.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/scene_session.cpp)
-target_sources(tangible_core PRIVATE ${CMAKE_CURRENT_LIST_DIR}/relief.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/relief.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/view_relief.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/view_model_cache.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/scene_session.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/view_prefetcher.cpp)
