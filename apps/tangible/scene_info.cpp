@@ -115,6 +115,13 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
                          : o == 2 || o == 4 || o == 5 || o == 7 ? "mirrored, shown as stored"
                                                                 : "shown as stored (--no-upright)");
     }
+    if (v.contains("tangible")) {
+      const auto& t = v["tangible"];
+      out << fmt::format(
+          "           tangible: {:.1f} % of the photo by the mesh, {:.1f} % with the depth map, {:.1f} % "
+          "with the relief\n",
+          100 * t["mesh"].get<double>(), 100 * t["with_depth_map"].get<double>(), 100 * t["with_relief"].get<double>());
+    }
   }
   for (const auto& v : info["unregistered"])
     out << fmt::format("  view {:>4} {:<16} unregistered (no camera)\n", v["id"].get<std::uint32_t>(),
@@ -133,6 +140,13 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
 void add_no_upright_flag(CLI::App& verb, bool& no_upright) {
   verb.add_flag("--no-upright", no_upright,
                 "Keep each photo and its camera as stored, not turned upright by the photo's EXIF orientation");
+}
+
+void add_relief_option(CLI::App& verb, std::optional<std::string>& relief) {
+  verb.add_option("--relief", relief,
+                  "With --haptics view: the relief touched behind the mesh, from the view's depth map and a fill "
+                  "(fill, the default), from the depth map alone (depth), or none (off)")
+      ->check(CLI::IsMember({"off", "depth", "fill"}));
 }
 
 Expected<Scene> load_scene_with_image_size(const std::string& folder, const std::string& image_size,

@@ -2,6 +2,7 @@
 // unregistered views, the mesh and its counts, warnings), as JSON and as text for people.
 #pragma once
 
+#include <optional>
 #include <ostream>
 #include <string>
 
@@ -32,5 +33,8 @@ Expected<Scene> load_scene_with_image_size(const std::string& folder, const std:
 
 // --no-upright, the same in every verb that loads a scene: sets `no_upright`.
 void add_no_upright_flag(CLI::App& verb, bool& no_upright);
+
+// --relief off|depth|fill: what is touched behind the mesh with --haptics view (view_relief.h).
+void add_relief_option(CLI::App& verb, std::optional<std::string>& relief);
 
 }  // namespace tangible::cli

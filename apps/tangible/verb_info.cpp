@@ -8,6 +8,7 @@
 #include "tangible/io/mesh_file.h"
 #include "tangible/prep/cache.h"
 #include "tangible/scene/scene.h"
+#include "tangible/scene/view_relief.h"
 #include "verbs.h"
 
 namespace tangible::cli {
@@ -59,6 +60,31 @@ void print_mesh_info(const nlohmann::json& out) {
                            out["bbox_max"][2].get<float>());
 }
 
+// --tangible: per registered view (in the order of info["views"]), the share of the photo the
+// mesh makes tangible alone, with the view's depth map, and with the relief (view_relief.h),
+// over all the mesh's faces.
+Status add_tangible_fractions(const Scene& scene, nlohmann::json& info) {
+  if (scene.mesh_path.empty()) return Error{scene.folder, {}, "--tangible needs the scene's mesh, and it has none"};
+  Expected<TriangleMesh> mesh = read_mesh(scene.mesh_path);
+  if (!mesh) return mesh.error();
+  std::vector<FaceId> all(mesh->face_count());
+  for (FaceId f = 0; f < all.size(); ++f) all[f] = f;
+  std::size_t j = 0;
+  for (const View& view : scene.views) {
+    if (!view.registered) continue;
+    nlohmann::json& entry = info["views"][j++];
+    Expected<Relief> depth = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kDepth);
+    if (!depth) return depth.error();
+    Expected<Relief> fill = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kFill);
+    if (!fill) return fill.error();
+    entry["tangible"] = {{"mesh", mesh_tangible_fraction(*fill)},
+                         {"with_depth_map", relief_tangible_fraction(*depth)},
+                         {"with_relief", relief_tangible_fraction(*fill)},
+                         {"grid", {fill->width, fill->height}}};
+  }
+  return {};
+}
+
 // The summary, on stdout: one JSON object with --json, else text.
 void print_info(const InfoSummary& summary, bool json) {
   if (json) {
@@ -82,9 +108,14 @@ Expected<InfoSummary> run_info(const InfoArgs& args) {
     options.upright = !args.no_upright;
     Expected<Scene> scene = load_scene(args.input, options);
     if (!scene) return scene.error();
-    return InfoSummary{true, scene_info_json(*scene)};
+    InfoSummary summary{true, scene_info_json(*scene)};
+    if (args.tangible) {
+      if (Status s = add_tangible_fractions(*scene, summary.info); !s) return s.error();
+    }
+    return summary;
   }
   if (!args.images.empty()) return Error{args.input, {}, "--images needs a scene folder"};
+  if (args.tangible) return Error{args.input, {}, "--tangible needs a scene folder: it is per view"};
   Expected<nlohmann::json> info = is_cache_file(args.input) ? cache_info(args.input) : mesh_info(args.input);
   if (!info) return info.error();
   return InfoSummary{false, std::move(*info)};
@@ -99,6 +130,9 @@ void register_info(CLI::App& app, int& exit_code) {
   verb->add_option("--images", args->images,
                    "COLMAP: the folder of the photos (default: images/ in or above the model)");
   add_no_upright_flag(*verb, args->no_upright);
+  verb->add_flag("--tangible", args->tangible,
+                 "Scene: also read the mesh and give, per view, the share of the photo that is tangible with the "
+                 "mesh alone, with the view's depth map and with the relief (--haptics view)");
   verb->add_flag("--json", args->json, "Print one JSON object on stdout");
   verb->callback([args, &exit_code] {
     exit_code = report(run_info(*args), [&args](const InfoSummary& s) { print_info(s, args->json); });

@@ -24,6 +24,7 @@
 #include "tangible/scene/scene.h"
 #include "tangible/scene/scene_session.h"
 #include "tangible/scene/upright.h"
+#include "tangible/scene/view_relief.h"
 #include "verbs.h"
 
 namespace tangible::cli {
@@ -143,6 +144,9 @@ Expected<RenderRequest> check_render_options(const RenderArgs& args) {
   Expected<std::vector<std::string>> files = sequence_files_of(args);
   if (!files) return files.error();
   request.sequence_files = std::move(*files);
+  if (!args.relief_depth.empty()) {
+    if (Status writable = check_output_path(args.relief_depth, "--relief-depth"); !writable) return writable.error();
+  }
   if (!args.proxy.empty()) {
     Expected<Vec3d> p = parse_point("--proxy", args.proxy);
     if (!p) return p.error();
@@ -361,6 +365,7 @@ void print_single_frame(const RenderSummary& s, bool json) {
                       {"height", s.height},
                       {"view", view_json(s)},
                       {"view_faces", s.view_faces},
+                      {"relief", s.relief},
                       {"depth_pass_ms", s.depth_pass_ms},
                       {"frame_ms", s.frame_ms},
                       {"trace_markers", s.trace_markers},
@@ -371,6 +376,11 @@ void print_single_frame(const RenderSummary& s, bool json) {
         {"world", {c.world.x(), c.world.y(), c.world.z()}}, {"radius_world", c.radius_world}, {"contact", c.contact}};
     if (c.frame_pixel) j["cursor"]["frame_pixel"] = {c.frame_pixel->x(), c.frame_pixel->y()};
     j["cursor"]["state"] = c.state;
+  }
+  if (s.relief != "off") {
+    j["relief_faces"] = s.relief_faces;
+    j["tangible_fraction"] = {{"mesh", s.mesh_fraction}, {"with_relief", s.relief_fraction}};
+    if (!s.relief_depth.empty()) j["relief_depth"] = s.relief_depth;
   }
   print_json(j);
 }
@@ -403,6 +413,22 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
   Expected<PhotoView> photo_view =
       make_photo_view(scene->session.model()->mesh, scene->photo, setup, args.zoom, zoom_pixel);
   if (!photo_view) return photo_view.error();
+  // The relief as --haptics view touches it: in the depth pass, and tinted apart from the mesh.
+  const ReliefMode relief_mode =
+      parse_relief_mode(args.relief.value_or(args.relief_depth.empty() ? "off" : "fill")).value_or(ReliefMode::kOff);
+  std::optional<Relief> relief;
+  if (relief_mode != ReliefMode::kOff) {
+    const HapticMesh::Arrays& a = scene->session.model()->mesh.arrays();
+    Expected<Relief> built =
+        build_view_relief(v, scene->session.scene().format, setup, a.positions, a.faces, relief_mode);
+    if (!built) return built.error();
+    relief = std::move(*built);
+    const TriangleMesh surface = relief_mesh(*relief);
+    if (Status s = photo_view->set_relief(surface.positions, surface.faces); !s) return s.error();
+    if (!args.relief_depth.empty()) {
+      if (Status s = write_png(args.relief_depth, relief_depth_image(*relief)); !s) return s.error();
+    }
+  }
 
   const Intrinsics& k = setup.camera.intrinsics();
   FramePlan plan;
@@ -420,6 +446,13 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
   summary.view_id = v.id;
   summary.view_name = v.name;
   summary.view_faces = setup.faces.size();
+  summary.relief = to_string(relief_mode);
+  if (relief) {
+    summary.relief_faces = relief_mesh(*relief).face_count();
+    summary.mesh_fraction = mesh_tangible_fraction(*relief);
+    summary.relief_fraction = relief_tangible_fraction(*relief);
+    summary.relief_depth = args.relief_depth;
+  }
   summary.renderer = context->description();
   const Status drawn = request->sequence() ? draw_sequence(*photo_view, plan, *request, args.out, summary)
                                            : draw_single_frame(*photo_view, plan, *request, cursor, args.out, summary);
@@ -449,7 +482,15 @@ void register_render(CLI::App& app, int& exit_code) {
                    "The device's usable box WxHxD in mm, which sizes the cursor (default: the Touch's 160x120x70)");
   verb->add_option("--cursor-radius", args->cursor_radius_mm, "The cursor ball's radius in device mm")
       ->check(CLI::Range(0.1, 50.0));
-  verb->add_flag("--tint", args->tint, "Tint the tangible region (where the mesh has depth)");
+  verb->add_flag("--tint", args->tint,
+                 "Tint the tangible region: where the mesh has depth (blue) and where the relief does (orange)");
+  verb->add_option("--relief", args->relief,
+                   "Draw the relief --haptics view touches behind the mesh (hides the cursor, tinted apart): from the "
+                   "view's depth map and a fill (fill), the depth map alone (depth), or none (off, the default)")
+      ->check(CLI::IsMember({"off", "depth", "fill"}));
+  verb->add_option("--relief-depth", args->relief_depth,
+                   "Write the relief's depth as a grey PNG (near bright, far dark, black where none; --relief "
+                   "defaults to fill)");
   verb->add_option("--out", args->out, "Write the frame here (PNG); with --sequence a folder or f-%04d.png")
       ->required();
   add_no_upright_flag(*verb, args->no_upright);

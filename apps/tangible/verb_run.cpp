@@ -31,7 +31,7 @@ extern "C" void on_interrupt(int) { g_interrupted = 1; }
 // `tangible run`: what CLI11 parses into.
 struct RunArgs {
   std::string input, device, trace, mesh, images, preset = "god-object";
-  std::optional<std::string> view, haptics;
+  std::optional<std::string> view, haptics, relief;
   DeviceFlags device_flags;
   double seconds = 0;  // 0: until the device finishes (a sim script) or Ctrl-C
   int cpu = -1;
@@ -45,6 +45,9 @@ struct RunTarget {
   DeviceMapping mapping;
   std::optional<nlohmann::json> view;
   std::optional<HapticsExtent> haptics;
+  ReliefMode relief = ReliefMode::kOff;
+  std::uint32_t relief_faces = 0;         // of `model`'s faces, the relief's
+  std::string relief_cache;               // ViewState::relief_cache
   std::optional<SurfaceDepthMm> surface;  // a scene: where the view's surface lies in device mm
   std::vector<std::string> warnings;
   // A scene: its session and view, kept so that the view can be fitted again to the device's
@@ -60,6 +63,8 @@ Status map_view(RunTarget& t) {
   if (!state) return state.error();
   t.model = state->model;
   t.mapping = state->mapping;
+  t.relief_faces = state->relief_faces;
+  t.relief_cache = state->relief_cache;
   t.surface = surface_depth_at_center(state->workspace, state->setup->center_points);
   return {};
 }
@@ -71,6 +76,10 @@ Expected<RunTarget> load_scene_target(const RunArgs& args) {
   const std::string& folder = args.input;
   const std::optional<std::string>& view = args.view;
   const HapticsExtent haptics = parse_haptics_extent(args.haptics.value_or("full")).value_or(HapticsExtent::kFull);
+  const ReliefMode relief = parse_relief_mode(args.relief.value_or("fill")).value_or(ReliefMode::kFill);
+  if (haptics == HapticsExtent::kFull && args.relief && relief != ReliefMode::kOff)
+    return Error{
+        folder, {}, "--relief " + *args.relief + " needs --haptics view; --haptics full touches the mesh alone"};
   SceneSessionOptions options;
   options.scene.mesh_path = args.mesh;  // a mesh or its .tgc cache, in the scene's world frame
   options.scene.image_dir = args.images;
@@ -81,6 +90,7 @@ Expected<RunTarget> load_scene_target(const RunArgs& args) {
   options.scene.require_images = false;  // the loop needs cameras, not pixels
   options.scene.load_points = false;
   options.haptics = haptics;
+  options.relief = haptics == HapticsExtent::kView ? relief : ReliefMode::kOff;
   Expected<Scene> scene = load_scene(folder, options.scene);
   if (!scene) return scene.error();
   std::uint32_t index = kInvalidId;
@@ -107,6 +117,7 @@ Expected<RunTarget> load_scene_target(const RunArgs& args) {
   const View& v = t.session->scene().views[index];
   t.view = nlohmann::json{{"index", index}, {"id", v.id}, {"name", v.name}};
   t.haptics = haptics;
+  t.relief = options.relief;
   t.warnings = t.session->scene().warnings;
   t.warnings.insert(t.warnings.end(), t.session->warnings().begin(), t.session->warnings().end());
   return t;
@@ -140,6 +151,7 @@ Expected<RunTarget> load_run_target(const RunArgs& args) {
   }
   if (args.view) return Error{path, {}, "--view needs a scene folder; a mesh has no views"};
   if (args.haptics) return Error{path, {}, "--haptics needs a scene folder; on a mesh the whole mesh is touched"};
+  if (args.relief) return Error{path, {}, "--relief needs a scene folder; a mesh has no photos to build it from"};
   if (!args.mesh.empty()) return Error{path, {}, "--mesh needs a scene folder; pass the mesh itself instead"};
   if (!args.images.empty()) return Error{path, {}, "--images needs a scene folder; a mesh has no photos"};
   if (!args.device_flags.workspace.empty())
@@ -165,6 +177,10 @@ struct RunSummary {
   std::string trace;  // --trace, or empty
   std::optional<nlohmann::json> view;
   std::optional<HapticsExtent> haptics;
+  ReliefMode relief = ReliefMode::kOff;
+  std::uint32_t relief_faces = 0;
+  std::string relief_cache;
+  std::uint32_t model_faces = 0;
   std::optional<SurfaceDepthMm> surface;
   ForceParams force;
   std::optional<DeviceBox> workspace;  // a scene: the device box the view was mapped onto
@@ -198,6 +214,10 @@ RunSummary summarize_run(const ServoLoop& loop, const TraceWriter& writer, const
   s.clock = loop.clock();
   s.view = target.view;
   s.haptics = target.haptics;
+  s.relief = target.relief;
+  s.relief_faces = target.relief_faces;
+  s.relief_cache = target.relief_cache;
+  s.model_faces = target.model ? target.model->mesh.face_count() : 0;
   s.surface = target.surface;
   return s;
 }
@@ -208,8 +228,10 @@ void announce_run(const Device& device, const RunTarget& target, double limit_s)
   std::cerr << "tangible: running " << device.name();
   if (target.view) {
     std::cerr << " in view " << (*target.view)["id"].get<std::uint32_t>() << " ("
-              << (*target.view)["name"].get<std::string>() << "), " << to_string(*target.haptics) << " mesh, "
-              << fmt::format("{:.4g}", target.mapping.mm_per_world_unit) << " mm per world unit";
+              << (*target.view)["name"].get<std::string>() << "), " << to_string(*target.haptics) << " mesh"
+              << (target.relief != ReliefMode::kOff ? std::string(" and its relief (") + to_string(target.relief) + ")"
+                                                    : "")
+              << ", " << fmt::format("{:.4g}", target.mapping.mm_per_world_unit) << " mm per world unit";
   }
   std::cerr << (limit_s > 0 || device.ends_by_itself() ? "" : " (Ctrl-C stops)") << "\n";
 }
@@ -361,7 +383,13 @@ void print_run_json(const RunSummary& s) {
   };
   if (!s.trace.empty()) j["trace"] = s.trace;
   if (s.view) j["view"] = *s.view;
-  if (s.haptics) j["haptics"] = to_string(*s.haptics);
+  if (s.haptics) {
+    j["haptics"] = to_string(*s.haptics);
+    j["relief"] = to_string(s.relief);
+    j["relief_faces"] = s.relief_faces;
+    if (!s.relief_cache.empty()) j["relief_cache"] = s.relief_cache;
+  }
+  j["model_faces"] = s.model_faces;
   j["stiffness_N_per_mm"] = s.force.stiffness_N_per_mm;
   j["max_force_N"] = s.force.max_force_N;
   if (s.workspace) {
@@ -426,6 +454,7 @@ void register_run(CLI::App& app, int& exit_code) {
   verb->add_option("--haptics", args->haptics,
                    "Scene: touch the full mesh or only the view's part of it (default full)")
       ->check(CLI::IsMember({"full", "view"}));
+  add_relief_option(*verb, args->relief);
   verb->add_option("--mesh", args->mesh,
                    "Scene: the mesh (or its .tgc cache) to touch instead of the one found in the folder");
   verb->add_option("--images", args->images,

@@ -27,6 +27,7 @@ double percentile(std::vector<double> values, double q) {
 struct ViewArgs {
   std::string scene, view, device = "mouse", haptics = "full", preset = "god-object", model, images, output_dir = ".",
                            screenshot;
+  std::optional<std::string> relief;
   DeviceFlags device_flags;
   std::uint32_t width = 1280, height = 960;
   double seconds = 0, cycle_s = 0;
@@ -38,6 +39,7 @@ struct ViewSummary {
   ViewerStatus status;
   std::vector<double> frame_ms, switch_ms;  // frames without a view switch; the frames that held one
   std::uint32_t mesh_faces = 0;
+  std::string haptics, relief;  // --haptics, and the relief touched with it ("off" for full)
   ServoSnapshot servo;
   LiveTiming live;
   std::string screenshot;
@@ -58,6 +60,7 @@ Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
   }
   SceneSessionOptions options;
   options.haptics = *parse_haptics_extent(args.haptics);
+  options.relief = parse_relief_mode(args.relief.value_or("fill")).value_or(ReliefMode::kFill);
   options.model_path = args.model;
   Expected<DeviceBox> box = device_box_of(args.device_flags);
   if (!box) return box.error();
@@ -135,6 +138,8 @@ Expected<ViewSummary> run_view(const ViewArgs& args) {
   }
   summary.status = v.status();
   summary.mesh_faces = v.session().model()->mesh.face_count();
+  summary.haptics = args.haptics;
+  summary.relief = v.session().haptics() == HapticsExtent::kView ? to_string(v.session().options().relief) : "off";
   summary.servo = v.servo_state();
   summary.live = v.live_timing();
   summary.screenshot = args.screenshot;
@@ -162,6 +167,8 @@ void print_view(const ViewSummary& s, bool json) {
               {"view", st.view},
               {"zoom", st.zoom},
               {"mesh_faces", s.mesh_faces},
+              {"haptics", s.haptics},
+              {"relief", s.relief},
               {"servo",
                {{"ticks", s.servo.tick},
                 {"rate_hz", s.live.rate_hz},
@@ -182,6 +189,7 @@ void register_view(CLI::App& app, int& exit_code) {
   verb->add_option("--device", args->device, "mouse (default), sim:TRAJECTORY.csv, udp:PORT, openhaptics or dhd");
   verb->add_option("--haptics", args->haptics, "Touch the full mesh or only the view's faces")
       ->check(CLI::IsMember({"full", "view"}));
+  add_relief_option(*verb, args->relief);
   verb->add_option("--preset", args->preset, kPresetHelp)->capture_default_str()->check(CLI::IsMember(kPresetNames));
   verb->add_option("--mesh", args->model, "Mesh or .tgc cache to touch instead of the scene's mesh");
   verb->add_option("--images", args->images,

@@ -18,9 +18,9 @@ namespace tangible::cli {
 
 // `tangible info FILE`.
 struct InfoArgs {
-  std::string input;   // a scene folder, a mesh or a .tgc cache
-  std::string images;  // --images: a COLMAP model's photo folder
-  bool no_upright = false, json = false;
+  std::string input;                                        // a scene folder, a mesh or a .tgc cache
+  std::string images;                                       // --images: a COLMAP model's photo folder
+  bool no_upright = false, tangible = false, json = false;  // --tangible: per-view tangible fractions
 };
 
 // What `info` prints: for a scene, scene_info_json's keys; for a mesh or a cache, file, kind
@@ -39,6 +39,8 @@ struct RenderArgs {
   std::optional<std::int64_t> sequence;  // --sequence N: given, N frames
   std::string workspace;                 // --workspace WxHxD (mm); empty: the Touch's
   double cursor_radius_mm = 2.5;         // --cursor-radius (kCursorRadiusMm)
+  std::optional<std::string> relief;     // --relief off|depth|fill (default off; fill with --relief-depth)
+  std::string relief_depth;              // --relief-depth OUT.png
   bool tint = false, no_upright = false, json = false;
 };
 
@@ -67,6 +69,10 @@ struct RenderSummary {
   std::uint32_t view_index = 0, view_id = 0;
   std::string view_name;
   std::size_t view_faces = 0;  // faces of the mesh in the view
+  std::string relief = "off";  // the relief drawn behind the mesh
+  std::size_t relief_faces = 0;
+  double mesh_fraction = 0, relief_fraction = 0;  // of the photo: tangible by the mesh, and with the relief
+  std::string relief_depth;                       // --relief-depth as given
   double depth_pass_ms = 0;
   std::string renderer;  // the OpenGL renderer and version
   // A single frame (no --sequence):

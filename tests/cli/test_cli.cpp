@@ -594,6 +594,82 @@ TEST_F(CliSample, MakeSampleIntoAnExistingFolderExitsTwo) {
 }
 
 // The counts make-sample reports are those of the files it wrote and those prep then finds.
+// The sample has no depth maps: its relief comes from the mesh and the fill, and makes every
+// photo tangible, where the mesh covers a few per cent of it.
+TEST_F(CliSample, InfoTangibleGivesEveryViewsShareOfThePhoto) {
+  const RunResult r = run_tangible("info " + scene_ + " --tangible --json", *dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto views = nlohmann::json::parse(r.out)["views"];
+  ASSERT_EQ(views.size(), 12u);
+  for (const auto& v : views) {
+    const auto& t = v["tangible"];
+    EXPECT_GT(t["mesh"].get<double>(), 0.01) << v["name"];
+    EXPECT_LT(t["mesh"].get<double>(), 0.5) << v["name"];
+    EXPECT_EQ(t["with_depth_map"].get<double>(), t["mesh"].get<double>()) << "no depth maps in the sample";
+    EXPECT_GE(t["with_relief"].get<double>(), 0.99) << v["name"];
+  }
+  const RunResult text = run_tangible("info " + scene_ + " --tangible", *dir_);
+  EXPECT_NE(text.out.find("with the relief"), std::string::npos) << text.out;
+  const RunResult mesh = run_tangible("info " + scene_ + "/surface-sample.ply --tangible", *dir_);
+  EXPECT_EQ(mesh.exit_code, 2);
+  EXPECT_EQ(std::count(mesh.err.begin(), mesh.err.end(), '\n'), 1) << mesh.err;
+}
+
+// A press at the box's corner, beside the sample's object: with --haptics view and the relief
+// it meets the background; with the mesh alone it goes through to the back of the box.
+TEST_F(CliSample, APressBesideTheObjectMeetsTheReliefWithHapticsView) {
+  test::write_text_file(dir_->file("corner.csv"),
+                        "t_ms,dx_mm,dy_mm,dz_mm\n0,-70,-50,34\n600,-70,-50,-34\n1200,-70,-50,-34\n");
+  const std::string run = "run " + scene_ + " --device sim:" + dir_->file("corner.csv") + " --json";
+  const RunResult relief = run_tangible(run + " --haptics view", *dir_);
+  ASSERT_EQ(relief.exit_code, 0) << relief.err;
+  const auto j = nlohmann::json::parse(relief.out);
+  EXPECT_EQ(j["relief"], "fill");
+  EXPECT_GT(j["relief_faces"].get<std::uint32_t>(), 100000u);
+  EXPECT_GT(j["model_faces"].get<std::uint32_t>(), j["relief_faces"].get<std::uint32_t>());
+  EXPECT_NE(j["relief_cache"].get<std::string>().find(scene_ + "/.tangible/"), std::string::npos) << j["relief_cache"];
+  EXPECT_GT(j["contact_ticks"].get<int>(), 50);
+  EXPECT_EQ(j["pop_throughs"].get<int>(), 0);
+  for (const char* alone : {" --haptics view --relief off", " --haptics full"}) {
+    const RunResult r = run_tangible(run + alone, *dir_);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["contact_ticks"].get<int>(), 0) << alone;
+  }
+  const RunResult full = run_tangible(run + " --haptics full --relief depth", *dir_);
+  EXPECT_EQ(full.exit_code, 2);
+  EXPECT_NE(full.err.find("--relief depth needs --haptics view"), std::string::npos) << full.err;
+  EXPECT_EQ(std::count(full.err.begin(), full.err.end(), '\n'), 1) << full.err;
+}
+
+// render --relief-depth: the relief's depth as a grey image of its grid, and the photo's
+// tangible shares in --json.
+TEST_F(CliSample, RenderWritesTheReliefDepth) {
+  const std::string out = dir_->file("relief-depth.png");
+  const RunResult r = run_tangible(
+      "render " + scene_ + " --out " + dir_->file("relief.png") + " --relief-depth " + out + " --tint --json", *dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["relief"], "fill");
+  EXPECT_EQ(j["relief_depth"], out);
+  EXPECT_GE(j["tangible_fraction"]["with_relief"].get<double>(), 0.99);
+  EXPECT_LT(j["tangible_fraction"]["mesh"].get<double>(), 0.5);
+  Expected<Image> depth = read_image(out);
+  ASSERT_TRUE(depth) << depth.error().message();
+  EXPECT_EQ(depth->width, kWidth);  // a 320 x 240 photo: the grid is the photo's size
+  EXPECT_EQ(depth->height, kHeight);
+  std::uint8_t lo = 255, hi = 0;
+  for (std::size_t i = 0; i < depth->pixels.size(); i += 4)
+    lo = std::min(lo, depth->pixels[i]), hi = std::max(hi, depth->pixels[i]);
+  EXPECT_EQ(hi, 255);  // the nearest point
+  EXPECT_GE(lo, 32);   // every pixel has depth (the fill)
+  EXPECT_LT(lo, 64);   // and the farthest is dark
+  const RunResult bad = run_tangible(
+      "render " + scene_ + " --out " + dir_->file("x.png") + " --relief-depth " + dir_->file("no/such/dir/d.png"),
+      *dir_);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--relief-depth"), std::string::npos) << bad.err;
+}
+
 TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {
   const auto truth = nlohmann::json::parse(make_.out);
   Expected<TriangleMesh> mesh = read_mesh(scene_ + "/" + truth["mesh"].get<std::string>());

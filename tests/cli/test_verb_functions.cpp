@@ -366,6 +366,24 @@ TEST(SharedColmapLayout, RendersTheModelWithThePhotosAndTheMeshWhereTheDocsPutTh
             << "\n";
   EXPECT_GT(colmap_count, from_mve.size() / 4);
   EXPECT_GT(iou, 0.9);
+
+  // No depth maps in a COLMAP layout: the relief comes from the mesh and the fill, and still
+  // makes every view tangible.
+  cli::InfoArgs info_args;
+  info_args.input = dense.string();
+  info_args.tangible = true;
+  const Expected<cli::InfoSummary> info = cli::run_info(info_args);
+  ASSERT_TRUE(info.has_value()) << info.error().message();
+  double lowest_mesh = 1, lowest_relief = 1;
+  for (const auto& v : info->info["views"]) {
+    const auto& t = v["tangible"];
+    EXPECT_EQ(t["with_depth_map"].get<double>(), t["mesh"].get<double>()) << v["name"];
+    lowest_mesh = std::min(lowest_mesh, t["mesh"].get<double>());
+    lowest_relief = std::min(lowest_relief, t["with_relief"].get<double>());
+  }
+  std::cout << "[ colmap   ] tangible: the mesh alone at least " << lowest_mesh << " of each photo, with the relief "
+            << lowest_relief << "\n";
+  EXPECT_GE(lowest_relief, 0.99);
 }
 
 }  // namespace

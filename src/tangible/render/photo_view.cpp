@@ -26,6 +26,7 @@ void main() {
 constexpr const char* kPhotoFragment = R"(#version 330 core
 uniform sampler2D photo;
 uniform sampler2D mesh_depth;
+uniform sampler2D surface_kind;  // the depth pass's colour: 1 the mesh, 0.5 the relief, 0 none
 uniform vec2 viewport_origin;
 uniform vec2 viewport_size;
 uniform vec2 image_size;      // W, H of the intrinsics
@@ -34,6 +35,7 @@ uniform vec4 distortion;      // k1, k2, p1, p2
 uniform vec3 zoom;            // zoom, centre NDC x, y
 uniform int tint;
 uniform vec3 tint_rgb;
+uniform vec3 relief_tint_rgb;
 uniform float tint_amount;
 uniform vec3 border_rgb;
 out vec4 color;
@@ -55,17 +57,22 @@ void main() {
     return;
   }
   vec3 rgb = texture(photo, uv).rgb;
-  if (tint != 0 && depth < 1.0) rgb = mix(rgb, tint_rgb, tint_amount);
+  if (tint != 0 && depth < 1.0) {
+    float kind = texelFetch(surface_kind, ivec2(local), 0).r;
+    rgb = mix(rgb, kind > 0.75 ? tint_rgb : relief_tint_rgb, tint_amount);
+  }
   color = vec4(rgb, 1.0);
 })";
 
-// The depth pass: the view's faces, depth only.
+// The depth pass: the view's faces, then its relief; the colour says which is nearest.
 constexpr const char* kDepthVertex = R"(#version 330 core
 layout(location = 0) in vec3 position;
 uniform mat4 view_projection;
 void main() { gl_Position = view_projection * vec4(position, 1.0); })";
 constexpr const char* kDepthFragment = R"(#version 330 core
-void main() {})";
+uniform float kind;
+out vec4 color;
+void main() { color = vec4(kind, 0.0, 0.0, 1.0); })";
 
 // Shaded shapes (cursor, force line, trace balls): a headlight from the camera.
 constexpr const char* kShapeVertex = R"(#version 330 core
@@ -163,6 +170,9 @@ struct PhotoView::Impl {
   gl::VertexArray mesh_vao;
   gl::Buffer mesh_positions, view_indices, all_indices;
   GLsizei view_index_count = 0;
+  gl::VertexArray relief_vao;
+  gl::Buffer relief_positions, relief_indices;
+  GLsizei relief_index_count = 0;
   bool draw_all_faces = false;           // the view's faces are most of the mesh: draw all_indices
   std::span<const std::uint32_t> faces;  // set_mesh's, for building a view's index buffer
   std::uint32_t vertex_count = 0;
@@ -182,7 +192,7 @@ struct PhotoView::Impl {
   std::uint32_t frame_width = 0, frame_height = 0;
   bool depth_stale = true;
   gl::Framebuffer depth_framebuffer;
-  gl::Texture depth_texture;
+  gl::Texture depth_texture, kind_texture;
   std::uint32_t depth_width = 0, depth_height = 0;
   double depth_pass_ms = 0;
   std::uint64_t depth_passes = 0;
@@ -299,10 +309,51 @@ Status PhotoView::set_view(const Image& photo, const ViewCamera& camera, const D
   m.modelview = modelview_matrix(camera);
   m.projection = opengl_projection_matrix(camera.intrinsics(), depth.z_near, depth.z_far);
   m.has_view = true;
+  m.relief_index_count = 0;
   m.zoom = 1;
   m.zoom_center = {camera.intrinsics().width / 2, camera.intrinsics().height / 2};
   m.depth_stale = true;
   if (std::string e = gl::pending_error(); !e.empty()) return make_error("uploading the view: " + e);
+  return {};
+}
+
+Status PhotoView::set_relief(std::span<const float> positions, std::span<const std::uint32_t> faces) {
+  Impl& m = *impl_;
+  if (!m.has_view) return make_error("set_relief before any view");
+  m.relief_index_count = 0;
+  m.depth_stale = true;
+  if (faces.empty()) return {};
+  if (positions.size() % 3 != 0 || faces.size() % 3 != 0) return make_error("the relief's arrays are not triples");
+  const std::size_t vertices = positions.size() / 3;
+  double farthest = m.depth.z_far;
+  std::vector<bool> used(vertices, false);
+  for (const std::uint32_t v : faces) {
+    if (v >= vertices) return make_error("a relief face names a missing vertex");
+    used[v] = true;
+  }
+  for (std::size_t v = 0; v < vertices; ++v)
+    if (used[v]) {
+      const Vec3d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+      farthest = std::max(farthest, m.camera.camera_from_world(p).z());
+    }
+  if (!m.relief_vao.get()) {
+    m.relief_vao = gl::make_vertex_array();
+    m.relief_positions = gl::make_buffer();
+    m.relief_indices = gl::make_buffer();
+  }
+  glBindVertexArray(m.relief_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, m.relief_positions.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions.size_bytes()), positions.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.relief_indices.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(faces.size_bytes()), faces.data(), GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  m.relief_index_count = static_cast<GLsizei>(faces.size());
+  // Far a little beyond the relief's farthest point, so none of it is clipped.
+  m.projection =
+      opengl_projection_matrix(m.camera.intrinsics(), m.depth.z_near, std::max(m.depth.z_far, farthest * 1.01));
+  if (std::string e = gl::pending_error(); !e.empty()) return make_error("uploading the relief: " + e);
   return {};
 }
 
@@ -325,11 +376,18 @@ Status PhotoView::Impl::render_depth() {
                  GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    kind_texture = gl::make_texture();
+    glBindTexture(GL_TEXTURE_2D, kind_texture.get());
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, static_cast<GLsizei>(w), static_cast<GLsizei>(h), 0, GL_RED, GL_UNSIGNED_BYTE,
+                 nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glBindTexture(GL_TEXTURE_2D, 0);
     depth_framebuffer = gl::make_framebuffer();
     glBindFramebuffer(GL_FRAMEBUFFER, depth_framebuffer.get());
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth_texture.get(), 0);
-    glDrawBuffer(GL_NONE);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, kind_texture.get(), 0);
+    glDrawBuffer(GL_COLOR_ATTACHMENT0);
     glReadBuffer(GL_NONE);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -341,19 +399,24 @@ Status PhotoView::Impl::render_depth() {
   glBindFramebuffer(GL_FRAMEBUFFER, depth_framebuffer.get());
   glViewport(0, 0, static_cast<GLsizei>(w), static_cast<GLsizei>(h));
   glClearDepth(1.0);
-  glClear(GL_DEPTH_BUFFER_BIT);
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  glClear(GL_DEPTH_BUFFER_BIT | GL_COLOR_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glUseProgram(depth_program.get());
   const Eigen::Matrix4f vp = to_float(view_projection());
   glUniformMatrix4fv(gl::uniform(depth_program, "view_projection"), 1, GL_FALSE, vp.data());
+  glUniform1f(gl::uniform(depth_program, "kind"), 1.0f);
   glBindVertexArray(mesh_vao.get());
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, draw_all_faces ? all_indices.get() : view_indices.get());
   if (view_index_count > 0) glDrawElements(GL_TRIANGLES, view_index_count, GL_UNSIGNED_INT, nullptr);
+  if (relief_index_count > 0) {
+    glUniform1f(gl::uniform(depth_program, "kind"), 0.5f);
+    glBindVertexArray(relief_vao.get());
+    glDrawElements(GL_TRIANGLES, relief_index_count, GL_UNSIGNED_INT, nullptr);
+  }
   glBindVertexArray(0);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glFinish();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   depth_pass_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -433,9 +496,12 @@ Status PhotoView::compose(std::uint32_t width, std::uint32_t height, const Curso
   glBindTexture(GL_TEXTURE_2D, m.photo.get());
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, m.depth_texture.get());
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, m.kind_texture.get());
   const gl::Program& pp = m.photo_program;
   glUniform1i(gl::uniform(pp, "photo"), 0);
   glUniform1i(gl::uniform(pp, "mesh_depth"), 1);
+  glUniform1i(gl::uniform(pp, "surface_kind"), 2);
   glUniform2f(gl::uniform(pp, "viewport_origin"), static_cast<float>(vx), static_cast<float>(vy));
   glUniform2f(gl::uniform(pp, "viewport_size"), static_cast<float>(layout.width), static_cast<float>(layout.height));
   glUniform2f(gl::uniform(pp, "image_size"), static_cast<float>(k.width), static_cast<float>(k.height));
@@ -448,10 +514,14 @@ Status PhotoView::compose(std::uint32_t width, std::uint32_t height, const Curso
               static_cast<float>(c.y()));
   glUniform1i(gl::uniform(pp, "tint"), style.tint_tangible ? 1 : 0);
   glUniform3f(gl::uniform(pp, "tint_rgb"), style.tint_rgb.x(), style.tint_rgb.y(), style.tint_rgb.z());
+  glUniform3f(gl::uniform(pp, "relief_tint_rgb"), style.relief_tint_rgb.x(), style.relief_tint_rgb.y(),
+              style.relief_tint_rgb.z());
   glUniform1f(gl::uniform(pp, "tint_amount"), style.tint_amount);
   glUniform3f(gl::uniform(pp, "border_rgb"), style.border_rgb.x(), style.border_rgb.y(), style.border_rgb.z());
   glBindVertexArray(m.empty_vao.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, 0);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, 0);
   glActiveTexture(GL_TEXTURE0);

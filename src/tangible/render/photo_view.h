@@ -50,8 +50,9 @@ struct TraceMarker {
 };
 
 struct FrameStyle {
-  bool tint_tangible = false;  // tint where the mesh has depth (T)
+  bool tint_tangible = false;  // tint where the mesh (tint_rgb) or the relief (relief_tint_rgb) has depth (T)
   Eigen::Vector3f tint_rgb{0.15f, 0.75f, 0.95f};
+  Eigen::Vector3f relief_tint_rgb{0.98f, 0.60f, 0.12f};
   float tint_amount = 0.35f;
   Eigen::Vector3f cursor_free_rgb{0.90f, 0.08f, 0.08f};     // red, as in the paper
   Eigen::Vector3f cursor_contact_rgb{1.00f, 0.78f, 0.10f};  // the contact cue: amber
@@ -77,6 +78,10 @@ class PhotoView {
   // through the lens model, so what is shown is the pinhole image), near/far, the faces that
   // hide the cursor (sorted ids into set_mesh's faces), and the photo (RGBA or RGB).
   Status set_view(const Image& photo, const ViewCamera& camera, const DepthRange& depth, std::span<const FaceId> faces);
+  // The view's relief (world positions: 3 floats per vertex; faces: 3 ids each), drawn in the
+  // depth pass after the view's faces, so it hides the cursor too where the mesh does not; far
+  // grows to hold it. set_view() drops it; empty spans draw none.
+  Status set_relief(std::span<const float> positions, std::span<const std::uint32_t> faces);
   // Zoom (>= 1 keeps the photo inside the frame) about an ideal photo pixel; absolute.
   void set_zoom(double zoom, const Eigen::Vector2d& center_pixel);
 
@@ -88,7 +93,8 @@ class PhotoView {
   const PhotoLayout& layout() const;
   // The frame pixel (top-left origin) where a world point is drawn; nullopt behind the camera.
   std::optional<Eigen::Vector2d> frame_pixel_of(const Vec3d& world) const;
-  // The camera depth of the mesh at a frame pixel (the depth pass), nullopt where there is none.
+  // The camera depth of the mesh or the relief at a frame pixel (the depth pass), nullopt where
+  // there is none.
   std::optional<double> mesh_depth_at(const Eigen::Vector2d& frame_pixel) const;
   // Milliseconds of the last depth pass (view switch, zoom or resize), and how many there were.
   double last_depth_pass_ms() const;

@@ -21,6 +21,7 @@
 #include "tangible/render/photo_view.h"
 #include "tangible/render/scene_frame.h"
 #include "tangible/scene/upright.h"
+#include "tangible/scene/view_prefetcher.h"
 
 namespace tangible {
 
@@ -52,6 +53,8 @@ constexpr float kWheelDepthMm = 2.0f;
 
 struct Viewer::Impl {
   SceneSession session;  // moved in by open()
+  // Builds the views the arrow keys lead to next, while the user is on this one.
+  std::unique_ptr<ViewPrefetcher> prefetcher;
   ViewerOptions options;
   std::unique_ptr<Device> device;
   MouseDevice* mouse = nullptr;
@@ -76,6 +79,7 @@ struct Viewer::Impl {
 
   explicit Impl(SceneSession s) : session(std::move(s)) {}
   ~Impl() {
+    prefetcher.reset();  // before the session it builds views of
     if (loop) loop->stop();
     if (writer) (void)writer->finish();
     if (imgui_ready) {
@@ -131,6 +135,9 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
     const auto upload_start = std::chrono::steady_clock::now();
     const ViewSetup& setup = *next->setup;
     if (Status s = photo_view->set_view(*photo, setup.camera, setup.depth, setup.faces); !s) return s;
+    if (next->relief_mesh) {
+      if (Status s = photo_view->set_relief(next->relief_mesh->positions, next->relief_mesh->faces); !s) return s;
+    }
     status.upload_ms = elapsed_ms(upload_start);
     markers.clear();
     ++status.view_switches;
@@ -145,6 +152,14 @@ Status Viewer::Impl::select(std::uint32_t view, double zoom, std::optional<Eigen
   publish_world();
   status.world_ms = elapsed_ms(world_start);
   pending_switch_ms = elapsed_ms(start);
+  if (new_view && prefetcher) {
+    const Walkthrough& walk = session.walkthrough();
+    std::vector<std::uint32_t> neighbours;
+    for (const std::uint32_t v : {walk.next(view), walk.previous(view), walk.row_above(view), walk.row_below(view)})
+      if (v != view && v != kInvalidId && std::find(neighbours.begin(), neighbours.end(), v) == neighbours.end())
+        neighbours.push_back(v);
+    prefetcher->want(neighbours);
+  }
   return {};
 }
 
@@ -154,6 +169,7 @@ Viewer::~Viewer() = default;
 Expected<std::unique_ptr<Viewer>> Viewer::open(SceneSession session, std::unique_ptr<Device> device,
                                                const ViewerOptions& options) {
   auto impl = std::make_unique<Impl>(std::move(session));
+  impl->prefetcher = std::make_unique<ViewPrefetcher>(impl->session);
   impl->options = options;
   impl->force = options.force;
   impl->cursor_radius_mm = options.cursor_radius_mm;
@@ -278,6 +294,10 @@ void Viewer::Impl::draw_panel() {
   ImGui::Text("view %u/%zu  \"%s\"  (id %u, row %u)", status.view + 1, scene.views.size(), v.name.c_str(), v.id, row);
   ImGui::Text("mesh %u faces, %u in view (haptics: %s)", session.model()->mesh.face_count(),
               static_cast<std::uint32_t>(state.setup->faces.size()), to_string(state.haptics));
+  if (state.relief) {
+    ImGui::Text("relief %ux%u behind it, %u faces (%s; T tints the mesh blue, the relief orange)", state.relief->width,
+                state.relief->height, state.relief_faces, to_string(session.options().relief));
+  }
   ImGui::Text("zoom %.2fx   scale %.3f mm per unit", status.zoom, state.workspace.mm_per_world_unit());
   const Vec3d box = state.workspace.device_box().size_mm;
   ImGui::Text("device box %.0f x %.0f x %.0f mm (%s)   stiffness %.2f N/mm   max %.1f N", box.x(), box.y(), box.z(),
