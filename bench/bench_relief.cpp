@@ -2,17 +2,24 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+
+#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "markdown_table.h"
+#include "tangible/core/file_io.h"
 #include "tangible/io/mvei.h"
 #include "tangible/prep/haptic_model.h"
 #include "tangible/scene/relief.h"
 #include "tangible/scene/scene_session.h"
+#include "tangible/scene/view_model_cache.h"
+#include "tangible/scene/view_relief.h"
 
 namespace tangible::bench {
 namespace {
@@ -41,6 +48,27 @@ double bare_pass_ms(std::size_t pixels) {
   return ms;
 }
 
+// The machine's own cost for the cache's bytes: the files mapped with every page faulted in
+// and summed once (what no loader that looks at every byte can beat).
+double bare_read_ms(const std::vector<std::string>& paths) {
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t sum = 0;
+  for (const std::string& path : paths) {
+    Expected<MappedFile> file = MappedFile::open(path, true);
+    if (!file) continue;
+    const std::span<const std::byte> bytes = file->bytes();
+    for (std::size_t i = 0; i + 8 <= bytes.size(); i += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, bytes.data() + i, 8);
+      sum += word;
+    }
+  }
+  const double ms = ms_since(start);
+  volatile std::uint64_t sink = sum;
+  (void)sink;
+  return ms;
+}
+
 }  // namespace
 
 int run_relief_benchmark(const ReliefBenchOptions& options) {
@@ -56,12 +84,18 @@ int run_relief_benchmark(const ReliefBenchOptions& options) {
                                  {"bare pass", Align::kRight}};
   if (options.full_size) columns.push_back({"build at photo size", Align::kRight});
   if (options.preprocess) {
-    columns.push_back({"preprocess", Align::kRight});
+    columns.push_back({"view model with relief", Align::kRight});
     columns.push_back({"of it grid", Align::kRight});
+    columns.push_back({"view model alone", Align::kRight});
+    columns.push_back({"cached load", Align::kRight});
+    columns.push_back({"bare read", Align::kRight});
   }
   MarkdownTable table(columns);
   table.print_header(std::cout);
-  std::vector<double> builds, fulls, preps, grids, mesh_fractions, relief_fractions;
+  std::vector<double> builds, fulls, preps, grids, alones, loads, mesh_fractions, relief_fractions;
+  namespace fs = std::filesystem;
+  const fs::path work = fs::temp_directory_path() / ("tangible-bench-relief-" + std::to_string(::getpid()));
+  if (options.preprocess) fs::create_directories(work);
   for (std::uint32_t i = 0; i < session->scene().views.size(); ++i) {
     const View& view = session->scene().views[i];
     if (!view.registered) continue;
@@ -119,6 +153,10 @@ int run_relief_benchmark(const ReliefBenchOptions& options) {
       if (big) fulls.push_back(full_ms);
     }
     if (options.preprocess) {
+      // The view's model as SceneSession builds it for --haptics view: the relief pressed into
+      // the device's reach, then the view's faces and the relief preprocessed together; against
+      // the view's faces alone (--relief off) in the same run.
+      const ViewSetup& setup = *state->setup;
       PrepOptions prep;
       double grid_ms = 0;
       std::chrono::steady_clock::time_point step_start;
@@ -130,14 +168,49 @@ int run_relief_benchmark(const ReliefBenchOptions& options) {
         step_start = now;
       };
       start = std::chrono::steady_clock::now();
-      const HapticModel model = preprocess(mesh, prep);
-      const double prep_ms = ms_since(start);
+      Expected<Relief> pressed =
+          build_view_relief(view, session->scene().format, setup, a.positions, a.faces, ReliefMode::kFill);
+      if (!pressed) {
+        std::cerr << "tangible-bench relief: " << pressed.error().message() << "\n";
+        return 2;
+      }
+      const TriangleMesh pressed_mesh = relief_mesh(*pressed);
+      std::vector<FaceId> full_face_of;
+      const HapticModel model = submodel_of_faces(*session->model(), setup.faces, prep, &full_face_of, &pressed_mesh);
+      const double model_ms = ms_since(start);
+      // The same model written to the per-view cache and loaded back as SceneSession does
+      // (the files and their checks; the triangles for the depth pass are taken from the model).
+      const std::string base = (work / ("view-" + std::to_string(view.id))).string();
+      const ViewModelFiles files{base + ".tgc", base + ".relief", {}};
+      if (Status saved = save_view_model(files, model, full_face_of, *pressed); !saved) {
+        std::cerr << "tangible-bench relief: " << saved.error().message() << "\n";
+        return 2;
+      }
+      start = std::chrono::steady_clock::now();
+      std::string why;
+      std::optional<CachedViewModel> cached = load_view_model(files, view, session->model()->mesh.face_count(), why);
+      const double load_ms = ms_since(start);
+      if (!cached) {
+        std::cerr << "tangible-bench relief: " << files.model << ": not loaded: " << why << "\n";
+        return 2;
+      }
+      const double bare_read = bare_read_ms({files.model, files.relief});
+
       if (step == "grid") grid_ms = ms_since(step_start);  // the last step
-      row.push_back(fmt::format("{:.0f} ms", prep_ms));
+      step.clear();
+      start = std::chrono::steady_clock::now();
+      const HapticModel alone = submodel_of_faces(*session->model(), setup.faces, PrepOptions{});
+      const double alone_ms = ms_since(start);
+      row.push_back(fmt::format("{:.0f} ms", model_ms));
       row.push_back(fmt::format("{:.0f} ms", grid_ms));
-      preps.push_back(prep_ms);
+      row.push_back(fmt::format("{:.0f} ms", alone_ms));
+      row.push_back(fmt::format("{:.1f} ms", load_ms));
+      row.push_back(fmt::format("{:.1f} ms", bare_read));
+      loads.push_back(load_ms);
+      preps.push_back(model_ms);
       grids.push_back(grid_ms);
-      (void)model;
+      alones.push_back(alone_ms);
+      (void)model, (void)alone;
     }
     table.print_row(std::cout, std::move(row));
   }
@@ -152,14 +225,27 @@ int run_relief_benchmark(const ReliefBenchOptions& options) {
   if (options.preprocess) {
     summary.push_back(fmt::format("{:.0f} ms", median(preps)));
     summary.push_back(fmt::format("{:.0f} ms", median(grids)));
+    summary.push_back(fmt::format("{:.0f} ms", median(alones)));
+    summary.push_back(fmt::format("{:.1f} ms", median(loads)));
+    summary.push_back("");
   }
   table.print_row(std::cout, std::move(summary));
   const double worst =
       relief_fractions.empty() ? 0 : *std::min_element(relief_fractions.begin(), relief_fractions.end());
   std::cout << fmt::format(
-      "\ntargets: every view >= 99 % tangible with the relief: {} (lowest {}); build < 1 s: {}\n",
+      "\ntargets: every view >= 99 % tangible with the relief: {} (lowest {}); relief build < 1 s: {}\n",
       worst >= 0.99 ? "met" : "not met", percent(worst),
       !builds.empty() && *std::max_element(builds.begin(), builds.end()) < 1000 ? "met" : "not met");
+  if (!preps.empty()) {
+    const double slowest = *std::max_element(preps.begin(), preps.end());
+    const double slowest_load = *std::max_element(loads.begin(), loads.end());
+    std::cout << fmt::format(
+        "view model with relief < 1 s: {} (slowest {:.0f} ms); cached load < 50 ms: {} (slowest "
+        "{:.1f} ms)\n",
+        slowest < 1000 ? "met" : "not met", slowest, slowest_load < 50 ? "met" : "not met", slowest_load);
+  }
+  std::error_code ec;
+  fs::remove_all(work, ec);
   return 0;
 }
 

@@ -137,11 +137,12 @@ int main(int argc, char** argv) {
   relief.scene = (std::filesystem::path(TANGIBLE_SHARED_DATA) / "monstree").string();
   CLI::App* relief_cmd = app.add_subcommand(
       "relief",
-      "Each view's relief: tangible fraction, build time at the depth map's and the photo's size, preprocess");
+      "Each view's relief: tangible fraction, build time at the depth map's and the photo's size, the view's model");
   relief_cmd->option_defaults()->always_capture_default();
   relief_cmd->add_option("--scene", relief.scene, "MVE scene (with depth maps) or COLMAP model");
   relief_cmd->add_flag("!--no-full-size", relief.full_size, "Skip the build at the photo's own size");
-  relief_cmd->add_flag("!--no-preprocess", relief.preprocess, "Skip preprocessing each relief as a haptic model");
+  relief_cmd->add_flag("!--no-preprocess", relief.preprocess,
+                       "Skip building each view's model with and without its relief");
   relief_cmd->callback([&] { exit_code = run_relief_benchmark(relief); });
 
   std::string a, b;
