@@ -115,7 +115,9 @@ void print_scene_info(const nlohmann::json& info, std::ostream& out) {
                          : o == 2 || o == 4 || o == 5 || o == 7 ? "mirrored, shown as stored"
                                                                 : "shown as stored (--no-upright)");
     }
-    if (v.contains("tangible")) {
+    if (v.contains("tangible_error")) {
+      out << "           tangible: " << v["tangible_error"].get<std::string>() << "\n";
+    } else if (v.contains("tangible")) {
       const auto& t = v["tangible"];
       out << fmt::format(
           "           tangible: {:.1f} % of the photo by the mesh, {:.1f} % with the depth map, {:.1f} % "

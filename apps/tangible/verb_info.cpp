@@ -62,7 +62,7 @@ void print_mesh_info(const nlohmann::json& out) {
 
 // --tangible: per registered view (in the order of info["views"]), the share of the photo the
 // mesh makes tangible alone, with the view's depth map, and with the relief (view_relief.h),
-// over all the mesh's faces.
+// over all the mesh's faces; null and the reason (tangible_error) for a view with no relief.
 Status add_tangible_fractions(const Scene& scene, nlohmann::json& info) {
   if (scene.mesh_path.empty()) return Error{scene.folder, {}, "--tangible needs the scene's mesh, and it has none"};
   Expected<TriangleMesh> mesh = read_mesh(scene.mesh_path);
@@ -73,10 +73,16 @@ Status add_tangible_fractions(const Scene& scene, nlohmann::json& info) {
   for (const View& view : scene.views) {
     if (!view.registered) continue;
     nlohmann::json& entry = info["views"][j++];
+    // A view that sees none of the mesh and has no depth map has no relief: said for that view.
     Expected<Relief> depth = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kDepth);
-    if (!depth) return depth.error();
-    Expected<Relief> fill = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kFill);
-    if (!fill) return fill.error();
+    Expected<Relief> fill = depth
+                                ? view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kFill)
+                                : Expected<Relief>(depth.error());
+    if (!fill) {
+      entry["tangible"] = nullptr;
+      entry["tangible_error"] = fill.error().message();
+      continue;
+    }
     entry["tangible"] = {{"mesh", mesh_tangible_fraction(*fill)},
                          {"with_depth_map", relief_tangible_fraction(*depth)},
                          {"with_relief", relief_tangible_fraction(*fill)},

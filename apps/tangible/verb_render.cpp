@@ -145,6 +145,8 @@ Expected<RenderRequest> check_render_options(const RenderArgs& args) {
   if (!files) return files.error();
   request.sequence_files = std::move(*files);
   if (!args.relief_depth.empty()) {
+    if (args.relief && *args.relief == "off")
+      return make_error("--relief-depth needs a relief: drop --relief off, or give depth or fill");
     if (Status writable = check_output_path(args.relief_depth, "--relief-depth"); !writable) return writable.error();
   }
   if (!args.proxy.empty()) {

@@ -48,6 +48,9 @@ struct ViewSummary {
 // The scene, its session on the first view (--view, or the walkthrough's first), the device
 // mapped to that view's workspace, and the window.
 Expected<std::unique_ptr<Viewer>> open_viewer(const ViewArgs& args) {
+  if (args.haptics == "full" && args.relief && *args.relief != "off")
+    return Error{
+        args.scene, {}, "--relief " + *args.relief + " needs --haptics view; --haptics full touches the mesh alone"};
   SceneLoadOptions scene_options;
   scene_options.image_dir = args.images;
   scene_options.upright = !args.no_upright;

@@ -668,6 +668,15 @@ TEST_F(CliSample, RenderWritesTheReliefDepth) {
       *dir_);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--relief-depth"), std::string::npos) << bad.err;
+  const RunResult off = run_tangible(
+      "render " + scene_ + " --out " + dir_->file("x.png") + " --relief off --relief-depth " + dir_->file("d.png"),
+      *dir_);
+  EXPECT_EQ(off.exit_code, 2);
+  EXPECT_NE(off.err.find("--relief-depth needs a relief"), std::string::npos) << off.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_->file("d.png")));
+  const RunResult view = run_tangible("view " + scene_ + " --haptics full --relief depth --seconds 1", *dir_);
+  EXPECT_EQ(view.exit_code, 2);
+  EXPECT_NE(view.err.find("--relief depth needs --haptics view"), std::string::npos) << view.err;
 }
 
 TEST_F(CliSample, MakeSampleJsonHasTheGroundTruthCounts) {

@@ -286,10 +286,13 @@ TEST(SceneSessionRelief, TheViewModelIsCachedBesideTheSceneAndBuiltAgainWhenStal
   const fs::path depth = dir.path() / "views" / "view_0000.mve" / "depth-L2.mvei";
   fs::last_write_time(depth, fs::last_write_time(tgc) + std::chrono::seconds(5));
   const ViewState stale = select();
-  EXPECT_NE(stale.relief_cache.find("is older than " + depth.string()), std::string::npos) << stale.relief_cache;
+  EXPECT_NE(stale.relief_cache.find("an input's size or time differs"), std::string::npos) << stale.relief_cache;
   EXPECT_NE(stale.relief_cache.find("built and wrote"), std::string::npos) << stale.relief_cache;
-  fs::last_write_time(tgc, fs::last_write_time(depth) + std::chrono::seconds(5));
-  fs::last_write_time(relief_file, fs::last_write_time(depth) + std::chrono::seconds(5));
+  EXPECT_EQ(select().relief_cache, "loaded " + tgc);
+  // An input put back with an older time (a copy that keeps times) is noticed too.
+  fs::last_write_time(depth, fs::last_write_time(depth) - std::chrono::hours(24));
+  const ViewState restored = select();
+  EXPECT_NE(restored.relief_cache.find("an input's size or time differs"), std::string::npos) << restored.relief_cache;
   EXPECT_EQ(select().relief_cache, "loaded " + tgc);
 
   // A damaged or cut .relief is refused with where and why, and written again.

@@ -112,7 +112,8 @@ Status build_view_model(const Scene& scene, const HapticModel& full, const Scene
                         const std::string& model_path, std::uint32_t view_index, const ViewSetup& setup,
                         ViewModel& vm) {
   const View& view = scene.views[view_index];
-  const ViewModelFiles files = view_model_files(scene, view_index, options.relief, options.box, model_path);
+  const ViewModelFiles files =
+      view_model_files(scene, view_index, options.relief, options.box, model_path, options.prep);
   std::string why;
   if (std::optional<CachedViewModel> cached = load_view_model(files, view, full.mesh.face_count(), why)) {
     vm.model = std::move(cached->model);

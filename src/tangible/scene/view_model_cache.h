@@ -2,9 +2,10 @@
 // before loads in milliseconds instead of being built again (issue 23). Two files per view,
 // in SCENE/.tangible/: VIEW-KEY.tgc, the preprocessed model (prep/cache.h), and
 // VIEW-KEY.relief, the model's face map and the relief's grid. KEY is a hash of what the model
-// depends on besides files (the relief mode, the device box, the upright turn, the mesh's
-// path); the files it was built from are checked by time: a cache older than any of them is
-// built again and written over.
+// depends on besides files (the relief mode, the device box, the upright turn, the mesh's path,
+// the preprocessing options, the formats' versions); the files it was built from are checked by
+// size and time: a cache written when one of them had another size or modification time (newer
+// or older: a copy that keeps times) is built again and written over.
 #pragma once
 
 #include <cstdint>
@@ -31,7 +32,7 @@ struct ViewModelFiles {
 // model read from `model_path`. Inputs: that file, the view's depth map (MVE), its photo and
 // its camera's file (MVE meta.ini; COLMAP cameras and images).
 ViewModelFiles view_model_files(const Scene& scene, std::uint32_t view_index, ReliefMode mode, const DeviceBox& box,
-                                const std::string& model_path);
+                                const std::string& model_path, const PrepOptions& prep);
 
 struct CachedViewModel {
   HapticModel model;
@@ -39,14 +40,16 @@ struct CachedViewModel {
   Relief relief;
 };
 
-// The cached model when both files are there, no older than every input, and pass their
-// checks (the .tgc's own; the .relief's sizes, checksum, face ids below `full_faces` and a face
-// map as long as the model). Otherwise nullopt, and `why` says why (empty when there is no
+// The cached model when both files are there, the inputs have the sizes and modification times
+// they had when it was written, and both pass their checks (the .tgc's own;
+// the .relief's sizes, checksum, finite numbers, face ids below `full_faces` and a face map as
+// long as the model). Otherwise nullopt, and `why` says why (empty when there is no
 // cache yet). `view` gives the relief's camera pose.
 std::optional<CachedViewModel> load_view_model(const ViewModelFiles& files, const View& view, std::uint32_t full_faces,
                                                std::string& why);
 
-// Writes both files (each to a temporary name, then renamed; the folder is made if needed).
+// Writes both files (each to a temporary name, then renamed; the folder is made if needed). An
+// error for a relief whose arrays are not its grid's size or a face map not the model's.
 Status save_view_model(const ViewModelFiles& files, const HapticModel& model, const std::vector<FaceId>& full_face_of,
                        const Relief& relief);
 

@@ -36,7 +36,11 @@ void ViewPrefetcher::run() {
     waiting_.pop_front();
     busy_ = true;
     lock.unlock();
-    (void)session_.select_view(view);
+    try {
+      (void)session_.select_view(view);  // an error is the caller's own select_view's to report
+    } catch (...) {
+      // Out of memory while building ahead: the view is built again when it is selected.
+    }
     lock.lock();
     busy_ = false;
     if (waiting_.empty()) idle_.notify_all();

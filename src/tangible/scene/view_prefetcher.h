@@ -17,7 +17,8 @@ namespace tangible {
 class ViewPrefetcher {
  public:
   // `session` must outlive the prefetcher; its select_view() runs on the prefetcher's thread
-  // beside the caller's own calls (which SceneSession allows).
+  // beside the caller's own calls (which SceneSession allows); the caller may not call
+  // set_box() or set_haptics() while the prefetcher exists.
   explicit ViewPrefetcher(SceneSession& session);
   // Finishes the build under way, drops the views still waiting.
   ~ViewPrefetcher();

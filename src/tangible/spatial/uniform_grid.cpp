@@ -137,9 +137,11 @@ void cell_range(const Lattice& lattice, int axis, double lo, double hi, std::uin
   while (last > bottom && lattice.boundary(axis, last) > hi) --last;
 }
 
-// A convex polygon: a triangle clipped by at most four axis-aligned planes.
+// A convex polygon: a triangle clipped by at most four axis-aligned planes (7 corners when exact;
+// rounding in the clips can add a few, hence the room).
 struct ClipPolygon {
-  std::array<Vec3d, 8> corner;
+  static constexpr int kCapacity = 16;
+  std::array<Vec3d, kCapacity> corner;
   int count = 0;
 };
 
@@ -151,8 +153,8 @@ void clip_half_space(const ClipPolygon& in, int axis, double bound, double sign,
     const Vec3d& s = in.corner[i];
     const Vec3d& e = in.corner[(i + 1) % in.count];
     const double ds = sign * (s[axis] - bound), de = sign * (e[axis] - bound);
-    if (ds >= 0) out.corner[out.count++] = s;
-    if ((ds >= 0) != (de >= 0)) {
+    if (ds >= 0 && out.count < ClipPolygon::kCapacity) out.corner[out.count++] = s;
+    if ((ds >= 0) != (de >= 0) && out.count < ClipPolygon::kCapacity) {
       Vec3d q = s + (ds / (ds - de)) * (e - s);
       q[axis] = bound;
       out.corner[out.count++] = q;
@@ -232,10 +234,12 @@ void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec
     return;
   }
   // Candidates by clipping: the triangle's part in each z slab, that part's in each y column;
-  // the slabs are widened by a margin far above the clipping's rounding, so no overlapping cell
-  // is left out, and every candidate still gets the exact test above: the cells emitted are
-  // the same as the loop over the whole box would emit, in the same order.
-  const double margin = 1e-6 * lattice.size;
+  // the slabs are widened by a margin far above the clipping's rounding (which grows with the
+  // coordinates, not the cell), so no overlapping cell is left out, and every candidate still
+  // gets the exact test above: the cells emitted are the same as the loop over the whole box
+  // would emit, in the same order.
+  const double margin =
+      1e-3 * lattice.size + 1e-9 * std::max({lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff(), 1.0});
   ClipPolygon tri;
   tri.corner[0] = a, tri.corner[1] = b, tri.corner[2] = c;
   tri.count = 3;
