@@ -74,17 +74,18 @@ Status add_tangible_fractions(const Scene& scene, nlohmann::json& info) {
     if (!view.registered) continue;
     nlohmann::json& entry = info["views"][j++];
     // A view that sees none of the mesh and has no depth map has no relief: said for that view.
-    Expected<Relief> depth = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kDepth);
-    Expected<Relief> fill = depth
-                                ? view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kFill)
-                                : Expected<Relief>(depth.error());
+    Expected<Relief> fill = view_relief(view, scene.format, mesh->positions, mesh->faces, all, ReliefMode::kFill);
     if (!fill) {
       entry["tangible"] = nullptr;
       entry["tangible_error"] = fill.error().message();
       continue;
     }
+    // With the depth map alone: the same relief without the fill's pixels (one render per view).
+    Relief depth_only = *fill;
+    for (ReliefSource& s : depth_only.source)
+      if (s == ReliefSource::kFill || s == ReliefSource::kBackdrop) s = ReliefSource::kNone;
     entry["tangible"] = {{"mesh", mesh_tangible_fraction(*fill)},
-                         {"with_depth_map", relief_tangible_fraction(*depth)},
+                         {"with_depth_map", relief_tangible_fraction(depth_only)},
                          {"with_relief", relief_tangible_fraction(*fill)},
                          {"grid", {fill->width, fill->height}}};
   }

@@ -419,6 +419,7 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
   const ReliefMode relief_mode =
       parse_relief_mode(args.relief.value_or(args.relief_depth.empty() ? "off" : "fill")).value_or(ReliefMode::kOff);
   std::optional<Relief> relief;
+  std::size_t relief_faces = 0;
   if (relief_mode != ReliefMode::kOff) {
     const HapticMesh::Arrays& a = scene->session.model()->mesh.arrays();
     Expected<Relief> built =
@@ -426,6 +427,7 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
     if (!built) return built.error();
     relief = std::move(*built);
     const TriangleMesh surface = relief_mesh(*relief);
+    relief_faces = surface.face_count();
     if (Status s = photo_view->set_relief(surface.positions, surface.faces); !s) return s.error();
     if (!args.relief_depth.empty()) {
       if (Status s = write_png(args.relief_depth, relief_depth_image(*relief)); !s) return s.error();
@@ -450,7 +452,7 @@ Expected<RenderSummary> run_render(const RenderArgs& args) {
   summary.view_faces = setup.faces.size();
   summary.relief = to_string(relief_mode);
   if (relief) {
-    summary.relief_faces = relief_mesh(*relief).face_count();
+    summary.relief_faces = relief_faces;
     summary.mesh_fraction = mesh_tangible_fraction(*relief);
     summary.relief_fraction = relief_tangible_fraction(*relief);
     summary.relief_depth = args.relief_depth;

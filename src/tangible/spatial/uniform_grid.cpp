@@ -169,6 +169,15 @@ void clip_to_slab(const ClipPolygon& in, int axis, double lo, double hi, ClipPol
   clip_half_space(above, axis, hi, -1, out);
 }
 
+// The cells [first, last] on `axis` whose extent meets the polygon's there widened by `margin`,
+// within the triangle's own [lo, hi] on that axis.
+void polygon_cell_range(const Lattice& lattice, const ClipPolygon& p, int axis, double margin, double lo, double hi,
+                        std::uint64_t& first, std::uint64_t& last) {
+  double a = p.corner[0][axis], b = a;
+  for (int i = 1; i < p.count; ++i) a = std::min(a, p.corner[i][axis]), b = std::max(b, p.corner[i][axis]);
+  cell_range(lattice, axis, std::max(a - margin, lo), std::min(b + margin, hi), first, last);
+}
+
 // A triangle whose box spans more cells than this has its candidate cells found by clipping it
 // to each slab and column of cells, so the cells it is tested against grow with the cells it
 // crosses, not with its box's volume (a long thin wall crosses few of its box's cells).
@@ -249,21 +258,15 @@ void for_each_cell_of_triangle(const Lattice& lattice, const Vec3d& a, const Vec
     cell_hi.z() = lattice.boundary(2, z + 1);
     clip_to_slab(tri, 2, cell_lo.z() - margin, cell_hi.z() + margin, slab);
     if (slab.count == 0) continue;
-    double y_lo = slab.corner[0].y(), y_hi = y_lo;
-    for (int i = 1; i < slab.count; ++i)
-      y_lo = std::min(y_lo, slab.corner[i].y()), y_hi = std::max(y_hi, slab.corner[i].y());
     std::uint64_t y0, y1;
-    cell_range(lattice, 1, std::max(y_lo - margin, lo.y()), std::min(y_hi + margin, hi.y()), y0, y1);
+    polygon_cell_range(lattice, slab, 1, margin, lo.y(), hi.y(), y0, y1);
     for (std::uint64_t y = std::max(y0, first[1]); y <= std::min(y1, last[1]); ++y) {
       cell_lo.y() = lattice.boundary(1, y);
       cell_hi.y() = lattice.boundary(1, y + 1);
       clip_to_slab(slab, 1, cell_lo.y() - margin, cell_hi.y() + margin, column);
       if (column.count == 0) continue;
-      double x_lo = column.corner[0].x(), x_hi = x_lo;
-      for (int i = 1; i < column.count; ++i)
-        x_lo = std::min(x_lo, column.corner[i].x()), x_hi = std::max(x_hi, column.corner[i].x());
       std::uint64_t x0, x1;
-      cell_range(lattice, 0, std::max(x_lo - margin, lo.x()), std::min(x_hi + margin, hi.x()), x0, x1);
+      polygon_cell_range(lattice, column, 0, margin, lo.x(), hi.x(), x0, x1);
       test_row(std::max(x0, first[0]), std::min(x1, last[0]), y, z);
     }
   }
