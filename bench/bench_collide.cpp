@@ -20,7 +20,7 @@
 #include "collide_methods.h"
 #include "markdown_table.h"
 #include "paced_load.h"
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_report.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "trajectories.h"
 
@@ -34,7 +34,7 @@ struct RunStats {
   // Against the closest face (EmbreeRayCaster::behind_closest_face), judged after the run:
   std::uint64_t contact_in_front = 0;             // contact while the HIP is in front of its closest face
   std::uint64_t free_behind = 0;                  // no contact while the HIP is behind it
-  std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (hybrid only)
+  std::vector<std::pair<double, TickWork>> work;  // ns and work of every tick (god-object and hybrid)
   double warm_p50 = 0, warm_p99 = 0;              // the warm-up's own time (warmed pacing)
   std::uint64_t woke_late = 0;                    // warmed pacing: ticks not warmed, the sleep ended past the deadline
   std::uint64_t skipped = 0;                      // warmed pacing: ticks not warmed, WarmGate said it would not fit
@@ -105,21 +105,18 @@ RunStats run(CollisionMethod& method, const PopThroughOracle& oracle, const Embr
   return stats;
 }
 
-// The hybrid ticks of one run by detector path: share, time, and the work behind it. `prefix`:
-// the run's faces, pacing and trajectory cells.
+// The ticks of one run by detector path: share, time, and the work behind it. `prefix`: the
+// run's method, faces, pacing and trajectory cells.
 void add_breakdown_rows(MarkdownTable& table, const std::vector<std::string>& prefix, const RunStats& stats) {
   for (int path = 0; path <= static_cast<int>(DetectPath::kInvalidInput); ++path) {
     std::vector<double> ns;
-    double iterations = 0, steps = 0, cells = 0, tests = 0, seeded = 0, foot = 0;
+    double iterations = 0, cells = 0, tests = 0;
     for (const auto& [t, w] : stats.work) {
       if (w.path != path) continue;
       ns.push_back(t);
       iterations += w.iterations;
-      steps += w.walk_steps;
       cells += w.cells;
       tests += w.tests;
-      seeded += w.seeded ? 1 : 0;
-      foot += w.foot_seeded ? 1 : 0;
     }
     if (ns.empty()) continue;
     std::sort(ns.begin(), ns.end());
@@ -129,48 +126,38 @@ void add_breakdown_rows(MarkdownTable& table, const std::vector<std::string>& pr
          {std::string(to_string(static_cast<DetectPath>(path))),
           fmt::format("{:.1f}", 100.0 * n / double(stats.work.size())), fmt::format("{:.0f}", percentile(ns, 0.5)),
           fmt::format("{:.0f}", percentile(ns, 0.99)), fmt::format("{:.1f}", iterations / n),
-          fmt::format("{:.1f}", steps / n), fmt::format("{:.1f}", cells / n), fmt::format("{:.1f}", tests / n),
-          fmt::format("{:.0f}", 100.0 * seeded / n), fmt::format("{:.0f}", 100.0 * foot / n)})
+          fmt::format("{:.1f}", cells / n), fmt::format("{:.1f}", tests / n)})
       row.push_back(std::move(cell));
     table.add_row(std::move(row));
   }
 }
 
-// The slowest 0.1 % of one run's hybrid ticks (at least one): what its p99.9 and maximum are
-// made of. Ticks with little work among them are the machine (an empty tick's tail), not the
-// detector. `budget`: the tick's budget of Algorithm 1 passes (0: none); a tick whose passes,
-// all tracker calls together, reached it may have stopped one before it converged.
-void add_slowest_row(MarkdownTable& table, const std::vector<std::string>& prefix, const RunStats& stats,
-                     std::uint32_t budget) {
-  const auto reached_budget = [budget](const TickWork& w) { return budget > 0 && w.iterations >= budget; };
+// The slowest 0.1 % of one run's ticks (at least one): what its p99.9 and maximum are made of.
+// Ticks with little work among them are the machine (an empty tick's tail), not the detector.
+void add_slowest_row(MarkdownTable& table, const std::vector<std::string>& prefix, const RunStats& stats) {
   std::vector<std::size_t> order(stats.work.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   const std::size_t n = std::max<std::size_t>(1, order.size() / 1000);
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
                     [&](std::size_t a, std::size_t b) { return stats.work[a].first > stats.work[b].first; });
   std::array<int, static_cast<int>(DetectPath::kInvalidInput) + 1> paths{};
-  double iterations = 0, steps = 0, cells = 0, tests = 0, at_budget = 0;
+  double iterations = 0, cells = 0, tests = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const TickWork& w = stats.work[order[k]].second;
     if (w.path >= 0 && w.path < static_cast<int>(paths.size())) ++paths[static_cast<std::size_t>(w.path)];
     iterations += w.iterations;
-    steps += w.walk_steps;
     cells += w.cells;
     tests += w.tests;
-    at_budget += reached_budget(w) ? 1 : 0;
   }
   std::string mix;
   for (std::size_t path = 0; path < paths.size(); ++path)
     if (paths[path] > 0)
       mix += fmt::format("{}{} {}", mix.empty() ? "" : ", ", to_string(static_cast<DetectPath>(path)), paths[path]);
-  const auto budget_ticks = std::count_if(stats.work.begin(), stats.work.end(),
-                                          [&](const auto& tick) { return reached_budget(tick.second); });
   const double slow = double(n);
   std::vector<std::string> row = prefix;
   for (std::string cell : {fmt::format("{}", n), fmt::format("{:.0f}", stats.work[order[n - 1]].first), mix,
-                           fmt::format("{:.1f}", iterations / slow), fmt::format("{:.1f}", steps / slow),
-                           fmt::format("{:.1f}", cells / slow), fmt::format("{:.1f}", tests / slow),
-                           fmt::format("{:.0f}", 100.0 * at_budget / slow), fmt::format("{}", budget_ticks)})
+                           fmt::format("{:.1f}", iterations / slow), fmt::format("{:.1f}", cells / slow),
+                           fmt::format("{:.1f}", tests / slow)})
     row.push_back(std::move(cell));
   table.add_row(std::move(row));
 }
@@ -280,15 +267,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
   std::ofstream dat(fs::path(options.out_dir) / "collide.dat");
   dat << "# method faces pacing trajectory p50_ns p99_ns p999_ns max_ns pop_throughs\n";
   std::cout << fmt::format(
-      "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; hybrid: {} Algorithm "
-      "1 "
-      "passes per tick{}, grid seed after {} median edges{}, foot seed after {} median edges{} ({} cubes a try); "
-      "models "
-      "{}\n\n",
-      options.base_mesh, options.ticks_back_to_back, options.ticks_paced, options.hybrid.tick_iterations,
-      options.hybrid.tick_iterations == 0 ? " (no budget)" : "", options.hybrid.seed_trigger_edges,
-      options.hybrid.seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_trigger_edges,
-      options.hybrid.foot_seed_trigger_edges > 0 ? "" : " (off)", options.hybrid.foot_seed_probes,
+      "# collide benchmark: base {}, {} ticks back to back and {} paced at 1 kHz per trajectory; models {}\n\n",
+      options.base_mesh, options.ticks_back_to_back, options.ticks_paced,
       options.huge_pages ? "copied onto huge pages" : "mapped from their caches");
   const auto right = [](const char* header) { return Column{header, Align::kRight}; };
   // Printed row by row as the runs end.
@@ -322,7 +302,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                            right("woke past the deadline"),
                            right("skipped, no time"),
                            right("warm-up past the deadline")});
-  MarkdownTable breakdown({right("faces"),
+  MarkdownTable breakdown({{"method"},
+                           right("faces"),
                            {"pacing"},
                            {"trajectory"},
                            {"path"},
@@ -330,23 +311,18 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                            right("p50 ns"),
                            right("p99 ns"),
                            right("iterations"),
-                           right("walk steps"),
                            right("leaves"),
-                           right("tests"),
-                           right("seeded %"),
-                           right("foot-seeded %")});
-  MarkdownTable slowest({right("faces"),
+                           right("tests")});
+  MarkdownTable slowest({{"method"},
+                         right("faces"),
                          {"pacing"},
                          {"trajectory"},
                          right("ticks"),
                          right("from ns"),
                          {"paths"},
                          right("iterations"),
-                         right("walk steps"),
                          right("leaves"),
-                         right("tests"),
-                         right("passes at the budget %"),
-                         right("run's ticks at the budget")});
+                         right("tests")});
   std::vector<GodRow> god_rows;
   for (double millions : options.sizes_millions) {
     Expected<HapticModel> model = benchmark_model(*base, millions, options.work_dir,
@@ -364,22 +340,21 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
     const PopThroughOracle oracle(model->mesh);
     std::vector<std::unique_ptr<CollisionMethod>> methods;
     methods.push_back(make_empty_tick_method());
-    methods.push_back(make_god_object_method(*model));
-    methods.push_back(make_god_object_embree_method(*model));
     const auto built_at = std::chrono::steady_clock::now();
-    methods.push_back(make_hybrid_method(*model, options.hybrid));
+    methods.push_back(make_god_object_method(*model));
+    const double built_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count();
+    methods.push_back(make_god_object_embree_method(*model));
+    methods.push_back(make_hybrid_method(*model));
     // A loaded cache's arrays lie in one block, from the positions (its first section) to the
-    // surface cells (its last).
+    // grid's sub-cell offsets (its last).
     const auto* first = reinterpret_cast<const std::byte*>(model->mesh.arrays().positions.data());
-    const auto* last =
-        reinterpret_cast<const std::byte*>(model->surface_cells.arrays().slots.data()) + model->surface_cells.bytes();
+    const std::span<const std::uint32_t> last_array = model->grid.arrays().sub_offsets;
+    const auto* last = reinterpret_cast<const std::byte*>(last_array.data() + last_array.size());
     const bool one_block = first < last && std::uint64_t(last - first) <= 2 * model->report.bytes_total;
-    setup.add_row(
-        {fmt::format("{}", faces),
-         fmt::format("{:.0f}",
-                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built_at).count()),
-         methods.back()->built(), fmt::format("{:.0f}", double(model->report.bytes_total) / (1 << 20)),
-         one_block ? fmt::format("{:.0f}", huge_mib_in(first, last)) : std::string("-")});
+    setup.add_row({fmt::format("{}", faces), fmt::format("{:.0f}", built_ms), "god-object: clear blocks",
+                   fmt::format("{:.0f}", double(model->report.bytes_total) / (1 << 20)),
+                   one_block ? fmt::format("{:.0f}", huge_mib_in(first, last)) : std::string("-")});
     if (millions <= options.brute_force_max_millions) methods.push_back(make_brute_force_method(*model));
     methods.push_back(make_embree_method(*model));
     if (millions <= options.grid_scan_max_millions)
@@ -433,9 +408,9 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                                fmt::format("{}", s.woke_late), fmt::format("{}", s.skipped),
                                fmt::format("{}", s.overran)});
           if (!s.work.empty()) {
-            const std::vector<std::string> prefix = {fmt::format("{}", faces), to_string(pacing), t.name};
+            const std::vector<std::string> prefix = {name, fmt::format("{}", faces), to_string(pacing), t.name};
             add_breakdown_rows(breakdown, prefix, s);
-            add_slowest_row(slowest, prefix, s, options.hybrid.tick_iterations);
+            add_slowest_row(slowest, prefix, s);
           }
           if (name == "god-object" || name == "god-object-embree")
             god_rows.push_back({name, faces, pacing, t.name, s.p50, s.max, s.pop_throughs});
@@ -454,8 +429,8 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                "after the run; a rough judge on an open, rough mesh, and the rule the baselines' proxy keeps "
                "contact by). empty-tick: a method that does nothing, timed the same way: the floor the clock, the "
                "call and the machine put under every row.\n";
-  std::cout << "\nThe hybrid detector's start-up per mesh (its constructor: clear blocks, and surface cells unless it "
-               "shares the model's, on top of the loaded model), and the model's memory (huge pages: what the kernel "
+  std::cout << "\nThe god-object's start-up per mesh (its constructor: the clear blocks, on top of the loaded "
+               "model), and the model's memory (huge pages: what the kernel "
                "gave the mapping that holds the model's arrays, from /proc/self/smaps):\n\n"
             << setup;
   if (!cold_rows.empty())
@@ -478,19 +453,14 @@ int run_collide_benchmark(const CollideBenchOptions& options) {
                      options.warm_spin_us)
               << warm_rows;
   if (!breakdown.empty())
-    std::cout
-        << "\nThe hybrid detector's ticks by path (hybrid_detector.h, DetectPath), with the mean work per tick: "
-           "Algorithm 1 iterations, straight-walk face steps, grid leaves walked, "
-           "segment-triangle tests (the seed's walks included), % of ticks that tracked from a seed (ContactReport::"
-           "seed_face, whether or not the contact came from it), and % that tracked from the cube of the HIP's "
-           "expected foot (SurfaceCells) last.\n\n"
-        << breakdown;
+    std::cout << "\nThe ticks of the god-object and the hybrid detector by path (contact_report.h, DetectPath), with "
+                 "the mean work per tick: iterations (the god-object's sub-steps, the hybrid detector's Algorithm 1 "
+                 "passes), grid leaves walked and segment-triangle tests.\n\n"
+              << breakdown;
   if (!slowest.empty())
-    std::cout << "\nThe hybrid detector's slowest 0.1 % of ticks per run (at least one; what p99.9 and max are made "
-                 "of): how many, the fastest of them, their paths, their mean work as above, the share of them whose "
-                 "Algorithm 1 passes (all tracker calls together) reached the tick's budget (tick_iterations), and the "
-                 "run's ticks that reached it. A slow tick with little work is the machine (compare empty-tick's "
-                 "p99.9), not the detector.\n\n"
+    std::cout << "\nThe slowest 0.1 % of ticks per run of the same two (at least one; what p99.9 and max are made "
+                 "of): how many, the fastest of them, their paths and their mean work as above. A slow tick with "
+                 "little work is the machine (compare empty-tick's p99.9), not the detector.\n\n"
               << slowest;
   if (options.plot) {
     const fs::path gp(options.plot_script);

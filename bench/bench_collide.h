@@ -1,11 +1,10 @@
-// The collision benchmark (issue: hybrid collision detection, section 6): the hybrid detector
-// against brute force, Embree and a grid scan, back to back and paced at 1 kHz.
+// The collision benchmark: the god-object on the grid against the same step on Embree's
+// queries, and the paper's hybrid detector against brute force, Embree and a grid scan, back to
+// back and paced at 1 kHz.
 #pragma once
 
 #include <string>
 #include <vector>
-
-#include "tangible/collision/hybrid_detector.h"
 
 namespace tangible::bench {
 
@@ -25,7 +24,6 @@ struct CollideBenchOptions {
   bool plot = true;
   std::string plot_script = TANGIBLE_BENCH_COLLIDE_PLOT;  // the gnuplot script (bench/collide_plot.gp)
   bool huge_pages = false;  // the model copied onto huge pages (CacheMemory::kHugePages), not mapped
-  DetectorOptions hybrid;   // the hybrid detector's options (default: the library's)
 };
 
 int run_collide_benchmark(const CollideBenchOptions& options);

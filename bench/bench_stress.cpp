@@ -94,7 +94,7 @@ KindStats run_one(const HapticModel& model, const PopThroughOracle& oracle, cons
   s.kind = t.name;
   s.ns.reserve(t.hip.size());
   const HapticMesh& mesh = model.mesh;
-  ContactDetector detector(mesh, model.grid, params.collision(), &model.surface_cells);
+  ContactDetector detector(mesh, model.grid, params.collision());
   ForceModel force(mesh, params);
   detector.reset(t.hip.front());
   const double scale = params.mm_per_world_unit;

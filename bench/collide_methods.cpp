@@ -52,6 +52,10 @@ FaceId closest_face_among(const HapticMesh& mesh, const Vec3f& p, Vec3d& point, 
   return best_face;
 }
 
+MethodTick with_work(const ContactReport& r) {
+  return {r.contact, r.proxy, {static_cast<int>(r.path), r.iterations, r.cells_visited, r.faces_tested}};
+}
+
 // The contact rule every baseline uses (a god-object-like proxy without connectivity):
 // free space: a front face crossed by last proxy -> HIP starts contact; in contact: the
 // closest point of the mesh to the HIP is the proxy while the HIP is behind that face.
@@ -74,23 +78,11 @@ MethodTick proxy_tick(const HapticMesh& mesh, bool& contact, Vec3f& proxy, const
 
 class HybridMethod final : public CollisionMethod {
  public:
-  HybridMethod(const HapticModel& model, const DetectorOptions& options)
-      : detector_(model.mesh, model.grid, options, &model.surface_cells) {}
+  explicit HybridMethod(const HapticModel& model) : detector_(model.mesh, model.grid) {}
   const char* name() const override { return "hybrid"; }
-  std::string built() const override {
-    const SurfaceCells& cells = detector_.surface_cells();
-    return fmt::format("surface cells {} cubes of {:.3g} units, {:.1f} MiB", cells.cubes(), cells.cell_size(),
-                       double(cells.bytes()) / (1 << 20));
-  }
   void reset(const Vec3f& hip) override { detector_.reset(hip); }
   void warm(const Vec3f& predicted_hip) override { detector_.warm(predicted_hip); }
-  MethodTick tick(const Vec3f& hip) override {
-    const ContactReport r = detector_.detect(hip);
-    return {r.contact,
-            r.proxy,
-            {static_cast<int>(r.path), r.iterations, r.walk_steps, r.cells_visited, r.faces_tested,
-             r.seed_face != kInvalidId, r.foot_seeded}};
-  }
+  MethodTick tick(const Vec3f& hip) override { return with_work(detector_.detect(hip)); }
 
  private:
   HybridDetector detector_;
@@ -344,7 +336,7 @@ class GodObjectMethod final : public CollisionMethod {
   void warm(const Vec3f& predicted_hip) override { god_.warm(predicted_hip); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = god_.detect(hip);
-    return {r.contact, r.proxy, {}};
+    return with_work(r);
   }
 
  private:
@@ -361,7 +353,7 @@ class GodObjectEmbreeMethod final : public CollisionMethod {
   void warm(const Vec3f& predicted_hip) override { god_.warm_with(predicted_hip, first_hit()); }
   MethodTick tick(const Vec3f& hip) override {
     const ContactReport r = god_.detect_with(hip, first_hit());
-    return {r.contact, r.proxy, {}};
+    return with_work(r);
   }
 
  private:
@@ -394,8 +386,8 @@ class EmptyTickMethod final : public CollisionMethod {
 }  // namespace
 
 std::unique_ptr<CollisionMethod> make_empty_tick_method() { return std::make_unique<EmptyTickMethod>(); }
-std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options) {
-  return std::make_unique<HybridMethod>(model, options);
+std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model) {
+  return std::make_unique<HybridMethod>(model);
 }
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model) {
   return std::make_unique<BruteForceMethod>(model);

@@ -7,18 +7,17 @@
 #include <memory>
 #include <string>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_report.h"
 #include "tangible/core/types.h"
 #include "tangible/prep/haptic_model.h"
 
 namespace tangible::bench {
 
-// What a tick did, for the hybrid detector's breakdown by path (the baselines leave it empty).
+// What a tick did, for the breakdown by path of the god-object and the hybrid detector (the
+// baselines leave it empty).
 struct TickWork {
   int path = -1;  // DetectPath, or -1
-  std::uint32_t iterations = 0, walk_steps = 0, cells = 0, tests = 0;
-  bool seeded = false;
-  bool foot_seeded = false;  // seeded from the cube of the HIP's expected foot (SurfaceCells)
+  std::uint32_t iterations = 0, cells = 0, tests = 0;
 };
 
 struct MethodTick {
@@ -44,7 +43,7 @@ class CollisionMethod {
 
 // `model` must outlive the method. `max_travel` (world units) is the device's largest motion
 // per tick, the search radius of the grid scan.
-std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model, const DetectorOptions& options = {});
+std::unique_ptr<CollisionMethod> make_hybrid_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_brute_force_method(const HapticModel& model);
 std::unique_ptr<CollisionMethod> make_embree_method(const HapticModel& model);
 // The god-object on the grid, and the same step on Embree's segment queries.

@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
 
   CollideBenchOptions collide;
   collide.base_mesh = prep.base_mesh;
-  CLI::App* collide_cmd =
-      app.add_subcommand("collide", "Per-tick collision cost: hybrid vs brute force, Embree, grid scan");
+  CLI::App* collide_cmd = app.add_subcommand("collide",
+                                             "Per-tick collision cost: the god-object vs the same step on Embree; the "
+                                             "hybrid detector vs brute force, Embree, grid scan");
   collide_cmd->add_option("--base", collide.base_mesh, "Real mesh to subdivide");
   collide_cmd->add_option("--sizes", collide.sizes_millions, "Triangle counts in millions")->delimiter(',');
   collide_cmd->add_option("--work-dir", collide.work_dir, "Where the generated inputs and caches go");
@@ -39,26 +40,6 @@ int main(int argc, char** argv) {
   collide_cmd->add_option("--paced-ticks", collide.ticks_paced, "Ticks per trajectory, paced at 1 kHz");
   collide_cmd->add_option("--grid-scan-max-millions", collide.grid_scan_max_millions,
                           "Run the grid-scan baseline only on meshes up to this many million triangles");
-  collide_cmd->add_option("--tick-iterations", collide.hybrid.tick_iterations,
-                          "The hybrid detector's budget of Algorithm 1 passes per tick (0: none)");
-  collide_cmd->add_option("--walk-trigger-edges", collide.hybrid.walk_trigger_edges,
-                          "The hybrid detector's straight walk over the faces when the HIP is more median edges than "
-                          "this from the last proxy (0: off)");
-  collide_cmd->add_option("--seed-trigger-edges", collide.hybrid.seed_trigger_edges,
-                          "The hybrid detector's grid seed after a move across the surface of more median edges than "
-                          "this (0: off)");
-  collide_cmd->add_option(
-      "--foot-seed-trigger-edges", collide.hybrid.foot_seed_trigger_edges,
-      "The hybrid detector's seed from the cube of the HIP's expected foot after a move across "
-      "the surface of more median edges than this (0: off; default 4, the value measured in docs/benchmarks.md)");
-  collide_cmd->add_option("--foot-seed-probes", collide.hybrid.foot_seed_probes,
-                          "Cubes the foot seed looks up along the side normal: the expected foot's, then after a "
-                          "move across of more than 12 median edges the rest together (1 to 9; default 9)");
-  collide_cmd->add_option(
-      "--seed-min-normal-dot", collide.hybrid.seed_min_normal_dot,
-      "The cosine of the most a seed's face may turn from the side the proxy is on (default 0: up to 90 degrees)");
-  collide_cmd->add_option("--seed-reach", collide.hybrid.seed_reach,
-                          "How far the grid seed looks along the normal, in multiples of the tick's motion");
   collide_cmd->add_flag("!--no-paced", collide.paced, "Skip the paced runs");
   collide_cmd->add_option(
       "--warm-spin-us", collide.warm_spin_us,

@@ -50,8 +50,7 @@ target_sources(test_io PRIVATE io/test_mvei.cpp)
 tangible_add_test(test_mesh mesh/test_clean.cpp mesh/test_fill_holes.cpp mesh/test_topology.cpp mesh/test_parallel_steps.cpp mesh/test_vertex_order.cpp)
 
 # spatial tests (triangle-box overlap, uniform grid, segment walk)
-tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp
-                  spatial/test_surface_cells.cpp)
+tangible_add_test(test_spatial spatial/test_tri_box_overlap.cpp spatial/test_uniform_grid.cpp spatial/test_segment_walk.cpp spatial/test_clear_blocks.cpp)
 target_link_libraries(test_spatial PRIVATE tangible_counting_allocator)
 
 # collision and haptics tests (ray-triangle, closest feature, tracker, detector, force)

@@ -91,10 +91,6 @@ nlohmann::json prep_report_json(const PrepReport& r, const HapticModel& model) {
         {"leaf_cells", g.leaf_cells},
         {"finest_cell_size", g.finest_cell_size},
         {"bytes", g.bytes}}},
-      {"surface_cells",
-       {{"cubes", model.surface_cells.cubes()},
-        {"cell_size", model.surface_cells.cell_size()},
-        {"bytes", r.surface_cells_bytes}}},
       {"bytes_total", r.bytes_total},
       {"seconds", seconds},
   };

@@ -26,9 +26,9 @@ struct PrepSummary {
 };
 
 // The steps the progress line counts: read, clean, (orient,) vertex order, topology, (holes,)
-// grid, surface cells, (write cache).
+// grid, (write cache).
 int prep_step_count(const PrepArgs& args) {
-  return 6 + (args.orient ? 1 : 0) + (args.max_hole_edges > 0 ? 1 : 0) + (args.output.empty() ? 0 : 1);
+  return 5 + (args.orient ? 1 : 0) + (args.max_hole_edges > 0 ? 1 : 0) + (args.output.empty() ? 0 : 1);
 }
 
 // Preprocesses the mesh and writes the cache (-o); the progress line is gone on return.
@@ -67,15 +67,14 @@ void print_prep(const PrepSummary& summary, bool json) {
       "{}: {} vertices, {} faces in; {} duplicate groups ({} duplicates), removed {} faces with duplicate "
       "vertices, {} zero-area, {} duplicate faces; closed {} holes with {} faces\n"
       "  {} vertices, {} faces, {} edges ({} boundary, {} non-manifold, {} inconsistent orientation)\n"
-      "  grid {}x{}x{}, cell {:.4g}, at most {} faces per cell, {:.1f} MB; surface cells {} cubes of {:.4g}, "
-      "{:.1f} MB; total {:.1f} MB ({:.0f} B/face); {:.2f} s\n",
+      "  grid {}x{}x{}, cell {:.4g}, at most {} faces per cell, {:.1f} MB; "
+      "total {:.1f} MB ({:.0f} B/face); {:.2f} s\n",
       summary.input, r.clean.vertices_in, r.clean.faces_in, r.clean.duplicate_groups, r.clean.duplicate_vertices,
       r.clean.faces_removed_duplicate_vertices, r.clean.faces_removed_zero_area, r.clean.faces_removed_duplicate,
       r.clean.holes_filled, r.clean.faces_added_filling_holes, model.mesh.vertex_count(), model.mesh.face_count(),
       model.mesh.edge_count(), r.topology.boundary_edges, r.topology.nonmanifold_edges,
       r.topology.inconsistent_orientation_edges, r.grid.dims[0], r.grid.dims[1], r.grid.dims[2], r.grid.cell_size,
-      r.grid.max_faces_per_cell, double(r.grid.bytes) / 1e6, model.surface_cells.cubes(),
-      model.surface_cells.cell_size(), double(r.surface_cells_bytes) / 1e6, double(r.bytes_total) / 1e6,
+      r.grid.max_faces_per_cell, double(r.grid.bytes) / 1e6, double(r.bytes_total) / 1e6,
       double(r.bytes_total) / std::max(1u, model.mesh.face_count()), total);
   if (!summary.output.empty()) std::cerr << "  wrote " << summary.output << "\n";
 }

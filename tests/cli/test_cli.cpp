@@ -59,16 +59,15 @@ TEST_F(Cli, PrepJsonHasEveryPromisedKey) {
   for (const char* key :
        {"vertices_in", "faces_in", "duplicate_groups", "duplicate_vertices", "faces_removed_duplicate_vertices",
         "faces_removed_zero_area", "faces_removed_duplicate", "vertices", "faces", "edges", "boundary_edges",
-        "nonmanifold_edges", "inconsistent_orientation_edges", "grid", "surface_cells", "bytes_total", "seconds"})
+        "nonmanifold_edges", "inconsistent_orientation_edges", "grid", "bytes_total", "seconds"})
     EXPECT_TRUE(j.contains(key)) << key;
   for (const char* key : {"dims", "cell_size", "max_faces_per_cell", "mean_faces_per_nonempty_cell", "bytes"})
     EXPECT_TRUE(j["grid"].contains(key)) << key;
   EXPECT_EQ(j["duplicate_vertices"].get<std::uint32_t>(), duplicates_);
   EXPECT_EQ(j["faces"].get<std::uint32_t>(), faces_);
   EXPECT_EQ(j["boundary_edges"].get<std::uint32_t>(), 0u);
-  EXPECT_GT(j["surface_cells"]["cubes"].get<std::uint64_t>(), 0u);
-  EXPECT_GT(j["surface_cells"]["bytes"].get<std::uint64_t>(), 0u);
-  for (const char* step : {"read", "clean", "topology", "grid", "surface cells", "write"})
+  EXPECT_FALSE(j.contains("surface_cells"));
+  for (const char* step : {"read", "clean", "topology", "grid", "write"})
     EXPECT_TRUE(j["seconds"].contains(step)) << step;
 }
 

@@ -237,7 +237,7 @@ ReferenceFeature brute_force_closest(const HapticMesh& mesh, const Vec3d& p) {
   return best;
 }
 
-RunStats run_and_judge(HybridDetector& detector, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips) {
+RunStats run_and_judge(ContactDetector& detector, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips) {
   RunStats s;
   if (hips.empty()) return s;
   detector.reset(hips[0]);
@@ -248,8 +248,8 @@ RunStats run_and_judge(HybridDetector& detector, const PopThroughOracle& oracle,
     s.contact_ticks += r.contact ? 1 : 0;
     s.max_iterations = std::max(s.max_iterations, r.iterations);
     s.max_cells = std::max(s.max_cells, r.cells_visited);
-    s.bound_hits += r.iteration_bound_hit ? 1 : 0;
-    s.guard_ticks += (r.path == DetectPath::kKept || r.path == DetectPath::kConstrained) ? 1 : 0;
+    const PopThroughCheck path = oracle.check_path(last_proxy, hips[i], r.contact, r.proxy);
+    s.path_pop_throughs += path.verdict != PopThrough::kNone ? 1 : 0;
     const PopThroughCheck c = oracle.check(last_proxy, hips[i], r.contact, r.proxy);
     if (c.verdict != PopThrough::kNone) {
       if (s.pop_throughs == 0) {

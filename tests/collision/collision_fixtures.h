@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_detector.h"
 #include "tangible/collision/pop_through_oracle.h"
 #include "tangible/prep/haptic_model.h"
 
@@ -62,11 +62,14 @@ struct ReferenceFeature {
 ReferenceFeature brute_force_closest(const HapticMesh& mesh, const Vec3d& p);
 
 // Runs `hips` through `detector`, asking the oracle at every tick. The first HIP resets.
+// pop_throughs: ticks that fail PopThroughOracle::check; path_pop_throughs: ticks that fail
+// check_path, the god-object's rule (the paper's proxy lies on the surface, so its chords over
+// convex edges fail that one too).
 struct RunStats {
-  std::uint32_t ticks = 0, contact_ticks = 0, pop_throughs = 0, max_iterations = 0, max_cells = 0;
-  std::uint32_t bound_hits = 0, guard_ticks = 0;
+  std::uint32_t ticks = 0, contact_ticks = 0, pop_throughs = 0, path_pop_throughs = 0, max_iterations = 0,
+                max_cells = 0;
   std::string first_failure;  // tick and verdict of the first pop-through
 };
-RunStats run_and_judge(HybridDetector& detector, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips);
+RunStats run_and_judge(ContactDetector& detector, const PopThroughOracle& oracle, const std::vector<Vec3f>& hips);
 
 }  // namespace tangible::test

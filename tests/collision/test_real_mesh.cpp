@@ -1,5 +1,6 @@
-// The detector on the real MVE reconstruction (monstree, 412k faces): shallow penetrations
-// against brute force over all faces, fast strikes and slides judged by the oracle, timing.
+// The detectors on the real MVE reconstruction (monstree, 412k faces): the paper's shallow
+// penetrations against brute force over all faces; the default response's fast strikes and
+// slides judged by the oracle, and its timing.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,7 +11,7 @@
 
 #include "../support/test_support.h"
 #include "collision_fixtures.h"
-#include "tangible/collision/active_primitive_tracker.h"
+#include "tangible/collision/hybrid_detector.h"
 #include "tangible/io/mesh_file.h"
 
 namespace tangible {
@@ -48,7 +49,7 @@ struct SlideStats {
   std::string first_failure;
   std::vector<double> ns;
 };
-SlideStats closed_loop_slide(HybridDetector& d, const PopThroughOracle* oracle, const Vec3f& start, Vec3f dir,
+SlideStats closed_loop_slide(ContactDetector& d, const PopThroughOracle* oracle, const Vec3f& start, Vec3f dir,
                              const Vec3f& first_normal, float depth, float step, int ticks) {
   SlideStats s;
   Vec3f hip = start + first_normal * (2 * step), last_proxy = hip, n = first_normal;
@@ -83,7 +84,7 @@ TEST(RealMesh, ShallowPenetrationsMatchBruteForce) {
   const RealScene& s = real_scene();
   ASSERT_GT(s.model.mesh.face_count(), 400000u);
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
+  HybridDetector detector(m, s.model.grid);
   const double edge = m.median_edge_length();
   std::mt19937 rng(17);
   std::uniform_int_distribution<FaceId> pick(0, m.face_count() - 1);
@@ -125,7 +126,7 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
   TANGIBLE_REQUIRE_SHARED(kMesh);
   const RealScene& s = real_scene();
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
+  ContactDetector detector(m, s.model.grid);
   const float scale = mm_per_world_unit(m);
   const float edge = m.median_edge_length();
   std::mt19937 rng(23);
@@ -135,7 +136,7 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
   test::RunStats total;
   for (const float mm_per_tick : {2.5f, 10.0f}) {
     const float step = mm_per_tick / scale;
-    std::uint32_t pops = 0, ticks = 0, contact = 0, guarded = 0, max_it = 0, max_cells = 0;
+    std::uint32_t pops = 0, ticks = 0, contact = 0, max_it = 0, max_cells = 0;
     for (int trial = 0; trial < 30; ++trial) {
       const FaceId f = pick(rng);
       const Vec3f sp = point_on(m, f, u(rng), u(rng)).cast<float>();
@@ -153,7 +154,6 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
         pops += r.pop_throughs;
         ticks += r.ticks;
         contact += r.contact_ticks;
-        guarded += r.guard_ticks;
         max_it = std::max(max_it, r.max_iterations);
         max_cells = std::max(max_cells, r.max_cells);
       }
@@ -171,9 +171,9 @@ TEST(RealMesh, FastStrikesAndSlidesNeverPopThrough) {
       loop_contact += r.contact;
     }
     std::printf(
-        "[ real     ] %.1f mm/tick (%.4f units, %.1f median edges): %u ticks, %u in contact, %u guarded, "
+        "[ real     ] %.1f mm/tick (%.4f units, %.1f median edges): %u ticks, %u in contact, "
         "%u pop-throughs, max %u iterations, max %u cells; sliding: %u ticks, %u in contact\n",
-        mm_per_tick, step, step / edge, ticks, contact, guarded, pops, max_it, max_cells, loop_ticks, loop_contact);
+        mm_per_tick, step, step / edge, ticks, contact, pops, max_it, max_cells, loop_ticks, loop_contact);
     EXPECT_GT(contact, ticks / 4);
   }
 }
@@ -184,7 +184,7 @@ TEST(RealMesh, TickCostWhileSliding) {
   TANGIBLE_REQUIRE_SHARED(kMesh);
   const RealScene& s = real_scene();
   const HapticMesh& m = s.model.mesh;
-  HybridDetector detector(m, s.model.grid, {}, &s.model.surface_cells);
+  ContactDetector detector(m, s.model.grid);
   const float scale = mm_per_world_unit(m);
   std::mt19937 rng(31);
   std::uniform_int_distribution<FaceId> pick(0, m.face_count() - 1);

@@ -1,6 +1,7 @@
 // Regression tests for the pop-throughs `tangible-bench stress` found (seed 1): the recorded
 // HIPs of each offending tick and the ticks before it, from the last tick in free space, fed
-// to a HybridDetector on the same mesh and judged every tick by the independent oracle.
+// to the default response (the god-object) on the same mesh and judged every tick by the
+// independent oracle, by both of its rules.
 #include <memory>
 #include <sstream>
 #include <string>
@@ -54,12 +55,13 @@ const StressMesh& monstree_mesh() {
 
 // The first HIP resets the detector (free space there); the oracle judges every later tick.
 std::string first_pop_through(const StressMesh& s, const std::vector<Vec3f>& hips) {
-  HybridDetector detector(s.model.mesh, s.model.grid, {}, &s.model.surface_cells);
+  ContactDetector detector(s.model.mesh, s.model.grid);
   detector.reset(hips.front());
   Vec3f last_proxy = hips.front();
   for (std::size_t i = 1; i < hips.size(); ++i) {
     const ContactReport r = detector.detect(hips[i]);
-    const PopThroughCheck c = s.oracle->check(last_proxy, hips[i], r.contact, r.proxy);
+    PopThroughCheck c = s.oracle->check(last_proxy, hips[i], r.contact, r.proxy);
+    if (c.verdict == PopThrough::kNone) c = s.oracle->check_path(last_proxy, hips[i], r.contact, r.proxy);
     if (c.verdict != PopThrough::kNone) {
       std::ostringstream out;
       out << "tick " << i << " of " << hips.size() - 1 << ": " << to_string(c.verdict) << " (face " << c.face
@@ -247,7 +249,7 @@ TEST(StressRegression, MonstreeRidgeReleaseAtTick10069StaysOnTheFrontSide) {
   EXPECT_EQ(first_pop_through(monstree_mesh(), kMonstreeRidges10069), "");
 }
 
-// A crossing onto a sheet folded back behind the face the proxy was on (guard step 6).
+// A crossing onto a sheet folded back behind the face the proxy was on.
 TEST(StressRegression, MonstreeFoldAtTick95973StaysOnTheFrontSide) {
   TANGIBLE_REQUIRE_SHARED(kMonstree);
   EXPECT_EQ(first_pop_through(monstree_mesh(), kMonstreeHoles95973), "");

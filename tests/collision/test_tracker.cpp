@@ -1,5 +1,5 @@
 // Algorithm 1 on hand-made meshes (face, edge and vertex regions, boundary, non-manifold,
-// ties, iteration bound, side preference) and against brute force on a noisy sphere.
+// ties, iteration bound) and against brute force on a noisy sphere.
 #include "tangible/collision/active_primitive_tracker.h"
 
 #include <algorithm>
@@ -45,27 +45,6 @@ TEST(ActivePrimitiveTracker, HipAboveTheSurfaceIsNoCollision) {
   const TrackResult r = tracker.track(f, Vec3f(0.3f, 0.4f, 0.05f));
   EXPECT_EQ(r.primitive, f);
   EXPECT_FALSE(r.collision);
-}
-
-// The straight walk alone (walk_toward) reaches the face the HIP projects into, crossing one
-// face per step, and stops at the sheet's boundary when the HIP lies beyond it.
-TEST(ActivePrimitiveTracker, StraightWalkReachesTheFaceUnderTheHip) {
-  const HapticModel model = test::make_model(test::make_sheet(8, 0, 0, 1, 0));
-  ActivePrimitiveTracker tracker(model.mesh);
-  const PrimitiveRef start = face_under(model.mesh, Vec3f(0.03f, 0.02f, 0));
-  std::uint32_t steps = 0;
-  const PrimitiveRef reached = tracker.walk_toward(start, Vec3f(0.91f, 0.83f, -0.01f), nullptr, &steps);
-  EXPECT_EQ(reached, face_under(model.mesh, Vec3f(0.91f, 0.83f, 0)));
-  EXPECT_GE(steps, 13u);  // 7 column and 6 row lines to cross at least
-  EXPECT_LE(steps, 40u);
-  const PrimitiveRef edge_end = tracker.walk_toward(start, Vec3f(1.5f, 0.55f, -0.01f), nullptr, &steps);
-  ASSERT_EQ(edge_end.kind, PrimitiveKind::kFace);
-  const HapticMesh& m = model.mesh;
-  float max_x = 0;
-  for (std::uint32_t i = 0; i < 3; ++i) max_x = std::max(max_x, m.position(m.face_vertex(edge_end.id, i)).x());
-  EXPECT_FLOAT_EQ(max_x, 1.0f);  // stopped on the rim column
-  EXPECT_EQ(tracker.walk_toward(start, Vec3f(0.03f, 0.02f, -0.01f), nullptr, &steps), start);
-  EXPECT_EQ(steps, 0u);
 }
 
 TEST(ActivePrimitiveTracker, WalksAcrossTheSheetToTheFaceUnderTheHip) {
@@ -162,22 +141,19 @@ TEST(ActivePrimitiveTracker, IterationBoundStopsALongDescentAndKeepsTheBest) {
   const Vec3f hip(150.5f, 0.3f, -0.01f);
   const PrimitiveRef start = face_under(m, Vec3f(0.5f, 0.3f, 0));
 
-  TrackerOptions bounded;
-  bounded.max_iterations = 8;
-  ActivePrimitiveTracker short_tracker(m, bounded);
-  const TrackResult stopped = short_tracker.track(start, hip);
+  ActivePrimitiveTracker tracker(m);
+  const TrackResult stopped = tracker.track(start, hip, 8);
   EXPECT_EQ(stopped.iterations, 8u);
   EXPECT_FALSE(stopped.converged);
   EXPECT_FALSE(stopped.repeated);
   EXPECT_LT(stopped.distance, (hip.cast<double>() - Vec3d(0.5, 0.3, 0)).norm());  // got closer than the start
   EXPECT_GT(stopped.distance, 100.0);                                             // but not there
 
-  ActivePrimitiveTracker tracker(m);
   const TrackResult r = tracker.track(start, hip);
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(r.primitive, face_under(m, Vec3f(150.5f, 0.3f, 0)));
   EXPECT_TRUE(r.collision);
-  EXPECT_LE(r.iterations, 256u);
+  EXPECT_LE(r.iterations, ActivePrimitiveTracker::kMaxIterations);
   EXPECT_GT(r.iterations, 100u);  // about one vertex per unit square
 }
 
@@ -199,23 +175,6 @@ TEST(ActivePrimitiveTracker, TiesGoToTheSmallerFaceId) {
   // Deterministic: the same call gives the same answer.
   EXPECT_EQ(tracker.track({PrimitiveKind::kVertex, test::vertex_at(m, Vec3f(0, 0, 0))}, hip).primitive,
             from_edge.primitive);
-}
-
-TEST(ActivePrimitiveTracker, ReferenceNormalKeepsTheWalkOnTheProxySide) {
-  const HapticModel model = test::make_model(test::make_fin(4, 1, 1, 0.1f));
-  const HapticMesh& m = model.mesh;
-  ActivePrimitiveTracker tracker(m);
-  const VertexId rim = test::vertex_at(m, Vec3f(0, 1, 0.5f));
-  ASSERT_NE(rim, kInvalidId);
-  const Vec3f hip(-0.005f, 0.9f, 0.4f);  // inside the thin wall, nearer its -x side
-  const TrackResult free_walk = tracker.track({PrimitiveKind::kVertex, rim}, hip);
-  ASSERT_EQ(free_walk.primitive.kind, PrimitiveKind::kFace);
-  EXPECT_LT(free_walk.normal.x(), 0) << "without a side the nearest feature is the back side";
-  const Vec3f front(1, 0, 0);
-  const TrackResult sided = tracker.track({PrimitiveKind::kVertex, rim}, hip, &front);
-  ASSERT_NE(sided.primitive.kind, PrimitiveKind::kNone);
-  EXPECT_GT(sided.normal.x(), 0);
-  EXPECT_TRUE(sided.collision);
 }
 
 TEST(ActivePrimitiveTracker, InvalidInputGivesNoPrimitive) {
@@ -253,8 +212,7 @@ TEST(ActivePrimitiveTracker, ShallowPenetrationsMatchBruteForceOnNoisySphere) {
                     b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
                     b2 * m.position(m.face_vertex(f, 2)).cast<double>();
     const Vec3f hip = (s - depth * m.face_normal(f).cast<double>()).cast<float>();
-    const Vec3f n = m.face_normal(f);
-    const TrackResult r = tracker.track({PrimitiveKind::kFace, f}, hip, &n);
+    const TrackResult r = tracker.track({PrimitiveKind::kFace, f}, hip);
     const test::ReferenceFeature ref = brute_force_closest(m, hip.cast<double>());
     EXPECT_EQ(r.primitive, ref.primitive) << "sample " << k;
     EXPECT_LT((r.projection - ref.point).norm(), 1e-6 * m.median_edge_length()) << "sample " << k;
@@ -294,8 +252,7 @@ TEST(ActivePrimitiveTracker, AnywhereDiffersFromBruteForceOnlyInTheRidgeBand) {
                     b1 * m.position(m.face_vertex(f, 1)).cast<double>() +
                     (1 - b0 - b1) * m.position(m.face_vertex(f, 2)).cast<double>();
     const Vec3f hip = (s - depth * m.face_normal(f).cast<double>()).cast<float>();
-    const Vec3f n = m.face_normal(f);
-    const TrackResult r = tracker.track({PrimitiveKind::kFace, f}, hip, &n);
+    const TrackResult r = tracker.track({PrimitiveKind::kFace, f}, hip);
     const test::ReferenceFeature ref = brute_force_closest(m, hip.cast<double>());
     edges += ref.primitive.kind == PrimitiveKind::kEdge ? 1 : 0;
     vertices += ref.primitive.kind == PrimitiveKind::kVertex ? 1 : 0;

@@ -41,7 +41,7 @@ TEST(Cache, RoundTripsEveryArrayAndTheReport) {
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
   // Every array, by the one list of them, byte for byte.
   const test::NamedBytes saved = test::named_bytes([&](auto f) { for_each_model_array(model, f); });
-  EXPECT_EQ(saved.size(), 17u);  // 13 mesh arrays, 3 grid arrays, the surface cells
+  EXPECT_EQ(saved.size(), 16u);  // 13 mesh arrays, 3 grid arrays
   test::expect_same_arrays(saved, test::named_bytes([&](auto f) { for_each_model_array(*loaded, f); }));
   // Every count of the report, by name.
   const auto counts = [](const PrepReport& r) {
@@ -189,83 +189,6 @@ TEST(Cache, RefusesAGridFrameThatIsNotFinite) {
   }
 }
 
-// The surface cells come back from the cache as they were built: the same table, frame and
-// answers, so a detector on a loaded model starts its foot seeds where it would on a built one.
-TEST(Cache, RoundTripsTheSurfaceCells) {
-  test::TempDir dir;
-  const HapticModel model = small_model();
-  const SurfaceCells& built = model.surface_cells;
-  ASSERT_FALSE(built.empty());
-  EXPECT_EQ(built.arrays().asked_cell_size, kSurfaceCellEdges * model.mesh.median_edge_length());
-  ASSERT_TRUE(save_cache(dir.file("m.tgc"), model).ok());
-  Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
-  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
-  const SurfaceCells& mapped = loaded->surface_cells;
-  ASSERT_EQ(mapped.arrays().slots.size(), built.arrays().slots.size());
-  EXPECT_EQ(0, std::memcmp(mapped.arrays().slots.data(), built.arrays().slots.data(), built.bytes()));
-  EXPECT_EQ(mapped.arrays().origin, built.arrays().origin);
-  EXPECT_EQ(mapped.arrays().dims, built.arrays().dims);
-  EXPECT_EQ(mapped.cell_size(), built.cell_size());
-  EXPECT_EQ(mapped.arrays().asked_cell_size, built.arrays().asked_cell_size);
-  EXPECT_EQ(mapped.cubes(), built.cubes());
-  EXPECT_EQ(loaded->report.surface_cells_bytes, built.bytes());
-  std::size_t found = 0;
-  for (std::uint32_t f = 0; f < model.mesh.face_count(); ++f) {
-    const Vec3f p = model.mesh.position(model.mesh.arrays().faces[3 * f]);
-    EXPECT_EQ(mapped.face_near(p), built.face_near(p)) << f;
-    found += built.face_near(p) != kInvalidId ? 1 : 0;
-  }
-  EXPECT_GT(found, model.mesh.face_count() / 2);  // most corners lie in a kept cube
-}
-
-// Hostile surface cells with valid checksums: a face id out of range, a key outside the frame, a
-// table with no free slot (a probe would never end) and a count that disagrees are refused.
-TEST(Cache, RefusesSurfaceCellsThatAreOutOfRange) {
-  test::TempDir dir;
-  const HapticModel model = small_model();
-  const SurfaceCells::Arrays good = model.surface_cells.arrays();
-  std::size_t used_at = 0;
-  while (good.slots[used_at].key == kEmptySurfaceCell) ++used_at;
-  struct Case {
-    const char* what;
-    const char* reason;
-  };
-  const Case cases[] = {{"face", "surface cell out of range"},
-                        {"key", "surface cell out of range"},
-                        {"full", "surface cell parameters out of range"},
-                        {"count", "surface cell table is inconsistent"},
-                        {"frame", "surface cell parameters out of range"},
-                        {"dims", "surface cell parameters out of range"},
-                        {"top bit", "surface cell out of range"},
-                        {"z", "surface cell out of range"}};
-  for (const Case& c : cases) {
-    auto slots = std::make_shared<std::vector<SurfaceCellSlot>>(good.slots.begin(), good.slots.end());
-    SurfaceCells::Arrays bad = good;
-    const std::string what = c.what;
-    if (what == "face") (*slots)[used_at].face = model.mesh.face_count();
-    if (what == "key") (*slots)[used_at].key = std::uint64_t{good.dims[0]};  // ix one past the last cube
-    if (what == "full") {
-      for (SurfaceCellSlot& slot : *slots)
-        if (slot.key == kEmptySurfaceCell) slot = (*slots)[used_at];
-      bad.cubes = slots->size();
-    }
-    if (what == "count") bad.cubes = good.cubes + 1;
-    if (what == "frame") bad.cell_size = std::numeric_limits<float>::quiet_NaN();
-    if (what == "dims") bad.dims[1] = 0;
-    if (what == "top bit") (*slots)[used_at].key |= std::uint64_t{1} << 63;
-    if (what == "z")  // iz one past the last cube
-      (*slots)[used_at].key =
-          ((*slots)[used_at].key & ((std::uint64_t{1} << 42) - 1)) | (std::uint64_t{good.dims[2]} << 42);
-    bad.slots = *slots;
-    HapticModel m = small_model();
-    m.surface_cells = SurfaceCells(bad, slots);
-    ASSERT_TRUE(save_cache(dir.file("m.tgc"), m).ok());
-    Expected<HapticModel> loaded = load_cache(dir.file("m.tgc"));
-    ASSERT_FALSE(loaded.has_value()) << what;
-    EXPECT_NE(loaded.error().message().find(c.reason), std::string::npos) << what << ": " << loaded.error().message();
-  }
-}
-
 TEST(Cache, RefusesAFileThatIsNotACache) {
   test::TempDir dir;
   test::write_text_file(dir.file("x.tgc"), "ply\nformat ascii 1.0\n");
@@ -321,9 +244,7 @@ TEST(Cache, LoadedOntoHugePagesIsTheSameModelAndOutlivesTheFile) {
   EXPECT_TRUE(same(model.mesh.arrays().faces, copied->mesh.arrays().faces));
   EXPECT_TRUE(same(model.mesh.arrays().face_neighbors, copied->mesh.arrays().face_neighbors));
   EXPECT_TRUE(same(model.grid.arrays().cell_faces, copied->grid.arrays().cell_faces));
-  ASSERT_EQ(copied->surface_cells.bytes(), model.surface_cells.bytes());
-  EXPECT_EQ(0, std::memcmp(copied->surface_cells.arrays().slots.data(), model.surface_cells.arrays().slots.data(),
-                           model.surface_cells.bytes()));
+  EXPECT_TRUE(same(model.grid.arrays().sub_offsets, copied->grid.arrays().sub_offsets));
   EXPECT_EQ(copied->report.bytes_total, model.report.bytes_total);
   EXPECT_FALSE(load_cache(dir.file("m.tgc"), CacheMemory::kHugePages).has_value());  // gone: a clear error
 }

@@ -36,12 +36,7 @@ bool inside_projection(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec
 
 }  // namespace
 
-ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh, const TrackerOptions& options)
-    : mesh_(&mesh),
-      options_(options),
-      seen_(std::max<std::size_t>(options.max_iterations, options.max_walk_steps) + 1) {
-  if (options_.max_iterations == 0) options_.max_iterations = 1;
-}
+ActivePrimitiveTracker::ActivePrimitiveTracker(const HapticMesh& mesh) : mesh_(&mesh), seen_(kMaxIterations + 1) {}
 
 bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
   switch (p.kind) {
@@ -51,15 +46,6 @@ bool ActivePrimitiveTracker::is_valid(PrimitiveRef p) const noexcept {
     case PrimitiveKind::kNone: break;
   }
   return false;
-}
-
-bool ActivePrimitiveTracker::allowed(PrimitiveRef p, const Vec3f* reference) const noexcept {
-  if (reference == nullptr) return true;
-  if (p.kind == PrimitiveKind::kNone) return false;
-  const Vec3f n = mesh_->normal_of(p);
-  const float len = n.norm();
-  if (!(len > 1e-6f)) return true;  // no usable normal (e.g. an edge between opposite faces)
-  return n.dot(*reference) >= options_.min_normal_dot * len;
 }
 
 // Squared distance: the tracker compares squares (same order, no square roots per candidate).
@@ -80,20 +66,17 @@ double ActivePrimitiveTracker::distance_to(PrimitiveRef p, const Vec3d& hip) con
 }
 
 // One pass of the repeat-until body of Fig. 8: polygons of A first, then lines and vertices.
-ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cur, const Vec3d& hip,
-                                                                 const Vec3f* reference) const noexcept {
+ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cur, const Vec3d& hip) const noexcept {
   const HapticMesh& m = *mesh_;
   Candidate best{{}, kInf};
 
-  // Each candidate: its distance first, the side test (a normal load and a square root) only
-  // for one that would beat the best so far; the choice is the same as testing all of them.
   auto consider_face = [&](FaceId f) {
     const PrimitiveRef p{PrimitiveKind::kFace, f};
     double d = 0;
     if (!inside_projection(hip, pos(m, m.face_vertex(f, 0)), pos(m, m.face_vertex(f, 1)), pos(m, m.face_vertex(f, 2)),
                            d))
       return;
-    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   std::span<const FaceId> around;
   switch (cur.kind) {
@@ -110,12 +93,12 @@ ActivePrimitiveTracker::Candidate ActivePrimitiveTracker::select(PrimitiveRef cu
     const SegmentPoint sp = closest_point_on_segment(hip, pos(m, m.edge_vertex(e, 0)), pos(m, m.edge_vertex(e, 1)));
     if (!sp.inside) return;
     const double d = sp.distance_squared;
-    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   auto consider_vertex = [&](VertexId v) {
     const PrimitiveRef p{PrimitiveKind::kVertex, v};
     const double d = (hip - pos(m, v)).squaredNorm();
-    if (better(d, p, best.distance, best.ref) && allowed(p, reference)) best = {p, d};
+    if (better(d, p, best.distance, best.ref)) best = {p, d};
   };
   auto consider_face_parts = [&](FaceId f) {
     for (std::uint32_t i = 0; i < 3; ++i) consider_edge(m.face_edge(f, i));
@@ -186,22 +169,20 @@ void ActivePrimitiveTracker::finish(PrimitiveRef p, const Vec3d& hip, TrackResul
   }
 }
 
-TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f, const Vec3f* reference,
+TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f,
                                           std::uint32_t max_iterations) noexcept {
   TrackResult r;
   if (!is_valid(start) || !hip_f.allFinite()) return r;
-  if (reference != nullptr && !reference->allFinite()) reference = nullptr;
   const Vec3d hip = hip_f.cast<double>();
 
   Candidate current{start, distance_to(start, hip)};
   Candidate best = current;  // the closest primitive visited, for a stop that did not converge
   seen_.clear();
   seen_.insert(start);
-  const std::uint32_t bound =
-      max_iterations > 0 && max_iterations < options_.max_iterations ? max_iterations : options_.max_iterations;
+  const std::uint32_t bound = max_iterations > 0 && max_iterations < kMaxIterations ? max_iterations : kMaxIterations;
   while (r.iterations < bound) {
     ++r.iterations;
-    const Candidate choice = select(current.ref, hip, reference);
+    const Candidate choice = select(current.ref, hip);
     if (choice.ref.kind == PrimitiveKind::kNone || choice.ref == current.ref) {
       r.converged = true;
       break;
@@ -215,66 +196,6 @@ TrackResult ActivePrimitiveTracker::track(PrimitiveRef start, const Vec3f& hip_f
   }
   finish(r.converged ? current.ref : best.ref, hip, r);
   return r;
-}
-
-// Straight (visibility) walk for point location in a triangulated surface, as in Devillers,
-// Pion and Teillaud, "Walking in a triangulation" (2002), on each face's own plane. The three
-// edge functions are the unnormalised barycentrics of the HIP's plane projection (one shared
-// denominator, so they compare as they are); they do not depend on the face's winding. Ties
-// go to the smaller corner index.
-PrimitiveRef ActivePrimitiveTracker::walk_toward(PrimitiveRef start, const Vec3f& hip_f, const Vec3f* reference,
-                                                 std::uint32_t* steps) noexcept {
-  if (steps != nullptr) *steps = 0;
-  if (!is_valid(start) || !hip_f.allFinite()) return {};
-  if (reference != nullptr && !reference->allFinite()) reference = nullptr;
-  const HapticMesh& m = *mesh_;
-  FaceId f = kInvalidId, self = kInvalidId;
-  if (start.kind == PrimitiveKind::kFace) {
-    f = start.id;
-  } else {
-    for (const FaceId g : m.faces_around(start, self))
-      if (allowed({PrimitiveKind::kFace, g}, reference)) {
-        f = g;
-        break;
-      }
-  }
-  if (f == kInvalidId) return start;
-
-  const Vec3d hip = hip_f.cast<double>();
-  seen_.clear();
-  seen_.insert({PrimitiveKind::kFace, f});
-  std::uint32_t taken = 0;
-  while (taken < options_.max_walk_steps) {
-    // The next face is one of these three: fetch what the next step reads while this one
-    // computes, so a step costs about one memory latency, not a chain of them.
-    for (std::uint32_t i = 0; i < 3; ++i) {
-      const FaceId g = m.face_neighbor(f, i);
-      if (g == kInvalidId) continue;
-      __builtin_prefetch(m.arrays().faces.data() + 3 * std::size_t{g});
-      __builtin_prefetch(m.arrays().face_neighbors.data() + 3 * std::size_t{g});
-      __builtin_prefetch(m.arrays().face_normals.data() + 3 * std::size_t{g});
-    }
-    const Vec3d a = pos(m, m.face_vertex(f, 0)), b = pos(m, m.face_vertex(f, 1)), c = pos(m, m.face_vertex(f, 2));
-    const Vec3d n = (b - a).cross(c - a);
-    const double w[3] = {(c - b).cross(hip - b).dot(n), (a - c).cross(hip - c).dot(n), (b - a).cross(hip - a).dot(n)};
-    std::uint32_t corner = 3;
-    double most = 0;
-    for (std::uint32_t i = 0; i < 3; ++i)
-      if (w[i] < most) {
-        most = w[i];
-        corner = i;
-      }
-    if (corner == 3) break;  // inside, or a degenerate face (all zero or NaN)
-    // Edge i joins corners i and i + 1 (conventions.h): the edge opposite `corner`.
-    const FaceId g = m.face_neighbor(f, (corner + 1) % 3);  // kInvalidId: boundary or non-manifold
-    if (g == kInvalidId || !allowed({PrimitiveKind::kFace, g}, reference)) break;
-    if (!seen_.insert({PrimitiveKind::kFace, g})) break;  // a walk on a folded surface can come back
-    f = g;
-    ++taken;
-  }
-  if (steps != nullptr) *steps = taken;
-  if (taken == 0) return start;
-  return {PrimitiveKind::kFace, f};
 }
 
 }  // namespace tangible

@@ -12,24 +12,20 @@ namespace tangible {
 
 enum class CollisionResponse : std::uint8_t {
   kGodObject = 0,  // the proxy only moves along checked segments (god_object.h)
-  kPaper = 1,      // the HIP criterion of Algorithm 1 with its guard (hybrid_detector.h): it can
-                   // pop through on meshes it was not tuned on
+  kPaper = 1,      // Fig. 5 and Algorithm 1 as written (hybrid_detector.h): it can pop through
 };
 const char* to_string(CollisionResponse response);
 
 struct CollisionOptions {
   CollisionResponse response = CollisionResponse::kGodObject;
   GodObjectOptions god_object;
-  DetectorOptions paper;
 };
 
 // One of the two, chosen at construction; a branch per call, no virtual dispatch. The same
 // contract as each: detect() is noexcept and allocates nothing. One per servo thread.
 class ContactDetector {
  public:
-  // `surface_cells`: the model's own, for the paper response's foot seed (may be null).
-  ContactDetector(const HapticMesh& mesh, const UniformGrid& grid, const CollisionOptions& options,
-                  const SurfaceCells* surface_cells = nullptr);
+  ContactDetector(const HapticMesh& mesh, const UniformGrid& grid, const CollisionOptions& options = {});
 
   void reset(const Vec3f& hip) noexcept { god_ ? god_->reset(hip) : paper_->reset(hip); }
   ContactReport detect(const Vec3f& hip) noexcept { return god_ ? god_->detect(hip) : paper_->detect(hip); }

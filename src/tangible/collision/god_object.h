@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "tangible/collision/hybrid_detector.h"
+#include "tangible/collision/contact_report.h"
 #include "tangible/core/types.h"
 #include "tangible/mesh/haptic_mesh.h"
 #include "tangible/spatial/clear_blocks.h"

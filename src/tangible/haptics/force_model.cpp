@@ -33,10 +33,9 @@ bool ForceParams::from_name(const std::string& name, ForceParams& out) {
   return true;
 }
 
-CollisionOptions ForceParams::collision(const DetectorOptions& paper) const {
+CollisionOptions ForceParams::collision() const {
   CollisionOptions o;
   o.response = response;
-  o.paper = paper;
   o.god_object.force_shading = force_shading;
   o.god_object.static_friction = static_friction;
   o.god_object.dynamic_friction = dynamic_friction;

@@ -43,9 +43,8 @@ struct ForceParams {
   // false for any other name.
   static bool from_name(const std::string& name, ForceParams& out);
 
-  // The detector options these parameters ask for (`paper`: the hybrid detector's, when the
-  // response is the paper's).
-  CollisionOptions collision(const DetectorOptions& paper = {}) const;
+  // The detector options these parameters ask for.
+  CollisionOptions collision() const;
 };
 
 struct ForceSample {

@@ -23,7 +23,7 @@ Expected<ReplayResult> replay_trajectory(const HapticModel& model, const Traject
   if (trajectory.size() == 0) return make_error("the trajectory has no samples");
   if (!(options.period_ms > 0)) return make_error("the replay period must be positive");
 
-  ContactDetector detector(model.mesh, model.grid, options.force.collision(options.detector), &model.surface_cells);
+  ContactDetector detector(model.mesh, model.grid, options.force.collision());
   ForceModel force(model.mesh, options.force);
   std::unique_ptr<PopThroughOracle> oracle;
   if (options.judge) oracle = std::make_unique<PopThroughOracle>(model.mesh);

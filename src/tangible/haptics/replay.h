@@ -15,11 +15,10 @@
 namespace tangible {
 
 struct ReplayOptions {
-  ForceParams force;         // its response is the detector's
-  DetectorOptions detector;  // the paper response's options
-  std::string trace_path;    // TRACE.csv to write (atomically); empty: none
-  double period_ms = 1.0;    // the simulated clock
-  bool judge = true;         // count pop-throughs with the independent oracle
+  ForceParams force;       // its response is the detector's
+  std::string trace_path;  // TRACE.csv to write (atomically); empty: none
+  double period_ms = 1.0;  // the simulated clock
+  bool judge = true;       // count pop-throughs with the independent oracle
 };
 
 struct ReplayResult {

@@ -75,11 +75,11 @@ std::int64_t monotonic_ns() noexcept {
 }
 
 ServoWorld::ServoWorld(std::shared_ptr<const HapticModel> model_in, const DeviceMapping& mapping_in,
-                       const ForceParams& params, const DetectorOptions& detector_options)
+                       const ForceParams& params)
     : model(std::move(model_in)),
       mapping(mapping_in),
       force_params(params_for_world(params, mapping_in)),
-      detector(model->mesh, model->grid, params.collision(detector_options), &model->surface_cells),
+      detector(model->mesh, model->grid, params.collision()),
       force_model(model->mesh, params_for_model(params, mapping_in)) {
   [[maybe_unused]] volatile std::uint64_t sink = prefault(*model);
 }

@@ -30,8 +30,7 @@ struct ServoWorld {
   // `model` is shared with whoever else reads it (the viewer); it must not change. Every page
   // of its arrays is touched here (a cache is memory-mapped: the servo thread must not take
   // the page faults).
-  ServoWorld(std::shared_ptr<const HapticModel> model, const DeviceMapping& mapping, const ForceParams& params,
-             const DetectorOptions& detector_options = {});
+  ServoWorld(std::shared_ptr<const HapticModel> model, const DeviceMapping& mapping, const ForceParams& params);
 
   std::shared_ptr<const HapticModel> model;
   DeviceMapping mapping;

@@ -59,12 +59,8 @@ struct CacheScalars {
   std::uint32_t grid_dims[3];
   std::uint32_t grid_max_faces_per_cell, grid_nonempty_cells;
   std::uint32_t grid_refined_cells, grid_leaf_cells, grid_max_level, grid_reserved;
-  double surface_origin[3];  // SurfaceCells::Arrays
-  float surface_cell_size, surface_asked_cell_size;
-  std::uint32_t surface_dims[3], surface_reserved;
-  std::uint64_t surface_cubes;
 };
-static_assert(sizeof(CacheScalars) == 144, "no padding: the header checksum covers every byte");
+static_assert(sizeof(CacheScalars) == 88, "no padding: the header checksum covers every byte");
 
 struct CacheHeader {
   char magic[8];
@@ -186,14 +182,6 @@ CacheScalars scalars_of(const HapticModel& m) {
   s.grid_refined_cells = g.refined_cells;
   s.grid_leaf_cells = g.leaf_cells;
   s.grid_max_level = g.max_level;
-  const SurfaceCells::Arrays& surface = m.surface_cells.arrays();
-  for (int i = 0; i < 3; ++i) {
-    s.surface_origin[i] = surface.origin[i];
-    s.surface_dims[i] = surface.dims[i];
-  }
-  s.surface_cell_size = surface.cell_size;
-  s.surface_asked_cell_size = surface.asked_cell_size;
-  s.surface_cubes = surface.cubes;
   return s;
 }
 
@@ -342,14 +330,13 @@ Expected<CacheLayout> read_layout(std::span<const std::byte> bytes, const std::s
 struct ModelArrays {
   HapticMesh::Arrays mesh;
   UniformGrid::Arrays grid;
-  SurfaceCells::Arrays cells;
 };
 
 Expected<ModelArrays> bind_arrays(const CacheLayout& layout, const std::string& path) {
   ModelArrays m;
   std::uint32_t i = 0;
   std::uint32_t wrong_size = kInvalidId;
-  for_each_model_array(m.mesh, m.grid, m.cells, [&](const char*, auto& span) {
+  for_each_model_array(m.mesh, m.grid, [&](const char*, auto& span) {
     using Element = typename std::remove_reference_t<decltype(span)>::element_type;
     const std::span<const std::byte> b = layout.sections[i];
     if (layout.table[i].element_bytes != sizeof(Element) && wrong_size == kInvalidId) wrong_size = i;
@@ -365,8 +352,6 @@ Expected<ModelArrays> bind_arrays(const CacheLayout& layout, const std::string& 
     m.mesh.bbox_max[k] = sc.bbox_max[k];
     m.grid.origin[k] = sc.grid_origin[k];
     m.grid.dims[k] = sc.grid_dims[k];
-    m.cells.origin[k] = sc.surface_origin[k];
-    m.cells.dims[k] = sc.surface_dims[k];
   }
   m.mesh.median_edge_length = sc.median_edge_length;
   m.mesh.max_vertex_valence = sc.max_vertex_valence;
@@ -377,9 +362,6 @@ Expected<ModelArrays> bind_arrays(const CacheLayout& layout, const std::string& 
   m.grid.refined_cells = sc.grid_refined_cells;
   m.grid.leaf_cells = sc.grid_leaf_cells;
   m.grid.max_level = sc.grid_max_level;
-  m.cells.cell_size = sc.surface_cell_size;
-  m.cells.asked_cell_size = sc.surface_asked_cell_size;
-  m.cells.cubes = sc.surface_cubes;
   return m;
 }
 
@@ -464,35 +446,6 @@ Status check_grid(const UniformGrid::Arrays& g, std::uint64_t faces, std::uint64
   return {};
 }
 
-// Surface cells: a probe ends at a free slot, so one must be left; every kept face in range.
-Status check_surface_cells(const SurfaceCells::Arrays& c, std::uint64_t faces, std::uint64_t at,
-                           const std::string& path) {
-  if (c.slots.empty()) return c.cubes == 0 ? Status{} : Status{corrupt(path, at, "surface cell table is inconsistent")};
-  const bool frame = std::isfinite(c.origin[0]) && std::isfinite(c.origin[1]) && std::isfinite(c.origin[2]) &&
-                     std::isfinite(c.cell_size) && c.cell_size > 0 && std::isfinite(c.asked_cell_size);
-  const bool dims = c.dims[0] - 1 < kMaxSurfaceCubesPerAxis - 1 && c.dims[1] - 1 < kMaxSurfaceCubesPerAxis - 1 &&
-                    c.dims[2] - 1 < kMaxSurfaceCubesPerAxis - 1;  // 1 .. 2^21 - 1 each
-  if (!std::has_single_bit(c.slots.size()) || !frame || !dims || c.cubes > c.slots.size() / 2)
-    return corrupt(path, at, "surface cell parameters out of range");
-  const std::uint64_t mask = kMaxSurfaceCubesPerAxis - 1;
-  const bool slots_valid = all_of_range(c.slots.size(), [&](std::size_t i) {
-    const SurfaceCellSlot& slot = c.slots[i];
-    return slot.key == kEmptySurfaceCell ||
-           ((slot.key >> 63) == 0 && (slot.key & mask) < c.dims[0] && ((slot.key >> 21) & mask) < c.dims[1] &&
-            ((slot.key >> 42) & mask) < c.dims[2] && slot.face < faces);
-  });
-  if (!slots_valid) return corrupt(path, at, "surface cell out of range");
-  const std::uint64_t kept = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, c.slots.size(), kCheckGrain), std::uint64_t{0},
-      [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t n) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) n += c.slots[i].key != kEmptySurfaceCell ? 1 : 0;
-        return n;
-      },
-      [](std::uint64_t x, std::uint64_t y) { return x + y; });
-  if (kept != c.cubes) return corrupt(path, at, "surface cell table is inconsistent");
-  return {};
-}
-
 template <typename T>
 bool parse_field(std::string_view text, T& value) {
   if constexpr (std::is_same_v<T, bool>) {
@@ -539,14 +492,12 @@ Expected<HapticModel> model_from_bytes(std::span<const std::byte> bytes, std::sh
   const std::uint64_t faces = m.mesh.faces.size() / 3;
   if (Status s = check_mesh(m.mesh, bytes, path); !s) return s.error();
   if (Status s = check_grid(m.grid, faces, offset_in(bytes, m.grid.slots), path); !s) return s.error();
-  if (Status s = check_surface_cells(m.cells, faces, offset_in(bytes, m.cells.slots), path); !s) return s.error();
 
   HapticModel model;
   const std::span<const std::byte> report = layout->sections.back();
   if (Status s = read_report(report, offset_in(bytes, report), path, model.report); !s) return s.error();
   model.mesh = HapticMesh(m.mesh, owner);
-  model.grid = UniformGrid(m.grid, owner);
-  model.surface_cells = SurfaceCells(m.cells, std::move(owner));
+  model.grid = UniformGrid(m.grid, std::move(owner));
   set_derived_report(model);
   return model;
 }

@@ -13,8 +13,9 @@
 namespace tangible {
 
 // 2: the two-level grid (sub-cell offsets); 3: checksums of 1 MiB blocks; 4: face
-// neighbours; 5: surface cells; 6: holes filled; 7: the report by field name.
-inline constexpr std::uint32_t kCacheVersion = 7;
+// neighbours; 5: surface cells; 6: holes filled; 7: the report by field name; 8: no
+// surface cells.
+inline constexpr std::uint32_t kCacheVersion = 8;
 
 // Written to a temporary file and renamed, so an interrupted write never leaves a cache that
 // looks valid.

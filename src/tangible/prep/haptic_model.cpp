@@ -48,8 +48,7 @@ void set_derived_report(HapticModel& model) {
   r.grid.leaf_cells = g.leaf_cells;
   r.grid.finest_cell_size = model.grid.finest_cell_size();
   r.grid.bytes = model.grid.bytes();
-  r.surface_cells_bytes = model.surface_cells.bytes();
-  r.bytes_total = model.mesh.bytes() + r.grid.bytes + r.surface_cells_bytes;
+  r.bytes_total = model.mesh.bytes() + r.grid.bytes;
 }
 
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
@@ -90,11 +89,6 @@ HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options) {
   timer.start("grid");
   GridBuildReport grid_report;
   model.grid = build_uniform_grid(model.mesh.arrays().positions, model.mesh.arrays().faces, options.grid, &grid_report);
-  if (options.surface_cell_edges > 0) {
-    timer.start("surface cells");
-    model.surface_cells = SurfaceCells(model.mesh.arrays().positions, model.mesh.arrays().faces,
-                                       options.surface_cell_edges * model.mesh.median_edge_length());
-  }
   timer.finish();
 
   report.grid.bound = options.grid.max_faces_per_cell;

@@ -12,7 +12,6 @@
 #include "tangible/mesh/build_haptic_mesh.h"
 #include "tangible/mesh/clean.h"
 #include "tangible/mesh/haptic_mesh.h"
-#include "tangible/spatial/surface_cells.h"
 #include "tangible/spatial/uniform_grid.h"
 
 namespace tangible {
@@ -36,29 +35,26 @@ struct PrepReport {
   CleanReport clean;
   TopologyReport topology;
   GridStats grid;
-  std::uint64_t surface_cells_bytes = 0;
-  std::uint64_t bytes_total = 0;                        // mesh + grid + surface cells
+  std::uint64_t bytes_total = 0;                        // mesh + grid
   std::vector<std::pair<std::string, double>> seconds;  // per step, in order
 };
 
 struct HapticModel {
   HapticMesh mesh;
   UniformGrid grid;
-  SurfaceCells surface_cells;  // cubes of surface_cell_edges median edges: the detector's foot seed
   PrepReport report;
 };
 
-// f(name, span) for every array of a model, in the cache's section order: the mesh's, the
-// grid's, then the surface cells'. Const or not, as the three Arrays are.
-template <typename MeshArrays, typename GridArrays, typename CellArrays, typename F>
-void for_each_model_array(MeshArrays& mesh, GridArrays& grid, CellArrays& cells, F&& f) {
+// f(name, span) for every array of a model, in the cache's section order: the mesh's, then
+// the grid's. Const or not, as the two Arrays are.
+template <typename MeshArrays, typename GridArrays, typename F>
+void for_each_model_array(MeshArrays& mesh, GridArrays& grid, F&& f) {
   mesh.for_each_array(f);
   grid.for_each_array(f);
-  cells.for_each_array(f);
 }
 template <typename F>
 void for_each_model_array(const HapticModel& m, F&& f) {
-  for_each_model_array(m.mesh.arrays(), m.grid.arrays(), m.surface_cells.arrays(), f);
+  for_each_model_array(m.mesh.arrays(), m.grid.arrays(), f);
 }
 
 struct PrepOptions {
@@ -68,7 +64,6 @@ struct PrepOptions {
   // 0: none.
   std::uint32_t max_hole_edges = 32;
   GridBuildOptions grid;
-  float surface_cell_edges = kSurfaceCellEdges;  // <= 0: no surface cells (the detector builds its own)
   // Called at the start of each step with its name ("read", "clean", ...); may be empty.
   std::function<void(const std::string& step)> on_step;
 };
@@ -78,7 +73,7 @@ struct PrepOptions {
 void set_derived_report(HapticModel& model);
 
 // Clean, orient (if asked), build connectivity and normals, close small holes (and build the
-// connectivity again when it did), build the grid and the surface cells.
+// connectivity again when it did), build the grid.
 HapticModel preprocess(const TriangleMesh& raw, const PrepOptions& options);
 
 // A .tgc cache (by its magic) is loaded; any other file is read as a mesh and preprocessed.

@@ -66,7 +66,7 @@ ViewModelFiles view_model_files(const Scene& scene, std::uint32_t view_index, Re
   key << to_string(mode) << '|' << box.size_mm.transpose() << '|' << box.center_mm.transpose() << '|'
       << view.upright_turns << '|' << absolute_model.string() << '|' << view.name << '|' << kReliefVersion << '|'
       << kCacheVersion << '|' << prep.clean.weld_eps << '|' << prep.orient << '|' << prep.max_hole_edges << '|'
-      << prep.grid.max_faces_per_cell << '|' << prep.grid.cell_size << '|' << prep.surface_cell_edges;
+      << prep.grid.max_faces_per_cell << '|' << prep.grid.cell_size;
   char name[48];
   std::snprintf(name, sizeof name, "view-%04u-%016llx", view.id, static_cast<unsigned long long>(fnv1a(key.str())));
   const fs::path base = fs::path(scene.folder) / ".tangible" / name;

@@ -1,5 +1,4 @@
 target_sources(tangible_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/tri_box_overlap.cpp
   ${CMAKE_CURRENT_LIST_DIR}/uniform_grid.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/clear_blocks.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/surface_cells.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/clear_blocks.cpp)
