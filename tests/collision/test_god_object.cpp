@@ -150,6 +150,46 @@ TEST(GodObject, RidgesAndCreasesAreCrossedWithoutPassingThrough) {
   }
 }
 
+// Deep under a convex ridge, the point of the surface nearest the HIP jumps down the far side
+// as the HIP passes the ridge line. The proxy does not: each tick in contact it moves at most
+// 1.5 x the HIP's step + 0.05 median edge, and it reaches the far side over the next ticks.
+TEST(GodObject, DeepUnderARidgeTheProxySlidesOverItAndDoesNotJump) {
+  Scene s(test::make_hinge(12, 6, 1, 0.6f, 60.0f));
+  const double edge = static_cast<double>(s.model.mesh.median_edge_length());
+  GodObject g(s.model.mesh, s.model.grid);
+  const float depth = 0.3f;  // the slide ends at y 0.1, still behind the far side
+  std::vector<Vec3f> hips{{0.5f, -0.4f, 0.2f}};
+  for (int k = 0; k <= 100; ++k) hips.push_back({0.5f, -0.4f + 0.005f * static_cast<float>(k), -depth});
+  const Vec3f held = hips.back();
+  for (int k = 0; k < 400; ++k) hips.push_back(held);
+  g.reset(hips.front());
+  Vec3f last_proxy = g.proxy(), last_hip = hips.front();
+  bool last_contact = false;
+  double largest_share = 0;  // the largest proxy step as a share of its bound
+  std::uint32_t passes = 0;
+  for (std::size_t k = 1; k < hips.size(); ++k) {
+    const ContactReport r = g.detect(hips[k]);
+    if (s.oracle.check_path(last_proxy, hips[k], r.contact, r.proxy).verdict != PopThrough::kNone) ++passes;
+    if (r.contact && last_contact) {
+      const double bound = 1.5 * static_cast<double>((hips[k] - last_hip).norm()) + 0.05 * edge;
+      const double step = static_cast<double>((r.proxy - last_proxy).norm());
+      EXPECT_LE(step, bound + 1e-6) << "tick " << k;
+      largest_share = std::max(largest_share, step / bound);
+    }
+    last_proxy = r.proxy;
+    last_hip = hips[k];
+    last_contact = r.contact;
+  }
+  EXPECT_EQ(passes, 0u);
+  EXPECT_GT(largest_share, 0.9);  // the ridge made the proxy move as far as it may
+  // Held still, it has come to the HIP's projection onto the far side's plane (normal
+  // (0, sin 60, cos 60) through the ridge line), in front of it by the offset.
+  const Vec3f n(0, std::sin(60.0f * 3.14159265f / 180.0f), std::cos(60.0f * 3.14159265f / 180.0f));
+  const Vec3f foot = held - held.dot(n) * n;
+  EXPECT_TRUE(last_contact);
+  EXPECT_NEAR((g.proxy() - foot).norm(), g.offset(), 1e-4);
+}
+
 // A 2 x 2-square hole (an 8-edge loop) in a sheet: closed in preprocessing, the proxy slides
 // over it; left open, it falls in, as a point would.
 TEST(GodObject, ASlideOverAClosedHoleStaysOnTheSurface) {

@@ -14,6 +14,11 @@ constexpr double kOffsetEdges = 1e-3;
 // triangle still counts. The proxy is reported (and judged) in float: a segment that passes a
 // rim or a plane within that rounding is stopped, never let slip by.
 constexpr double kRoundingSteps = 2;
+// In contact the proxy moves at most kMaxStepRatio x the HIP's step + kStepSlackEdges median
+// edges a tick (the slack less a few float steps, so that the float proxy an observer sees keeps
+// within it too).
+constexpr double kMaxStepRatio = 1.5;
+constexpr double kStepSlackEdges = 0.05;
 // Shaded normals are used whole within 60 degrees of the face normal, faded out to 90.
 constexpr double kFullShadingCosine = 0.5;
 
@@ -33,6 +38,8 @@ GodObject::GodObject(const HapticMesh& mesh, const UniformGrid& grid, const GodO
   rounding_ = kRoundingSteps * spacing;
   // At least a few float steps of the coordinates, so the proxy reported in float stays in front.
   offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * spacing);
+  max_step_ratio_ = kMaxStepRatio;
+  step_slack_ = std::max(0.0, kStepSlackEdges * length_scale_ - 8.0 * spacing);
 }
 
 void GodObject::reset(const Vec3f& hip) noexcept {

@@ -37,6 +37,8 @@ struct GodObjectOptions {
 //  5. When P took more than one segment, the chord from the tick's first P to the last is
 //     walked too and P stops in front of the first face it enters: the proxy's move over the
 //     tick is a single checked segment, which is what an observer of the ticks sees.
+//  6. In contact, P stops on that segment after at most 1.5 x the HIP's step + 0.05 median
+//     edge: the proxy slides at most a little faster than the hand, and never jumps.
 // Constraints live for one tick: one the goal has left is not met again by step 1.
 // The proxy is kept in double; every query is a grid walk over a segment of about the
 // tick's motion, so a tick's cost does not grow with the mesh. detect() is noexcept and
@@ -96,8 +98,10 @@ class GodObject {
   GodObjectOptions options_;
   ClearBlocks clear_;
   double offset_ = 0;
-  double rounding_ = 0;      // a few float steps of the coordinates (test_face's margin)
-  double length_scale_ = 0;  // the median edge: what "tiny" is measured against
+  double rounding_ = 0;        // a few float steps of the coordinates (test_face's margin)
+  double length_scale_ = 0;    // the median edge: what "tiny" is measured against
+  double max_step_ratio_ = 0;  // step 6: the proxy's step in contact, per unit of the HIP's,
+  double step_slack_ = 0;      // plus this (world units)
   bool started_ = false;
   bool in_contact_ = false;
   bool sliding_ = false;
