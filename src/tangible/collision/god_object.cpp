@@ -64,22 +64,39 @@ GodObject::Plane GodObject::constraint_of(FaceId f, const Vec3d& unit_normal) co
 
 // p -> q enters face f from its front: p on or in front of the plane, q behind it, and the
 // crossing inside the triangle (with a margin). Double throughout: the float corners are exact.
+// Written on scalars: it runs for every face of every leaf a query walks, and most faces fail
+// the plane tests, so those come first and the rest only for a crossing.
 bool GodObject::test_face(FaceId f, const Vec3d& p, const Vec3d& q, Hit& hit) const noexcept {
-  const Vec3d a = corner(*mesh_, f, 0), b = corner(*mesh_, f, 1), c = corner(*mesh_, f, 2);
-  const Vec3d n = (b - a).cross(c - a);
-  const double n2 = n.squaredNorm();
+  const HapticMesh& m = *mesh_;
+  const float* ap = &m.arrays().positions[3 * static_cast<std::size_t>(m.face_vertex(f, 0))];
+  const float* bp = &m.arrays().positions[3 * static_cast<std::size_t>(m.face_vertex(f, 1))];
+  const float* cp = &m.arrays().positions[3 * static_cast<std::size_t>(m.face_vertex(f, 2))];
+  const double ax = ap[0], ay = ap[1], az = ap[2];
+  const double bx = bp[0] - ax, by = bp[1] - ay, bz = bp[2] - az;  // b - a
+  const double cx = cp[0] - ax, cy = cp[1] - ay, cz = cp[2] - az;  // c - a
+  const double nx = by * cz - bz * cy, ny = bz * cx - bx * cz, nz = bx * cy - by * cx;
+  const double n2 = nx * nx + ny * ny + nz * nz;
   if (!(n2 > 0)) return false;
-  const double dq = n.dot(q - a);
+  const double dq = nx * (q.x() - ax) + ny * (q.y() - ay) + nz * (q.z() - az);
   if (!(dq < 0)) return false;
-  const double dp = n.dot(p - a);
+  const double dp = nx * (p.x() - ax) + ny * (p.y() - ay) + nz * (p.z() - az);
   const double n_len = std::sqrt(n2);
   if (!(dq < dp) || dp < -rounding_ * n_len) return false;
   const double t = dp > 0 ? dp / (dp - dq) : 0.0;
-  const Vec3d x = p + t * (q - p);
-  const double l0 = (b - x).cross(c - x).dot(n), l1 = (c - x).cross(a - x).dot(n), l2 = (a - x).cross(b - x).dot(n);
+  // The crossing x, relative to a; l_i is twice the signed area of the sub-triangle opposite
+  // corner i, times |n|^2 / |n|.
+  const double xx = p.x() + t * (q.x() - p.x()) - ax, xy = p.y() + t * (q.y() - p.y()) - ay,
+               xz = p.z() + t * (q.z() - p.z()) - az;
+  const auto triple = [&](double ux, double uy, double uz, double vx, double vy, double vz) {
+    return (uy * vz - uz * vy) * nx + (uz * vx - ux * vz) * ny + (ux * vy - uy * vx) * nz;
+  };
+  const double l0 = triple(bx - xx, by - xy, bz - xz, cx - xx, cy - xy, cz - xz);
+  const double l1 = triple(cx - xx, cy - xy, cz - xz, -xx, -xy, -xz);
+  const double l2 = triple(-xx, -xy, -xz, bx - xx, by - xy, bz - xz);
   // l_i / (|n| |e_i|) is the distance of x inside edge i: the margin with the longest edge bounds them all.
-  const double longest = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
-  const double margin = -rounding_ * n_len * longest;
+  const double ab2 = bx * bx + by * by + bz * bz, ac2 = cx * cx + cy * cy + cz * cz;
+  const double bc2 = (cx - bx) * (cx - bx) + (cy - by) * (cy - by) + (cz - bz) * (cz - bz);
+  const double margin = -rounding_ * n_len * std::sqrt(std::max({ab2, bc2, ac2}));
   if (l0 < margin || l1 < margin || l2 < margin) return false;
   hit.face = f;
   hit.t = t;
