@@ -150,9 +150,10 @@ TEST(GodObject, RidgesAndCreasesAreCrossedWithoutPassingThrough) {
   }
 }
 
-// Deep under a convex ridge, the point of the surface nearest the HIP jumps down the far side
-// as the HIP passes the ridge line. The proxy does not: each tick in contact it moves at most
-// 1.5 x the HIP's step + 0.05 median edge, and it reaches the far side over the next ticks.
+// Deep under a convex ridge, the god-object's target jumps down the far side once the proxy
+// passes the ridge line: the HIP projected onto the far face's plane. The proxy does not: each
+// tick in contact it moves at most 1.5 x the HIP's step + 0.05 median edge, and it reaches the
+// far side over the next ticks.
 TEST(GodObject, DeepUnderARidgeTheProxySlidesOverItAndDoesNotJump) {
   Scene s(test::make_hinge(12, 6, 1, 0.6f, 60.0f));
   const double edge = static_cast<double>(s.model.mesh.median_edge_length());
@@ -187,7 +188,7 @@ TEST(GodObject, DeepUnderARidgeTheProxySlidesOverItAndDoesNotJump) {
   const Vec3f n(0, std::sin(60.0f * 3.14159265f / 180.0f), std::cos(60.0f * 3.14159265f / 180.0f));
   const Vec3f foot = held - held.dot(n) * n;
   EXPECT_TRUE(last_contact);
-  EXPECT_NEAR((g.proxy() - foot).norm(), g.offset(), 1e-4);
+  EXPECT_NEAR((g.proxy() - foot).norm(), g.offset(), 2e-6);
 }
 
 // A 2 x 2-square hole (an 8-edge loop) in a sheet: closed in preprocessing, the proxy slides

@@ -15,8 +15,9 @@ constexpr double kOffsetEdges = 1e-3;
 // rim or a plane within that rounding is stopped, never let slip by.
 constexpr double kRoundingSteps = 2;
 // In contact the proxy moves at most kMaxStepRatio x the HIP's step + kStepSlackEdges median
-// edges a tick (the slack less a few float steps, so that the float proxy an observer sees keeps
-// within it too).
+// edges a tick. The slack is less a few float steps, so that the float proxy an observer sees
+// keeps within it too; it keeps at least half, so that a proxy held back still follows a HIP at
+// rest on a mesh whose edges are only a few hundred float steps of its coordinates.
 constexpr double kMaxStepRatio = 1.5;
 constexpr double kStepSlackEdges = 0.05;
 // Shaded normals are used whole within 60 degrees of the face normal, faded out to 90.
@@ -39,7 +40,7 @@ GodObject::GodObject(const HapticMesh& mesh, const UniformGrid& grid, const GodO
   // At least a few float steps of the coordinates, so the proxy reported in float stays in front.
   offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * spacing);
   max_step_ratio_ = kMaxStepRatio;
-  step_slack_ = std::max(0.0, kStepSlackEdges * length_scale_ - 8.0 * spacing);
+  step_slack_ = std::max(kStepSlackEdges * length_scale_ - 8.0 * spacing, 0.5 * kStepSlackEdges * length_scale_);
 }
 
 void GodObject::reset(const Vec3f& hip) noexcept {
@@ -84,7 +85,7 @@ bool GodObject::test_face(FaceId f, const Vec3d& p, const Vec3d& q, Hit& hit) co
   if (!(dq < dp) || dp < -rounding_ * n_len) return false;
   const double t = dp > 0 ? dp / (dp - dq) : 0.0;
   // The crossing x, relative to a; l_i is twice the signed area of the sub-triangle opposite
-  // corner i, times |n|^2 / |n|.
+  // corner i, times |n|.
   const double xx = p.x() + t * (q.x() - p.x()) - ax, xy = p.y() + t * (q.y() - p.y()) - ay,
                xz = p.z() + t * (q.z() - p.z()) - az;
   const auto triple = [&](double ux, double uy, double uz, double vx, double vy, double vz) {
