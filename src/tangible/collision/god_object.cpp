@@ -39,7 +39,6 @@ GodObject::GodObject(const HapticMesh& mesh, const UniformGrid& grid, const GodO
   rounding_ = kRoundingSteps * spacing;
   // At least a few float steps of the coordinates, so the proxy reported in float stays in front.
   offset_ = std::max(kOffsetEdges * length_scale_, 8.0 * spacing);
-  max_step_ratio_ = kMaxStepRatio;
   step_slack_ = std::max(kStepSlackEdges * length_scale_ - 8.0 * spacing, 0.5 * kStepSlackEdges * length_scale_);
 }
 
@@ -140,6 +139,17 @@ bool GodObject::first_front_hit(const Vec3d& p, const Vec3d& q, Hit& hit, Contac
   if (best.face == kInvalidId) return false;
   hit = best;
   return true;
+}
+
+// The proxy slides, it does not jump: in contact it moves at most kMaxStepRatio times the HIP's
+// step (plus the slack), stopping short on the checked segment start -> p. Under a deep HIP the
+// constraints' point nearest the goal can run far faster than the HIP, and jump where the proxy
+// passes a ridge; the proxy then follows over the next ticks.
+Vec3d GodObject::capped_step(const Vec3d& start, const Vec3d& p, const Vec3d& hip) const noexcept {
+  const double cap = kMaxStepRatio * (hip - last_hip_.cast<double>()).norm() + step_slack_;
+  const Vec3d move = p - start;
+  const double length = move.norm();
+  return length > cap ? Vec3d(start + (cap / length) * move) : p;
 }
 
 // Where p -> q, which enters hit.face, comes within the offset of that face's plane (p itself

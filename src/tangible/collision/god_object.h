@@ -88,6 +88,8 @@ class GodObject {
   bool test_face(FaceId f, const Vec3d& p, const Vec3d& q, Hit& hit) const noexcept;
   Vec3d closest_feasible(const Vec3d& goal, const Vec3d& fallback, const Plane* planes, int count) const noexcept;
   Vec3d stop_before(const Vec3d& p, const Vec3d& q, const Hit& hit) const noexcept;
+  // Step 6: the point of start -> p at most the step cap from start (p itself when nearer).
+  Vec3d capped_step(const Vec3d& start, const Vec3d& p, const Vec3d& hip) const noexcept;
   Vec3d shaded_normal(const Hit& hit, const Vec3d& face_normal) const noexcept;
   Vec3d face_normal(FaceId f) const noexcept;
   Plane constraint_of(FaceId f, const Vec3d& unit_normal) const noexcept;  // the face's plane moved out by the offset
@@ -98,10 +100,9 @@ class GodObject {
   GodObjectOptions options_;
   ClearBlocks clear_;
   double offset_ = 0;
-  double rounding_ = 0;        // a few float steps of the coordinates (test_face's margin)
-  double length_scale_ = 0;    // the median edge: what "tiny" is measured against
-  double max_step_ratio_ = 0;  // step 6: the proxy's step in contact, per unit of the HIP's,
-  double step_slack_ = 0;      // plus this (world units)
+  double rounding_ = 0;      // a few float steps of the coordinates (test_face's margin)
+  double length_scale_ = 0;  // the median edge: what "tiny" is measured against
+  double step_slack_ = 0;    // step 6: the cap's slack (world units)
   bool started_ = false;
   bool in_contact_ = false;
   bool sliding_ = false;

@@ -76,17 +76,8 @@ ContactReport GodObject::detect_with(const Vec3f& hip, FirstHit&& first_hit) noe
     if (first_hit(start, p, hit, report)) p = stop_before(start, p, hit);
   }
   const bool contact = last.face != kInvalidId;
-  if (contact) {
-    // The proxy slides, it does not jump: in contact it moves at most max_step_ratio_ times
-    // the HIP's step (plus a little), stopping short on the checked segment start -> p. Under
-    // a deep HIP the constraints' point nearest the goal can run far faster than the HIP, and
-    // jump where the proxy passes a ridge; the proxy then follows over the next ticks. The
-    // report below still names the face the uncapped move stopped at.
-    const double cap = max_step_ratio_ * (hip_d - last_hip_.cast<double>()).norm() + step_slack_;
-    const Vec3d move = p - start;
-    const double length = move.norm();
-    if (length > cap) p = start + (cap / length) * move;
-  }
+  // In contact, step 6. The report below still names the face the uncapped move stopped at.
+  if (contact) p = capped_step(start, p, hip_d);
   // The proxy is kept as the float it is reported as: next tick's segments start exactly where
   // an observer of the reports sees it (a segment grazing a face amplifies any difference).
   // The offset is several float steps, so the rounding leaves it in front of the faces it
